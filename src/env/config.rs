@@ -1,0 +1,162 @@
+//! Configuration of one environment.
+
+use super::error::EnvError;
+use crate::obs::ObsConfig;
+use crate::obs::layout::MAX_SLOTS;
+use crate::reward::RewardConfig;
+use crate::sim::rng::RngMode;
+use crate::sim::scenarios::{MAX_PEDESTRIANS, Scenario};
+use crate::sim::steering::PedestrianModel;
+
+/// Everything that defines one environment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvConfig {
+    /// Where agents start.
+    pub scenario: Scenario,
+    /// Pedestrian slots in the world (evaluation: N; training: 16).
+    pub n_slots: usize,
+    /// Active pedestrians drawn per episode from `min..=max` (SPEC §4.4); `None`: all slots.
+    pub density: Option<(usize, usize)>,
+    /// Steps before truncation.
+    pub max_steps: u32,
+    /// Observation switches.
+    pub obs: ObsConfig,
+    /// Reward configuration (r_pss is always computed; the learner decides what to use).
+    pub reward: RewardConfig,
+    /// Layout random stream.
+    pub rng: RngMode,
+    /// Pedestrian steering (the reference: SFM).
+    pub pedestrians: PedestrianModel,
+}
+
+impl EnvConfig {
+    /// The evaluation env of SPEC §12.1: `n` pedestrians, all active, reference RNG.
+    pub fn evaluation(scenario: Scenario, n: usize) -> Self {
+        Self {
+            scenario,
+            n_slots: n,
+            density: None,
+            max_steps: 100,
+            obs: ObsConfig::default(),
+            reward: RewardConfig::default(),
+            rng: RngMode::Reference,
+            pedestrians: PedestrianModel::Sfm,
+        }
+    }
+
+    /// The training env of SPEC §4.4: 16 slots, N ~ U{11..16}.
+    pub fn training(scenario: Scenario) -> Self {
+        Self {
+            n_slots: 16,
+            density: Some((11, 16)),
+            ..Self::evaluation(scenario, 16)
+        }
+    }
+
+    /// Checks the configuration; unlike the reference, nothing falls back silently.
+    pub fn validate(&self) -> Result<(), EnvError> {
+        if self.n_slots > MAX_PEDESTRIANS {
+            return Err(EnvError::TooManyPedestrians {
+                n: self.n_slots,
+                max: MAX_PEDESTRIANS,
+            });
+        }
+        if let Some((min, max)) = self.density
+            && (min > max
+                || max > self.n_slots
+                || (min == 0 && !self.scenario.allows_empty_crowd()))
+        {
+            return Err(EnvError::BadDensityRange {
+                min,
+                max,
+                slots: self.n_slots,
+            });
+        }
+        let min_active = self.density.map_or(self.n_slots, |(min, _)| min);
+        if min_active == 0 && !self.scenario.allows_empty_crowd() {
+            return Err(EnvError::EmptyCrowd {
+                scenario: self.scenario,
+            });
+        }
+        if self.obs.slots.k_cap > MAX_SLOTS {
+            return Err(EnvError::KCapTooLarge {
+                k_cap: self.obs.slots.k_cap,
+                max: MAX_SLOTS,
+            });
+        }
+        if self.max_steps == 0 {
+            return Err(EnvError::ZeroEpisodeLength);
+        }
+        Ok(())
+    }
+}
+
+/// Scenario per env index from a mix such as `random:0.5,circle:0.5` (SPEC §4.5,
+/// `parse_scenario_mix`): every scenario but the last gets `max(1, round(frac·n))` envs (round
+/// half to even, as Python), the last the remainder.
+pub fn scenario_mix(mix: &str, n_envs: usize) -> Result<Vec<Scenario>, EnvError> {
+    let bad = |reason: String| EnvError::BadScenarioMix {
+        mix: mix.to_string(),
+        reason,
+    };
+    let mut parts = Vec::new();
+    for item in mix.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (name, frac) = item
+            .split_once(':')
+            .ok_or_else(|| bad(format!("'{item}' has no ':fraction'")))?;
+        let sc: Scenario = name.trim().parse().map_err(bad)?;
+        let frac: f64 = frac
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("'{frac}' is not a number")))?;
+        if !(0.0..=1.0).contains(&frac) {
+            return Err(bad(format!("fraction {frac} is outside [0, 1]")));
+        }
+        parts.push((sc, frac));
+    }
+    let Some(((last, _), init)) = parts.split_last() else {
+        return Err(bad("it names no scenario".into()));
+    };
+    let mut out = Vec::with_capacity(n_envs);
+    for (sc, frac) in init {
+        let k = ((frac * n_envs as f64).round_ties_even() as usize).max(1);
+        out.extend(std::iter::repeat_n(*sc, k));
+    }
+    if out.len() > n_envs {
+        return Err(bad(format!("it needs more than {n_envs} envs")));
+    }
+    out.resize(n_envs, *last);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reference_mix_splits_64_envs_in_halves() {
+        let m = scenario_mix("random:0.5,circle:0.5", 64).unwrap();
+        assert!(m[..32].iter().all(|s| *s == Scenario::Random));
+        assert!(m[32..].iter().all(|s| *s == Scenario::Circle));
+    }
+
+    #[test]
+    fn bad_configs_are_errors() {
+        let mut c = EnvConfig::evaluation(Scenario::Random, 25);
+        assert!(matches!(
+            c.validate(),
+            Err(EnvError::TooManyPedestrians { n: 25, .. })
+        ));
+        c.n_slots = 0;
+        assert!(c.validate().is_ok());
+        c.scenario = Scenario::Circle;
+        assert!(matches!(c.validate(), Err(EnvError::EmptyCrowd { .. })));
+        let mut t = EnvConfig::training(Scenario::Random);
+        t.density = Some((12, 17));
+        assert!(matches!(
+            t.validate(),
+            Err(EnvError::BadDensityRange { .. })
+        ));
+        assert!(scenario_mix("random:0.5,crowd:0.5", 4).is_err());
+    }
+}

@@ -1,0 +1,54 @@
+//! Why an environment could not be built; each message names the problem and the fix.
+
+use crate::sim::scenarios::Scenario;
+
+/// A rejected environment configuration.
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EnvError {
+    /// More pedestrian slots than the observation supports.
+    #[error("{n} pedestrians exceed the observation's {max} slots; use at most {max}")]
+    TooManyPedestrians {
+        /// Requested slots.
+        n: usize,
+        /// The limit (24).
+        max: usize,
+    },
+    /// A scenario that needs pedestrians was given none.
+    #[error(
+        "scenario '{scenario}' needs at least one pedestrian; use N ≥ 1 (only 'random' runs empty)"
+    )]
+    EmptyCrowd {
+        /// The scenario.
+        scenario: Scenario,
+    },
+    /// The density range is empty or exceeds the slots.
+    #[error("density range {min}..={max} does not fit {slots} slots; use 1 ≤ min ≤ max ≤ slots")]
+    BadDensityRange {
+        /// Smallest active count.
+        min: usize,
+        /// Largest active count.
+        max: usize,
+        /// Pedestrian slots.
+        slots: usize,
+    },
+    /// The K-cap exceeds the observation slots.
+    #[error("k_cap = {k_cap} exceeds the {max} observation slots; use at most {max}")]
+    KCapTooLarge {
+        /// Requested cap.
+        k_cap: usize,
+        /// The limit (24).
+        max: usize,
+    },
+    /// The episode length is zero.
+    #[error("max_steps must be at least 1")]
+    ZeroEpisodeLength,
+    /// A scenario mix that cannot be parsed.
+    #[error("bad scenario mix '{mix}': {reason}; write e.g. 'random:0.5,circle:0.5'")]
+    BadScenarioMix {
+        /// The mix as given.
+        mix: String,
+        /// What is wrong.
+        reason: String,
+    },
+}

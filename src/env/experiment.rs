@@ -1,0 +1,105 @@
+//! Experiment configurations as data: `assets/configs/*.toml` (SPEC §7.4).
+
+use crate::reward::RewardConfig;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A named reward configuration (PSS_Social, PSS_Only_V0, Baseline, or a user's own).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Agent name, spelled as in the authors' CSVs.
+    pub name: String,
+    /// Reward settings; omitted keys take PSS_Social's values.
+    #[serde(default)]
+    pub reward: RewardConfig,
+}
+
+/// Why a configuration file was rejected.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read config {}: {source}; check the path", .path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML for this schema.
+    #[error("invalid config {}: {}", .path.display(), .source.message().trim())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// The parse error.
+        source: toml::de::Error,
+    },
+}
+
+impl ExperimentConfig {
+    /// Reads a TOML configuration.
+    ///
+    /// # Errors
+    /// The file is unreadable or not a valid configuration (unknown keys are errors).
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        toml::from_str(&text).map_err(|source| ConfigError::Parse {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reward::{PssParams, beta3};
+
+    fn asset(name: &str) -> ExperimentConfig {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/configs")
+            .join(name);
+        ExperimentConfig::load(&p).unwrap()
+    }
+
+    #[test]
+    fn shipped_configs_match_spec_table() {
+        let social = asset("pss_social.toml");
+        assert_eq!(social.name, "PSS_Social");
+        assert_eq!(social.reward, RewardConfig::default());
+
+        let only = asset("pss_only.toml");
+        assert_eq!(
+            (only.reward.pss.intimate_w, only.reward.pss.personal_w),
+            (4.0, 0.8)
+        );
+        assert!(!only.reward.pss.density_adaptive);
+        assert_eq!(beta3(&only.reward.beta3, 11_000_000), 2.0);
+        assert_eq!(only.reward.collision_penalty, 5.0);
+
+        let base = asset("baseline.toml");
+        assert_eq!(beta3(&base.reward.beta3, 1_000_000), 0.0);
+        assert_eq!(base.reward.collision_penalty, 5.0);
+        assert_eq!(
+            base.reward.pss.intimate_space,
+            PssParams::default().intimate_space
+        );
+    }
+
+    #[test]
+    fn unknown_keys_are_rejected_with_the_file_name() {
+        let dir = std::env::temp_dir().join(format!("throng-cfg-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("bad.toml");
+        std::fs::write(&p, "name = \"x\"\n[reward]\ncolision_penalty = 1.0\n").unwrap();
+        let err = ExperimentConfig::load(&p).unwrap_err().to_string();
+        assert!(
+            err.contains("bad.toml") && err.contains("colision_penalty"),
+            "{err}"
+        );
+    }
+}

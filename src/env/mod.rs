@@ -1,0 +1,16 @@
+//! The environment API: [`CrowdEnv`] (reset/step, SPEC §5) and [`VecEnv`] (parallel, SB3
+//! semantics). Composes the simulation, observation and reward layers into one schedule.
+
+pub mod config;
+pub mod episode;
+pub mod error;
+pub mod experiment;
+pub mod single;
+pub mod vectorised;
+
+pub use config::{EnvConfig, scenario_mix};
+pub use episode::{Outcome, Step, StepInfo};
+pub use error::EnvError;
+pub use experiment::{ConfigError, ExperimentConfig};
+pub use single::{CrowdEnv, EnvSystems, native_action, native_action_f64};
+pub use vectorised::{VecEnv, VecStep};

@@ -1,0 +1,217 @@
+//! One crowd environment: a `bevy_ecs` world, its step schedule and its layout stream.
+
+use super::config::EnvConfig;
+use super::episode::{Step, StepInfo};
+use super::error::EnvError;
+use crate::obs::{self, CurrentObservation, Observation};
+use crate::reward::{self, PssState, RewardTerms};
+use crate::sim::physics::action_force;
+use crate::sim::resources::{
+    ContactReport, EpisodeParams, EpisodeStatus, RobotCommand, WorldParams,
+};
+use crate::sim::rng::{EnvRng, ScenarioRng};
+use crate::sim::scenarios::parking_spot;
+use crate::sim::{self, SimEntities, SimSystems, WorldState};
+use bevy_ecs::prelude::*;
+
+/// Stages the environment adds after the simulation's.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EnvSystems {
+    /// Observation and rewards on the post-step snapshot.
+    Observe,
+}
+
+/// Policy action in [−1, 1]⁵ to MPE native action (SPEC §2), f32:
+/// ```text
+/// n = clip((a + 1)/2, 0, 1)
+/// ```
+pub fn native_action(a: &[f32; 5]) -> [f32; 5] {
+    a.map(|x| ((x + 1.0) / 2.0).clamp(0.0, 1.0))
+}
+
+/// The same mapping in f64, for analytic baselines whose commands are f64 arrays.
+pub fn native_action_f64(a: &[f64; 5]) -> [f64; 5] {
+    a.map(|x| ((x + 1.0) / 2.0).clamp(0.0, 1.0))
+}
+
+/// A single crowd-navigation environment (SPEC §1–§8).
+pub struct CrowdEnv {
+    world: World,
+    step_schedule: Schedule,
+    observe_schedule: Schedule,
+    entities: SimEntities,
+    config: EnvConfig,
+    rng: EnvRng,
+    active: usize,
+    episode_collisions: usize,
+}
+
+impl CrowdEnv {
+    /// Builds the world; the layout stream is seeded with `seed` (numpy's `np.random.seed` in
+    /// reference mode). Call [`CrowdEnv::reset`] before stepping.
+    ///
+    /// # Errors
+    /// The configuration is invalid (see [`EnvConfig::validate`]).
+    pub fn new(config: EnvConfig, seed: u64) -> Result<Self, EnvError> {
+        config.validate()?;
+        let mut world = World::new();
+        sim::insert_default_resources(&mut world);
+        world.insert_resource(EpisodeParams {
+            max_steps: config.max_steps,
+            ..EpisodeParams::default()
+        });
+        world.insert_resource(config.obs);
+        world.insert_resource(config.pedestrians);
+        world.insert_resource(config.reward.clone());
+        world.insert_resource(CurrentObservation::default());
+        world.insert_resource(RewardTerms::default());
+        world.insert_resource(PssState::default());
+        let entities = sim::spawn_crowd(&mut world, config.n_slots);
+
+        let mut step_schedule = sim::build_step_schedule();
+        step_schedule.configure_sets(EnvSystems::Observe.after(SimSystems::Bookkeeping));
+        step_schedule.add_systems(
+            (obs::build_observation, reward::compute_rewards).in_set(EnvSystems::Observe),
+        );
+        let mut observe_schedule = sim::build_observe_schedule();
+        observe_schedule.configure_sets(EnvSystems::Observe.after(SimSystems::Bookkeeping));
+        observe_schedule.add_systems(obs::build_observation.in_set(EnvSystems::Observe));
+
+        Ok(Self {
+            world,
+            step_schedule,
+            observe_schedule,
+            entities,
+            rng: EnvRng::new(config.rng, seed),
+            config,
+            active: 0,
+            episode_collisions: 0,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    /// Starts an episode and returns its first observation. `Some(seed)` reseeds the layout
+    /// stream first; `None` continues it, as consecutive resets of the reference do.
+    /// Draw order (SPEC Appendix B): active count (if randomised), scenario, parking spots.
+    pub fn reset(&mut self, seed: Option<u64>) -> Observation {
+        if let Some(seed) = seed {
+            self.rng = EnvRng::new(self.config.rng, seed);
+        }
+        let n_slots = self.config.n_slots;
+        let active = match self.config.density {
+            Some((min, max)) => {
+                let lo = min.max(1) as i64;
+                let hi = max.min(n_slots) as i64 + 1;
+                self.rng.randint(lo, hi) as usize
+            }
+            None => n_slots,
+        };
+        let layout = self.config.scenario.layout(active, &mut self.rng);
+        let parked: Vec<_> = (active..n_slots)
+            .map(|slot| parking_spot(slot, &mut self.rng))
+            .collect();
+        sim::apply_layout(&mut self.world, &self.entities, &layout, &parked);
+        self.start_episode(active)
+    }
+
+    /// Starts an episode from a recorded state of every agent (robot first) with `active`
+    /// active pedestrians, as a replay of a trace does.
+    pub fn reset_to_state(&mut self, state: &WorldState, active: usize) -> Observation {
+        let active = active.min(self.config.n_slots);
+        let n = self.config.n_slots;
+        let layout = sim::scenarios::Layout {
+            robot_pos: state.pos[0],
+            robot_goal: state.goal[0],
+            ped_pos: state.pos[1..=active].to_vec(),
+            ped_goal: state.goal[1..=active].to_vec(),
+        };
+        let parked: Vec<_> = (active..n)
+            .map(|s| state.pos.get(s + 1).copied().unwrap_or_default())
+            .collect();
+        sim::apply_layout(&mut self.world, &self.entities, &layout, &parked);
+        sim::write_state(&mut self.world, &self.entities, state);
+        self.start_episode(active)
+    }
+
+    fn start_episode(&mut self, active: usize) -> Observation {
+        self.active = active;
+        self.episode_collisions = 0;
+        self.world.insert_resource(PssState::default());
+        self.observe_schedule.run(&mut self.world);
+        self.world.resource::<CurrentObservation>().0
+    }
+
+    /// Steps with a policy action in [−1, 1]⁵ (f32, as a policy network's; values outside are
+    /// clipped by the native mapping). Does not auto-reset.
+    pub fn step(&mut self, action: &[f32; 5]) -> Step {
+        let native = native_action(action);
+        let sensitivity = self.world.resource::<WorldParams>().sensitivity;
+        self.step_command(RobotCommand {
+            native,
+            force: action_force(&native, sensitivity),
+        })
+    }
+
+    /// Steps with an f64 command in [−1, 1]⁵, as the reference's analytic baselines send
+    /// (`2n − 1` computed in f64): the native mapping and force stay in f64.
+    pub fn step_f64(&mut self, action: &[f64; 5]) -> Step {
+        let n = native_action_f64(action);
+        let sensitivity = self.world.resource::<WorldParams>().sensitivity;
+        self.step_command(RobotCommand {
+            native: n.map(|x| x as f32),
+            force: glam::DVec2::new(n[2] - n[1], n[4] - n[3]) * sensitivity,
+        })
+    }
+
+    fn step_command(&mut self, command: RobotCommand) -> Step {
+        self.world.insert_resource(command);
+        self.step_schedule.run(&mut self.world);
+        let status = *self.world.resource::<EpisodeStatus>();
+        let contacts = self.world.resource::<ContactReport>();
+        self.episode_collisions += contacts.collisions;
+        let snap = self.world.resource::<sim::resources::CrowdSnapshot>();
+        let info = StepInfo {
+            collisions: contacts.collisions,
+            touching: contacts.touching.clone(),
+            goal_reached: status.terminated,
+            freezing: status.freezing,
+            speed: sim::math::norm_f32(snap.robot_vel),
+            min_dist: contacts.min_dist,
+            dist_to_goal: status.dist_to_goal,
+            active_count: self.active,
+            episode_collisions: self.episode_collisions,
+            episode_steps: self.world.resource::<sim::resources::SimClock>().step,
+        };
+        Step {
+            obs: self.world.resource::<CurrentObservation>().0,
+            reward: *self.world.resource::<RewardTerms>(),
+            terminated: status.terminated,
+            truncated: status.truncated,
+            info,
+        }
+    }
+
+    /// Positions, velocities and goals of every agent (robot first).
+    pub fn state(&self) -> WorldState {
+        sim::read_state(&self.world, &self.entities)
+    }
+
+    /// Active pedestrians this episode.
+    pub fn active_count(&self) -> usize {
+        self.active
+    }
+
+    /// The post-step snapshot (robot, goal, pedestrians by slot).
+    pub fn snapshot(&self) -> &sim::resources::CrowdSnapshot {
+        self.world.resource::<sim::resources::CrowdSnapshot>()
+    }
+
+    /// The ECS world, read-only (for oracle policies and recordings).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+}

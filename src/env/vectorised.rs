@@ -1,0 +1,152 @@
+//! `n` environments stepped in parallel with SB3's `VecEnv` semantics: auto-reset on done, the
+//! terminal observation kept for the truncation bootstrap (SPEC §5, §10.2), and the global β3
+//! combination of SPEC §7.3.
+
+use super::config::EnvConfig;
+use super::episode::{Step, StepInfo};
+use super::error::EnvError;
+use super::single::CrowdEnv;
+use crate::obs::Observation;
+use crate::reward::{RewardTerms, beta3};
+use rayon::prelude::*;
+
+/// Seed offset between consecutive envs (`seed + 1000·i`, SPEC §4.5).
+pub const ENV_SEED_STRIDE: u64 = 1000;
+
+/// The result of one vectorised step, one entry per env.
+#[derive(Clone, Debug, Default)]
+pub struct VecStep {
+    /// Next observations; done envs already show their new episode's first observation.
+    pub obs: Vec<Observation>,
+    /// r_train = r_env + β3·r_pss − penalty·C.
+    pub rewards: Vec<f64>,
+    /// The reward terms.
+    pub terms: Vec<RewardTerms>,
+    /// Reached the goal.
+    pub terminated: Vec<bool>,
+    /// Hit the step limit.
+    pub truncated: Vec<bool>,
+    /// The last observation of episodes that ended this step.
+    pub terminal_obs: Vec<Option<Observation>>,
+    /// Per-step info.
+    pub infos: Vec<StepInfo>,
+    /// β3 used for this step.
+    pub beta3: f64,
+}
+
+/// A vector of [`CrowdEnv`]s. Results depend only on the seed and the configs, never on the
+/// number of threads: every env owns its world and stream.
+pub struct VecEnv {
+    envs: Vec<CrowdEnv>,
+    obs: Vec<Observation>,
+    total_steps: u64,
+}
+
+impl VecEnv {
+    /// Env `i` gets `configs[i]` and seed `seed + 1000·i`.
+    ///
+    /// # Errors
+    /// Any config is invalid.
+    pub fn new(configs: Vec<EnvConfig>, seed: u64) -> Result<Self, EnvError> {
+        let envs = configs
+            .into_iter()
+            .enumerate()
+            .map(|(i, c)| CrowdEnv::new(c, seed.wrapping_add(ENV_SEED_STRIDE * i as u64)))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self {
+            obs: Vec::with_capacity(envs.len()),
+            envs,
+            total_steps: 0,
+        })
+    }
+
+    /// Number of envs.
+    pub fn len(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Whether there are no envs.
+    pub fn is_empty(&self) -> bool {
+        self.envs.is_empty()
+    }
+
+    /// Global transition count (β3 runs on it), reset only here.
+    pub fn total_steps(&self) -> u64 {
+        self.total_steps
+    }
+
+    /// Sets the global transition count (for resuming a run).
+    pub fn set_total_steps(&mut self, steps: u64) {
+        self.total_steps = steps;
+    }
+
+    /// The envs.
+    pub fn envs(&self) -> &[CrowdEnv] {
+        &self.envs
+    }
+
+    /// Resets every env and the global step count; returns the first observations.
+    pub fn reset(&mut self) -> &[Observation] {
+        self.total_steps = 0;
+        self.obs = self.envs.par_iter_mut().map(|e| e.reset(None)).collect();
+        &self.obs
+    }
+
+    /// The current observations.
+    pub fn observations(&self) -> &[Observation] {
+        &self.obs
+    }
+
+    /// Steps env i with `actions[i]` (policy actions in [−1, 1]⁵), auto-resetting done envs.
+    ///
+    /// # Panics
+    /// If `actions.len() != self.len()` (a programming error, not user input).
+    pub fn step(&mut self, actions: &[[f32; 5]]) -> VecStep {
+        assert_eq!(
+            actions.len(),
+            self.envs.len(),
+            "invariant: one action per env"
+        );
+        let results: Vec<(Step, Option<Observation>)> = self
+            .envs
+            .par_iter_mut()
+            .zip(actions.par_iter())
+            .map(|(env, a)| {
+                let step = env.step(a);
+                let reset_obs = step.done().then(|| env.reset(None));
+                (step, reset_obs)
+            })
+            .collect();
+        self.total_steps += self.envs.len() as u64;
+        let mut out = VecStep {
+            beta3: self
+                .envs
+                .first()
+                .map_or(0.0, |e| beta3(&e.config().reward.beta3, self.total_steps)),
+            ..VecStep::default()
+        };
+        self.obs.clear();
+        for ((step, reset_obs), env) in results.into_iter().zip(&self.envs) {
+            let cfg = &env.config().reward;
+            let b3 = beta3(&cfg.beta3, self.total_steps);
+            out.rewards
+                .push(step.reward.training(b3, cfg.collision_penalty));
+            out.terms.push(step.reward);
+            out.terminated.push(step.terminated);
+            out.truncated.push(step.truncated);
+            match reset_obs {
+                Some(first) => {
+                    out.terminal_obs.push(Some(step.obs));
+                    self.obs.push(first);
+                }
+                None => {
+                    out.terminal_obs.push(None);
+                    self.obs.push(step.obs);
+                }
+            }
+            out.infos.push(step.info);
+        }
+        out.obs = self.obs.clone();
+        out
+    }
+}

@@ -1,0 +1,158 @@
+//! Oracle robot baselines (SPEC §11.1–§11.2): ORCA with RVO2 semantics and the reference SFM.
+//! Both read privileged world state and send `2n − 1` for a native action n.
+
+use super::policy::{Command, Policy, PolicySpec};
+use crate::env::CrowdEnv;
+use crate::obs::Observation;
+use crate::sim::steering::{
+    OrcaAgent, OrcaParams, SfmAgent, SfmParams, force_to_native_action, orca_velocity,
+    social_force, velocity_to_native_action,
+};
+use glam::Vec2;
+
+/// Pedestrians farther than this from the origin are ignored by the oracles (SPEC §11.1).
+pub const ORACLE_IGNORE_RADIUS: f32 = 500.0;
+
+/// The ORCA robot (SPEC §11.1): a fresh one-step RVO2 simulator every step with the robot and
+/// every active pedestrian; the robot prefers the unit goal direction, pedestrians their current
+/// velocity capped at max speed; the resulting velocity becomes a force with gain 2.
+#[derive(Clone, Debug, Default)]
+pub struct OrcaPolicy {
+    /// Solver settings.
+    pub params: OrcaParams,
+}
+
+impl Policy for OrcaPolicy {
+    fn act(&mut self, env: &CrowdEnv, _obs: &Observation) -> Command {
+        let s = env.snapshot();
+        let to_goal = s.goal - s.robot_pos;
+        let d = to_goal.length();
+        let pref = if d > 1e-5 {
+            to_goal / d * self.params.max_speed
+        } else {
+            Vec2::ZERO
+        };
+        let mut agents = vec![OrcaAgent {
+            pos: s.robot_pos,
+            vel: s.robot_vel,
+            pref_vel: pref,
+        }];
+        for j in 0..s.ped_pos.len() {
+            if !s.ped_active[j] || s.ped_pos[j].length() > ORACLE_IGNORE_RADIUS {
+                continue;
+            }
+            let v = s.ped_vel[j];
+            let speed = v.length();
+            let pref = if speed > self.params.max_speed {
+                v / speed * self.params.max_speed
+            } else {
+                v
+            };
+            agents.push(OrcaAgent {
+                pos: s.ped_pos[j],
+                vel: v,
+                pref_vel: pref,
+            });
+        }
+        let v_orca = if agents.len() == 1 {
+            pref
+        } else {
+            orca_velocity(0, &agents, &self.params)
+        };
+        let n = velocity_to_native_action(v_orca, s.robot_vel, self.params.force_gain);
+        Command::F64(n.map(|x| 2.0 * x - 1.0))
+    }
+}
+
+/// The SFM robot (SPEC §11.2): the pedestrians' own social force on the robot with its real
+/// goal; pedestrians' goals are irrelevant (set to their positions).
+#[derive(Clone, Debug, Default)]
+pub struct SfmPolicy {
+    /// SFM constants (the pedestrians').
+    pub params: SfmParams,
+}
+
+impl Policy for SfmPolicy {
+    fn act(&mut self, env: &CrowdEnv, _obs: &Observation) -> Command {
+        let s = env.snapshot();
+        let mut agents = vec![SfmAgent {
+            pos: s.robot_pos.as_dvec2(),
+            vel: s.robot_vel.as_dvec2(),
+            goal: s.goal.as_dvec2(),
+        }];
+        for j in 0..s.ped_pos.len() {
+            if s.ped_active[j] && s.ped_pos[j].length() <= ORACLE_IGNORE_RADIUS {
+                let p = s.ped_pos[j].as_dvec2();
+                agents.push(SfmAgent {
+                    pos: p,
+                    vel: s.ped_vel[j].as_dvec2(),
+                    goal: p,
+                });
+            }
+        }
+        let force = if agents.len() == 1 {
+            let to_goal = agents[0].goal - agents[0].pos;
+            let d = to_goal.length();
+            (if d > 1e-6 { to_goal / d } else { to_goal }) * self.params.desired_speed
+        } else {
+            social_force(0, &agents, &self.params)
+        };
+        let n = force_to_native_action(force);
+        Command::F32(n.map(|x| 2.0 * x - 1.0))
+    }
+}
+
+/// Built-in baseline names for `--policy`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Baseline {
+    /// [`OrcaPolicy`].
+    Orca,
+    /// [`SfmPolicy`].
+    Sfm,
+}
+
+impl Baseline {
+    /// Parses `orca` / `sfm` (case-insensitive).
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "orca" => Some(Self::Orca),
+            "sfm" => Some(Self::Sfm),
+            _ => None,
+        }
+    }
+}
+
+/// A baseline with its CSV name.
+#[derive(Clone, Debug)]
+pub struct BaselineSpec {
+    /// Which baseline.
+    pub kind: Baseline,
+    /// CSV agent name.
+    pub name: String,
+}
+
+impl BaselineSpec {
+    /// The baseline under the authors' name (`ORCA`, `SFM`).
+    pub fn new(kind: Baseline) -> Self {
+        let name = match kind {
+            Baseline::Orca => "ORCA",
+            Baseline::Sfm => "SFM",
+        };
+        Self {
+            kind,
+            name: name.to_string(),
+        }
+    }
+}
+
+impl PolicySpec for BaselineSpec {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn build(&self) -> Box<dyn Policy> {
+        match self.kind {
+            Baseline::Orca => Box::new(OrcaPolicy::default()),
+            Baseline::Sfm => Box::new(SfmPolicy::default()),
+        }
+    }
+}

@@ -1,0 +1,54 @@
+//! Why an evaluation could not run; each message names the problem and the fix.
+
+use crate::env::EnvError;
+use std::path::PathBuf;
+
+/// A rejected or failed evaluation.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum EvalError {
+    /// `--densities` was empty.
+    #[error("the density list is empty; pass e.g. --densities 11,13,15")]
+    NoDensities,
+    /// `--seeds` was empty.
+    #[error("the seed list is empty; pass e.g. --seeds 42")]
+    NoSeeds,
+    /// `--episodes 0`.
+    #[error("--episodes must be at least 1")]
+    NoEpisodes,
+    /// No policy was named.
+    #[error("no policy to evaluate; pass --policy orca (or sfm)")]
+    NoPolicies,
+    /// An environment could not be built (e.g. a density beyond 24 slots).
+    #[error("density {density}: {source}")]
+    Env {
+        /// The density.
+        density: usize,
+        /// Why.
+        source: EnvError,
+    },
+    /// The output folder cannot be written.
+    #[error("cannot write to {}: {source}; choose another --out", .path.display())]
+    Output {
+        /// The path.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A CSV could not be written.
+    #[error("cannot write {}: {source}", .path.display())]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// The CSV error.
+        source: csv::Error,
+    },
+    /// A plot could not be drawn.
+    #[error("cannot draw {}: {reason}", .path.display())]
+    Plot {
+        /// The file.
+        path: PathBuf,
+        /// What the plotting backend said.
+        reason: String,
+    },
+}

@@ -1,0 +1,235 @@
+//! Evaluation metrics: the paper's (SPEC §12.2, pooled as the reference pools them) and the
+//! standard social-navigation ones.
+
+use crate::env::{Outcome, Step};
+use glam::Vec2;
+
+/// Personal-space radius for "time in personal space", m (d_P, SPEC §7.1).
+pub const PERSONAL_SPACE: f32 = 0.5;
+/// Sum of radii: centre distance at contact, m.
+pub const CONTACT_DISTANCE: f32 = 0.3;
+/// Simulation step, s.
+pub const DT: f64 = 0.1;
+
+/// Everything measured over one episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeRecord {
+    /// Index of the episode within its (density, seed) cell.
+    pub episode: usize,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Steps taken.
+    pub steps: u32,
+    /// Σ_t C_t (contact-steps × pedestrians).
+    pub collisions: usize,
+    /// Σ over consecutive action pairs of mean_5 |a_t − a_{t−1}|.
+    pub jerk_sum: f64,
+    /// Number of consecutive action pairs.
+    pub jerk_pairs: usize,
+    /// min_t min_j d_j, m (+inf without pedestrians).
+    pub min_dist: f32,
+    /// Steps frozen (speed < 0.05 away from the goal).
+    pub freezing_steps: u32,
+    /// Robot path length, m.
+    pub path_length: f64,
+    /// Straight-line start–goal distance, m.
+    pub straight_line: f64,
+    /// Steps with a pedestrian inside d_P.
+    pub personal_space_steps: u32,
+}
+
+impl EpisodeRecord {
+    /// Goal reached.
+    pub fn success(&self) -> bool {
+        self.outcome != Outcome::Timeout
+    }
+    /// Goal reached without any contact.
+    pub fn safe_success(&self) -> bool {
+        self.outcome == Outcome::SafeSuccess
+    }
+    /// Path efficiency: straight-line distance over path length (successes only, ≤ 1).
+    pub fn path_efficiency(&self) -> Option<f64> {
+        (self.success() && self.path_length > 0.0)
+            .then(|| (self.straight_line / self.path_length).min(1.0))
+    }
+    /// Time to goal, s (successes only).
+    pub fn time_to_goal(&self) -> Option<f64> {
+        self.success().then(|| self.steps as f64 * DT)
+    }
+    /// Time with a pedestrian inside the personal space, s.
+    pub fn time_in_personal_space(&self) -> f64 {
+        self.personal_space_steps as f64 * DT
+    }
+    /// Minimum surface clearance, m (negative while overlapping; +inf without pedestrians).
+    pub fn min_clearance(&self) -> f64 {
+        self.min_dist as f64 - CONTACT_DISTANCE as f64
+    }
+    /// Mean speed, m/s.
+    pub fn avg_speed(&self) -> f64 {
+        self.path_length / (self.steps.max(1) as f64 * DT)
+    }
+}
+
+/// Accumulates one episode step by step.
+#[derive(Clone, Debug)]
+pub struct EpisodeRecorder {
+    last_pos: Vec2,
+    last_action: Option<[f64; 5]>,
+    rec: EpisodeRecord,
+}
+
+impl EpisodeRecorder {
+    /// Starts recording episode `episode` from the robot's start and goal.
+    pub fn new(episode: usize, start: Vec2, goal: Vec2) -> Self {
+        Self {
+            last_pos: start,
+            last_action: None,
+            rec: EpisodeRecord {
+                episode,
+                outcome: Outcome::Timeout,
+                steps: 0,
+                collisions: 0,
+                jerk_sum: 0.0,
+                jerk_pairs: 0,
+                min_dist: f32::INFINITY,
+                freezing_steps: 0,
+                path_length: 0.0,
+                straight_line: (goal - start).as_dvec2().length(),
+                personal_space_steps: 0,
+            },
+        }
+    }
+
+    /// Adds a step: the action sent and what the env reported, with the robot's new position.
+    pub fn record(&mut self, action: [f64; 5], step: &Step, robot_pos: Vec2) {
+        let r = &mut self.rec;
+        if let Some(prev) = self.last_action {
+            // REFERENCE: mean over all 5 dims, including the unused a0 (SPEC §12.2).
+            r.jerk_sum += action
+                .iter()
+                .zip(&prev)
+                .map(|(a, b)| (a - b).abs())
+                .sum::<f64>()
+                / 5.0;
+            r.jerk_pairs += 1;
+        }
+        self.last_action = Some(action);
+        r.steps += 1;
+        r.collisions += step.info.collisions;
+        r.min_dist = r.min_dist.min(step.info.min_dist);
+        r.freezing_steps += u32::from(step.info.freezing);
+        r.personal_space_steps += u32::from(step.info.min_dist < PERSONAL_SPACE);
+        r.path_length += (robot_pos - self.last_pos).as_dvec2().length();
+        self.last_pos = robot_pos;
+        if step.done() {
+            r.outcome = Outcome::of(&step.info);
+        }
+    }
+
+    /// The finished record.
+    pub fn finish(self) -> EpisodeRecord {
+        self.rec
+    }
+}
+
+/// One (agent, density, seed) row of the authors' CSV (SPEC §12.2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellMetrics {
+    /// Episodes whose last step reached the goal.
+    pub success_rate: f64,
+    /// Episodes that reached the goal without contact.
+    pub safe_success_rate: f64,
+    /// Mean Σ_t C_t.
+    pub collision_per_episode: f64,
+    /// Mean steps.
+    pub avg_episode_length: f64,
+    /// Pooled jerk: Σ pair jerks / Σ pairs.
+    pub avg_jerk: f64,
+    /// Mean per-episode minimum distance (0 where undefined).
+    pub avg_min_dist: f64,
+    /// Pooled freezing: Σ frozen steps / Σ steps.
+    pub freezing_rate: f64,
+    /// Episodes.
+    pub num_episodes: usize,
+}
+
+impl CellMetrics {
+    /// Pools episodes the way `evaluate_agent` does.
+    pub fn from_episodes(eps: &[EpisodeRecord]) -> Self {
+        let n = eps.len().max(1) as f64;
+        let mean = |f: &dyn Fn(&EpisodeRecord) -> f64| eps.iter().map(f).sum::<f64>() / n;
+        let pairs: usize = eps.iter().map(|e| e.jerk_pairs).sum();
+        let steps: u64 = eps.iter().map(|e| e.steps as u64).sum();
+        Self {
+            success_rate: mean(&|e| f64::from(u8::from(e.success()))),
+            safe_success_rate: mean(&|e| f64::from(u8::from(e.safe_success()))),
+            collision_per_episode: mean(&|e| e.collisions as f64),
+            avg_episode_length: mean(&|e| e.steps as f64),
+            avg_jerk: if pairs == 0 {
+                0.0
+            } else {
+                eps.iter().map(|e| e.jerk_sum).sum::<f64>() / pairs as f64
+            },
+            avg_min_dist: mean(&|e| {
+                if e.min_dist.is_finite() {
+                    e.min_dist as f64
+                } else {
+                    0.0
+                }
+            }),
+            freezing_rate: if steps == 0 {
+                0.0
+            } else {
+                eps.iter().map(|e| e.freezing_steps as f64).sum::<f64>() / steps as f64
+            },
+            num_episodes: eps.len(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ep(outcome: Outcome, steps: u32, collisions: usize, frozen: u32) -> EpisodeRecord {
+        EpisodeRecord {
+            episode: 0,
+            outcome,
+            steps,
+            collisions,
+            jerk_sum: steps as f64 * 0.1,
+            jerk_pairs: steps as usize - 1,
+            min_dist: 0.4,
+            freezing_steps: frozen,
+            path_length: 2.0,
+            straight_line: 1.0,
+            personal_space_steps: 3,
+        }
+    }
+
+    #[test]
+    fn rates_are_pooled_like_the_reference() {
+        let eps = [
+            ep(Outcome::SafeSuccess, 10, 0, 0),
+            ep(Outcome::SuccessWithCollision, 20, 3, 2),
+            ep(Outcome::Timeout, 100, 1, 18),
+        ];
+        let m = CellMetrics::from_episodes(&eps);
+        assert!((m.success_rate - 2.0 / 3.0).abs() < 1e-12);
+        assert!((m.safe_success_rate - 1.0 / 3.0).abs() < 1e-12);
+        assert!((m.collision_per_episode - 4.0 / 3.0).abs() < 1e-12);
+        // pooled over steps, not averaged over episodes
+        assert!((m.freezing_rate - 20.0 / 130.0).abs() < 1e-12);
+        assert!((m.avg_jerk - 13.0 / 127.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn social_metrics() {
+        let e = ep(Outcome::SafeSuccess, 10, 0, 0);
+        assert_eq!(e.path_efficiency(), Some(0.5));
+        assert_eq!(e.time_to_goal(), Some(1.0));
+        assert!((e.avg_speed() - 2.0).abs() < 1e-12);
+        assert!((e.min_clearance() - 0.1).abs() < 1e-6);
+        assert_eq!(ep(Outcome::Timeout, 100, 0, 0).time_to_goal(), None);
+    }
+}

@@ -1,0 +1,16 @@
+//! Evaluation over a density sweep with the paper's metrics (SPEC §12): policies (learned and
+//! oracle baselines), the sweep, CSVs, the markdown summary and plots.
+
+pub mod baselines;
+pub mod error;
+pub mod metrics;
+pub mod policy;
+pub mod results_csv;
+pub mod sweep;
+pub mod tables;
+
+pub use baselines::{Baseline, BaselineSpec, OrcaPolicy, SfmPolicy};
+pub use error::EvalError;
+pub use metrics::{CellMetrics, EpisodeRecord};
+pub use policy::{Command, Policy, PolicySpec};
+pub use sweep::{CellResult, SweepConfig, run_sweep};

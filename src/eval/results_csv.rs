@@ -1,0 +1,168 @@
+//! CSV outputs: `per_seed.csv` in the authors' column schema and `episodes.csv`.
+
+use super::error::EvalError;
+use super::sweep::CellResult;
+use std::path::{Path, PathBuf};
+
+/// The authors' columns (`results_random.csv`), in order.
+pub const PER_SEED_COLUMNS: [&str; 12] = [
+    "agent",
+    "density",
+    "scenario",
+    "seed",
+    "success_rate",
+    "safe_success_rate",
+    "collision_per_episode",
+    "avg_episode_length",
+    "avg_jerk",
+    "avg_min_dist",
+    "freezing_rate",
+    "num_episodes",
+];
+
+/// A float as Python's `repr` writes it (`1.0`, `0.95`, `0.4017126726938257`), so the authors'
+/// scripts and ours read identical text.
+pub fn py_float(x: f64) -> String {
+    if x.is_nan() {
+        return "nan".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    let s = format!("{x}");
+    if s.contains('.') || s.contains('e') {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+/// Writes `path` through a temporary file in the same folder, renamed at the end, so a reader
+/// never sees half a file.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), EvalError>,
+) -> Result<(), EvalError> {
+    let tmp = tmp_path(path);
+    match write(&tmp) {
+        Ok(()) => std::fs::rename(&tmp, path).map_err(|source| EvalError::Output {
+            path: path.to_path_buf(),
+            source,
+        }),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+fn tmp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp{}", std::process::id()))
+}
+
+fn csv_err(path: &Path) -> impl Fn(csv::Error) -> EvalError + '_ {
+    move |source| EvalError::Csv {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes one row per (agent, density, seed), the authors' schema and float format.
+pub fn write_per_seed(path: &Path, cells: &[CellResult], scenario: &str) -> Result<(), EvalError> {
+    write_atomic(path, |tmp| {
+        let mut w = csv::Writer::from_path(tmp).map_err(csv_err(path))?;
+        w.write_record(PER_SEED_COLUMNS).map_err(csv_err(path))?;
+        for c in cells {
+            let m = &c.metrics;
+            w.write_record([
+                c.agent.clone(),
+                c.density.to_string(),
+                scenario.to_string(),
+                c.seed.to_string(),
+                py_float(m.success_rate),
+                py_float(m.safe_success_rate),
+                py_float(m.collision_per_episode),
+                py_float(m.avg_episode_length),
+                py_float(m.avg_jerk),
+                py_float(m.avg_min_dist),
+                py_float(m.freezing_rate),
+                m.num_episodes.to_string(),
+            ])
+            .map_err(csv_err(path))?;
+        }
+        w.flush().map_err(|source| EvalError::Output {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
+}
+
+/// Writes one row per episode: outcome and the standard social-navigation metrics.
+pub fn write_episodes(path: &Path, cells: &[CellResult]) -> Result<(), EvalError> {
+    let opt = |x: Option<f64>| x.map(py_float).unwrap_or_default();
+    write_atomic(path, |tmp| {
+        let mut w = csv::Writer::from_path(tmp).map_err(csv_err(path))?;
+        w.write_record([
+            "agent",
+            "density",
+            "seed",
+            "episode",
+            "outcome",
+            "steps",
+            "collisions",
+            "min_dist",
+            "freezing_steps",
+            "path_length",
+            "path_efficiency",
+            "time_to_goal",
+            "time_in_personal_space",
+            "min_clearance",
+            "avg_speed",
+        ])
+        .map_err(csv_err(path))?;
+        for c in cells {
+            for e in &c.episodes {
+                w.write_record([
+                    c.agent.clone(),
+                    c.density.to_string(),
+                    c.seed.to_string(),
+                    e.episode.to_string(),
+                    e.outcome.name().to_string(),
+                    e.steps.to_string(),
+                    e.collisions.to_string(),
+                    py_float(e.min_dist as f64),
+                    e.freezing_steps.to_string(),
+                    py_float(e.path_length),
+                    opt(e.path_efficiency()),
+                    opt(e.time_to_goal()),
+                    py_float(e.time_in_personal_space()),
+                    py_float(e.min_clearance()),
+                    py_float(e.avg_speed()),
+                ])
+                .map_err(csv_err(path))?;
+            }
+        }
+        w.flush().map_err(|source| EvalError::Output {
+            path: path.to_path_buf(),
+            source,
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn floats_are_written_as_python_does() {
+        assert_eq!(py_float(1.0), "1.0");
+        assert_eq!(py_float(0.95), "0.95");
+        assert_eq!(py_float(23.9), "23.9");
+        assert_eq!(py_float(0.4017126726938257), "0.4017126726938257");
+        assert_eq!(py_float(0.0), "0.0");
+    }
+}

@@ -1,0 +1,186 @@
+//! The evaluation protocol (SPEC §12.1): for every policy × density × seed, a fresh evaluation
+//! env seeded with the seed (common random numbers: every policy faces the authors' layouts),
+//! then consecutive episodes with deterministic actions.
+
+use super::error::EvalError;
+use super::metrics::{CellMetrics, EpisodeRecord, EpisodeRecorder};
+use super::policy::PolicySpec;
+use crate::env::{CrowdEnv, EnvConfig, Step};
+use crate::obs::ObsConfig;
+use crate::sim::scenarios::Scenario;
+use rayon::prelude::*;
+
+/// The paper's densities (SPEC §12.1).
+pub const PAPER_DENSITIES: [usize; 6] = [11, 13, 15, 17, 19, 21];
+/// The paper's seeds, in the authors' CSV order.
+pub const PAPER_SEEDS: [u64; 5] = [9, 10, 42, 123, 456];
+
+/// What to sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepConfig {
+    /// Pedestrian counts.
+    pub densities: Vec<usize>,
+    /// Layout seeds.
+    pub seeds: Vec<u64>,
+    /// Episodes per (density, seed).
+    pub episodes: usize,
+    /// Scenario (the paper: random).
+    pub scenario: Scenario,
+    /// Observation switches (the K-cap ablation).
+    pub obs: ObsConfig,
+}
+
+impl Default for SweepConfig {
+    fn default() -> Self {
+        Self {
+            densities: PAPER_DENSITIES.to_vec(),
+            seeds: PAPER_SEEDS.to_vec(),
+            episodes: 100,
+            scenario: Scenario::Random,
+            obs: ObsConfig::default(),
+        }
+    }
+}
+
+impl SweepConfig {
+    /// Checks the sweep before any work starts.
+    ///
+    /// # Errors
+    /// Empty lists, zero episodes, or a density the environment rejects.
+    pub fn validate(&self) -> Result<(), EvalError> {
+        if self.densities.is_empty() {
+            return Err(EvalError::NoDensities);
+        }
+        if self.seeds.is_empty() {
+            return Err(EvalError::NoSeeds);
+        }
+        if self.episodes == 0 {
+            return Err(EvalError::NoEpisodes);
+        }
+        for &n in &self.densities {
+            self.env_config(n)
+                .validate()
+                .map_err(|source| EvalError::Env { density: n, source })?;
+        }
+        Ok(())
+    }
+
+    /// The evaluation env at density `n`.
+    pub fn env_config(&self, n: usize) -> EnvConfig {
+        EnvConfig {
+            obs: self.obs,
+            ..EnvConfig::evaluation(self.scenario, n)
+        }
+    }
+}
+
+/// The episodes of one (policy, density, seed) cell and their CSV row.
+#[derive(Clone, Debug)]
+pub struct CellResult {
+    /// Agent name.
+    pub agent: String,
+    /// Pedestrians.
+    pub density: usize,
+    /// Layout seed.
+    pub seed: u64,
+    /// Per-episode records.
+    pub episodes: Vec<EpisodeRecord>,
+    /// The pooled row.
+    pub metrics: CellMetrics,
+}
+
+/// Observes every step of an episode (for recordings); `episode` is the index in its cell.
+pub trait StepObserver {
+    /// Called after each step with the env in its post-step state.
+    fn on_step(&mut self, env: &CrowdEnv, command: [f64; 5], step: &Step);
+}
+
+impl StepObserver for () {
+    fn on_step(&mut self, _: &CrowdEnv, _: [f64; 5], _: &Step) {}
+}
+
+/// Runs `episodes` consecutive episodes of `spec` in `env` (already seeded), calling
+/// `observer(episode)` for the episodes it wants to watch.
+pub fn run_episodes(
+    spec: &dyn PolicySpec,
+    env: &mut CrowdEnv,
+    episodes: usize,
+    mut observer: impl FnMut(usize) -> Option<Box<dyn StepObserver>>,
+    progress: &(dyn Fn() + Sync),
+) -> Vec<EpisodeRecord> {
+    let mut policy = spec.build();
+    let mut out = Vec::with_capacity(episodes);
+    for e in 0..episodes {
+        let mut obs = env.reset(None);
+        policy.reset();
+        let mut watch = observer(e);
+        let s = env.snapshot();
+        let mut rec = EpisodeRecorder::new(e, s.robot_pos, s.goal);
+        loop {
+            let cmd = policy.act(env, &obs);
+            let step = cmd.apply(env);
+            let robot = env.snapshot().robot_pos;
+            rec.record(cmd.as_f64(), &step, robot);
+            if let Some(w) = watch.as_mut() {
+                w.on_step(env, cmd.as_f64(), &step);
+            }
+            obs = step.obs;
+            if step.done() {
+                break;
+            }
+        }
+        out.push(rec.finish());
+        progress();
+    }
+    out
+}
+
+/// Runs one cell.
+///
+/// # Errors
+/// The environment rejects the density.
+pub fn run_cell(
+    spec: &dyn PolicySpec,
+    cfg: &SweepConfig,
+    density: usize,
+    seed: u64,
+    progress: &(dyn Fn() + Sync),
+) -> Result<CellResult, EvalError> {
+    let mut env = CrowdEnv::new(cfg.env_config(density), seed)
+        .map_err(|source| EvalError::Env { density, source })?;
+    let episodes = run_episodes(spec, &mut env, cfg.episodes, |_| None, progress);
+    Ok(CellResult {
+        agent: spec.name().to_string(),
+        density,
+        seed,
+        metrics: CellMetrics::from_episodes(&episodes),
+        episodes,
+    })
+}
+
+/// Runs every cell in parallel; the result order (policy, density, seed as given) and every
+/// number are independent of the thread count. `progress` is called once per episode.
+///
+/// # Errors
+/// Invalid sweep, or no policies.
+pub fn run_sweep(
+    specs: &[Box<dyn PolicySpec>],
+    cfg: &SweepConfig,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<CellResult>, EvalError> {
+    if specs.is_empty() {
+        return Err(EvalError::NoPolicies);
+    }
+    cfg.validate()?;
+    let cells: Vec<(usize, usize, u64)> = (0..specs.len())
+        .flat_map(|p| {
+            cfg.densities
+                .iter()
+                .flat_map(move |&n| cfg.seeds.iter().map(move |&s| (p, n, s)))
+        })
+        .collect();
+    cells
+        .par_iter()
+        .map(|&(p, n, s)| run_cell(specs[p].as_ref(), cfg, n, s, progress))
+        .collect()
+}

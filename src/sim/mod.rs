@@ -1,0 +1,178 @@
+//! The ECS crowd world: one `bevy_ecs::World` per environment, stepped by one [`Schedule`].
+//!
+//! Knows nothing of observations, rewards or learning. One step runs, in order (SPEC §10.3,
+//! Appendix A):
+//! 1. [`SimSystems::Steer`]: pedestrian steering on the pre-step state (SFM, SPEC §3, or the
+//!    ORCA option);
+//! 2. [`SimSystems::Act`]: the robot's command becomes its native action;
+//! 3. [`SimSystems::Forces`]: action forces, then soft contact forces (SPEC §1.2);
+//! 4. [`SimSystems::Integrate`]: explicit Euler, position first;
+//! 5. [`SimSystems::Boundaries`]: NaN guard, then the ±2 clamp of active agents (SPEC §1.3);
+//! 6. [`SimSystems::Contact`]: robot–pedestrian contacts via parry2d;
+//! 7. [`SimSystems::Bookkeeping`]: step count, termination flags, the post-step snapshot.
+
+pub mod components;
+pub mod contact;
+pub mod math;
+pub mod physics;
+pub mod resources;
+pub mod rng;
+pub mod scenarios;
+pub mod steering;
+mod world;
+
+pub use world::{SimEntities, WorldState, apply_layout, read_state, spawn_crowd, write_state};
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings};
+use components::{Active, Position, Robot, Velocity};
+use resources::{ContactReport, CrowdSnapshot, EpisodeParams, EpisodeStatus, SimClock};
+
+/// The stages of one step, chained in this order by [`build_step_schedule`].
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SimSystems {
+    /// Pedestrian steering.
+    Steer,
+    /// Robot command.
+    Act,
+    /// Action and contact forces.
+    Forces,
+    /// Euler integration.
+    Integrate,
+    /// NaN guard and clamp.
+    Boundaries,
+    /// Contact detection.
+    Contact,
+    /// Clock, flags, snapshot.
+    Bookkeeping,
+}
+
+/// Build settings shared by every throng schedule: ambiguities are errors, so the order is
+/// fully determined (results must not depend on system order or threads).
+pub fn strict_build_settings() -> ScheduleBuildSettings {
+    ScheduleBuildSettings {
+        ambiguity_detection: LogLevel::Error,
+        ..Default::default()
+    }
+}
+
+/// The schedule of one simulation step. Later layers add their systems after
+/// [`SimSystems::Bookkeeping`].
+pub fn build_step_schedule() -> Schedule {
+    let mut schedule = Schedule::default();
+    schedule.set_build_settings(strict_build_settings());
+    schedule.configure_sets(
+        (
+            SimSystems::Steer,
+            SimSystems::Act,
+            SimSystems::Forces,
+            SimSystems::Integrate,
+            SimSystems::Boundaries,
+            SimSystems::Contact,
+            SimSystems::Bookkeeping,
+        )
+            .chain(),
+    );
+    schedule.add_systems((
+        (
+            steering::steer_pedestrians_sfm.run_if(resource_equals(steering::PedestrianModel::Sfm)),
+            steering::steer_pedestrians_orca
+                .run_if(resource_equals(steering::PedestrianModel::Orca)),
+        )
+            .chain()
+            .in_set(SimSystems::Steer),
+        physics::apply_robot_command.in_set(SimSystems::Act),
+        (physics::apply_action_forces, physics::apply_soft_contacts)
+            .chain()
+            .in_set(SimSystems::Forces),
+        physics::integrate_motion.in_set(SimSystems::Integrate),
+        (physics::guard_non_finite, physics::clamp_to_arena)
+            .chain()
+            .in_set(SimSystems::Boundaries),
+        contact::detect_collisions.in_set(SimSystems::Contact),
+        (advance_clock, update_episode_status, snapshot_crowd)
+            .chain()
+            .in_set(SimSystems::Bookkeeping),
+    ));
+    schedule
+}
+
+/// The schedule that only refreshes the snapshot (after a reset): contacts and snapshot.
+pub fn build_observe_schedule() -> Schedule {
+    let mut schedule = Schedule::default();
+    schedule.set_build_settings(strict_build_settings());
+    schedule.configure_sets((SimSystems::Contact, SimSystems::Bookkeeping).chain());
+    schedule.add_systems((
+        contact::detect_collisions.in_set(SimSystems::Contact),
+        snapshot_crowd.in_set(SimSystems::Bookkeeping),
+    ));
+    schedule
+}
+
+/// Counts the step.
+pub fn advance_clock(mut clock: ResMut<SimClock>) {
+    clock.step += 1;
+}
+
+/// Termination, truncation and freezing on the post-step state (SPEC §5):
+/// ```text
+/// terminated = |p − g| < 0.2;   truncated = t ≥ 100 ∧ ¬terminated;   freezing = |v| < 0.05 ∧ |p − g| > 0.2
+/// ```
+pub fn update_episode_status(
+    params: Res<EpisodeParams>,
+    clock: Res<SimClock>,
+    robot: Query<(&Position, &Velocity, &components::Goal), With<Robot>>,
+    goals: Query<&Position, Without<Robot>>,
+    mut status: ResMut<EpisodeStatus>,
+) {
+    let Ok((pos, vel, goal)) = robot.single() else {
+        return;
+    };
+    let goal = goals.get(goal.0).map(|g| g.0).unwrap_or(pos.0);
+    let dist = math::norm_f32(goal - pos.0);
+    let terminated = dist < params.goal_tolerance;
+    *status = EpisodeStatus {
+        terminated,
+        truncated: clock.step >= params.max_steps && !terminated,
+        dist_to_goal: dist,
+        freezing: math::norm_f32(vel.0) < params.freeze_speed && dist > params.goal_tolerance,
+    };
+}
+
+/// Copies the post-step state that observation and reward read into [`CrowdSnapshot`].
+pub fn snapshot_crowd(
+    robot: Query<(&Position, &Velocity, &components::Goal), With<Robot>>,
+    peds: Query<(&components::Pedestrian, &Position, &Velocity, Has<Active>)>,
+    goals: Query<&Position, (With<components::GoalPoint>, Without<Robot>)>,
+    mut snap: ResMut<CrowdSnapshot>,
+) {
+    let snap = &mut *snap;
+    if let Ok((pos, vel, goal)) = robot.single() {
+        snap.robot_pos = pos.0;
+        snap.robot_vel = vel.0;
+        snap.goal = goals.get(goal.0).map(|g| g.0).unwrap_or(pos.0);
+    }
+    let n = peds.iter().len();
+    snap.ped_pos.resize(n, glam::Vec2::ZERO);
+    snap.ped_vel.resize(n, glam::Vec2::ZERO);
+    snap.ped_active.resize(n, false);
+    for (ped, pos, vel, active) in &peds {
+        snap.ped_pos[ped.slot] = pos.0;
+        snap.ped_vel[ped.slot] = vel.0;
+        snap.ped_active[ped.slot] = active;
+    }
+}
+
+/// Inserts the resources a crowd world needs, with reference defaults.
+pub fn insert_default_resources(world: &mut World) {
+    world.insert_resource(resources::WorldParams::default());
+    world.insert_resource(EpisodeParams::default());
+    world.insert_resource(steering::SfmParams::default());
+    world.insert_resource(steering::OrcaParams::default());
+    world.insert_resource(steering::PedestrianModel::default());
+    world.insert_resource(resources::RobotCommand::default());
+    world.insert_resource(SimClock::default());
+    world.insert_resource(ContactReport::default());
+    world.insert_resource(EpisodeStatus::default());
+    world.insert_resource(CrowdSnapshot::default());
+}

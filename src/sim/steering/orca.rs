@@ -1,0 +1,453 @@
+//! Optimal reciprocal collision avoidance (Van den Berg et al. 2011) with RVO2's semantics: the
+//! same f32 arithmetic, neighbour order and linear programs as `RVO::Agent::computeNewVelocity`
+//! (RVO2 2.0, as wrapped by Python-RVO2), so the ORCA robot baseline replays the authors' runs.
+//!
+//! Used by the ORCA robot (SPEC §11.1, a fresh one-step simulator every step) and, as a named
+//! option, by pedestrians ([`PedestrianModel::Orca`], CrowdNav-style crowds).
+
+use crate::sim::components::{
+    Active, AgentIndex, Goal, NativeAction, Pedestrian, Position, Velocity,
+};
+use bevy_ecs::prelude::*;
+use glam::{DVec2, Vec2};
+
+/// RVO2's `RVO_EPSILON`.
+pub const RVO_EPSILON: f32 = 0.00001;
+
+/// ORCA settings (SPEC §11.1 values as defaults).
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct OrcaParams {
+    /// Simulator time step, s.
+    pub time_step: f32,
+    /// Neighbour search radius, m.
+    pub neighbor_dist: f32,
+    /// Most neighbours considered.
+    pub max_neighbors: usize,
+    /// Time horizon τ for agents, s.
+    pub time_horizon: f32,
+    /// Agent radius, m.
+    pub radius: f32,
+    /// Maximum speed, m/s.
+    pub max_speed: f32,
+    /// Velocity → native force gain (the ORCA policy's `2.0·(v_orca − v)`).
+    pub force_gain: f64,
+    /// Preferred speed of ORCA pedestrians, m/s (the SFM's desired speed by default).
+    pub ped_pref_speed: f32,
+}
+
+impl Default for OrcaParams {
+    fn default() -> Self {
+        Self {
+            time_step: 0.1,
+            neighbor_dist: 5.0,
+            max_neighbors: 20,
+            time_horizon: 3.0,
+            radius: 0.15,
+            max_speed: 1.0,
+            force_gain: 2.0,
+            ped_pref_speed: 0.5,
+        }
+    }
+}
+
+/// One agent in an ORCA solve.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OrcaAgent {
+    /// Position, m.
+    pub pos: Vec2,
+    /// Current velocity, m/s.
+    pub vel: Vec2,
+    /// Preferred velocity, m/s.
+    pub pref_vel: Vec2,
+}
+
+/// A half-plane constraint of velocity space: the permitted side is left of `direction`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Line {
+    /// A point on the boundary.
+    pub point: Vec2,
+    /// Unit direction of the boundary.
+    pub direction: Vec2,
+}
+
+fn det(a: Vec2, b: Vec2) -> f32 {
+    a.x * b.y - a.y * b.x
+}
+
+fn dot(a: Vec2, b: Vec2) -> f32 {
+    a.x * b.x + a.y * b.y
+}
+
+fn abs_sq(a: Vec2) -> f32 {
+    dot(a, a)
+}
+
+fn normalize(a: Vec2) -> Vec2 {
+    a / abs_sq(a).sqrt()
+}
+
+/// Neighbours of agent `i` as RVO2's kd-tree query returns them: the `max` nearest with
+/// `|p_j − p_i|² < range²`, ascending by squared distance (ties in index order).
+pub fn agent_neighbors(i: usize, agents: &[OrcaAgent], range: f32, max: usize) -> Vec<usize> {
+    let mut range_sq = range * range;
+    let mut out: Vec<(f32, usize)> = Vec::with_capacity(max.min(agents.len()));
+    for (j, other) in agents.iter().enumerate() {
+        if j == i || max == 0 {
+            continue;
+        }
+        let dist_sq = abs_sq(agents[i].pos - other.pos);
+        if dist_sq < range_sq {
+            if out.len() < max {
+                out.push((dist_sq, j));
+            }
+            let mut k = out.len() - 1;
+            while k != 0 && dist_sq < out[k - 1].0 {
+                out[k] = out[k - 1];
+                k -= 1;
+            }
+            out[k] = (dist_sq, j);
+            if out.len() == max {
+                range_sq = out[max - 1].0;
+            }
+        }
+    }
+    out.into_iter().map(|(_, j)| j).collect()
+}
+
+/// The ORCA half-plane of agent `me` induced by `other` (RVO2 `computeNewVelocity`, agent part):
+/// outside the combined disc, the velocity obstacle truncated at τ is projected on its cut-off
+/// circle or its legs; inside, on the cut-off circle of one time step. Responsibility is shared
+/// half-and-half: `point = v + u/2`.
+pub fn orca_line(me: &OrcaAgent, other: &OrcaAgent, radius: f32, p: &OrcaParams) -> Line {
+    let inv_time_horizon = 1.0 / p.time_horizon;
+    let relative_position = other.pos - me.pos;
+    let relative_velocity = me.vel - other.vel;
+    let dist_sq = abs_sq(relative_position);
+    let combined_radius = radius + radius;
+    let combined_radius_sq = combined_radius * combined_radius;
+    let direction;
+    let u;
+    if dist_sq > combined_radius_sq {
+        let w = relative_velocity - inv_time_horizon * relative_position;
+        let w_length_sq = abs_sq(w);
+        let dot_product1 = dot(w, relative_position);
+        if dot_product1 < 0.0 && dot_product1 * dot_product1 > combined_radius_sq * w_length_sq {
+            let w_length = w_length_sq.sqrt();
+            let unit_w = w / w_length;
+            direction = Vec2::new(unit_w.y, -unit_w.x);
+            u = (combined_radius * inv_time_horizon - w_length) * unit_w;
+        } else {
+            let leg = (dist_sq - combined_radius_sq).sqrt();
+            let rp = relative_position;
+            direction = if det(rp, w) > 0.0 {
+                Vec2::new(
+                    rp.x * leg - rp.y * combined_radius,
+                    rp.x * combined_radius + rp.y * leg,
+                ) / dist_sq
+            } else {
+                -Vec2::new(
+                    rp.x * leg + rp.y * combined_radius,
+                    -rp.x * combined_radius + rp.y * leg,
+                ) / dist_sq
+            };
+            let dot_product2 = dot(relative_velocity, direction);
+            u = dot_product2 * direction - relative_velocity;
+        }
+    } else {
+        let inv_time_step = 1.0 / p.time_step;
+        let w = relative_velocity - inv_time_step * relative_position;
+        let w_length = abs_sq(w).sqrt();
+        let unit_w = w / w_length;
+        direction = Vec2::new(unit_w.y, -unit_w.x);
+        u = (combined_radius * inv_time_step - w_length) * unit_w;
+    }
+    Line {
+        point: me.vel + 0.5 * u,
+        direction,
+    }
+}
+
+/// RVO2 `linearProgram1`: optimum on line `line_no` subject to lines `0..line_no` and the speed
+/// disc; `false` if infeasible.
+fn linear_program1(
+    lines: &[Line],
+    line_no: usize,
+    radius: f32,
+    opt: Vec2,
+    direction_opt: bool,
+    result: &mut Vec2,
+) -> bool {
+    let l = lines[line_no];
+    let dot_product = dot(l.point, l.direction);
+    let discriminant = dot_product * dot_product + radius * radius - abs_sq(l.point);
+    if discriminant < 0.0 {
+        return false;
+    }
+    let sqrt_discriminant = discriminant.sqrt();
+    let mut t_left = -dot_product - sqrt_discriminant;
+    let mut t_right = -dot_product + sqrt_discriminant;
+    for other in &lines[..line_no] {
+        let denominator = det(l.direction, other.direction);
+        let numerator = det(other.direction, l.point - other.point);
+        if denominator.abs() <= RVO_EPSILON {
+            if numerator < 0.0 {
+                return false;
+            }
+            continue;
+        }
+        let t = numerator / denominator;
+        if denominator >= 0.0 {
+            t_right = t_right.min(t);
+        } else {
+            t_left = t_left.max(t);
+        }
+        if t_left > t_right {
+            return false;
+        }
+    }
+    *result = if direction_opt {
+        if dot(opt, l.direction) > 0.0 {
+            l.point + t_right * l.direction
+        } else {
+            l.point + t_left * l.direction
+        }
+    } else {
+        let t = dot(l.direction, opt - l.point);
+        if t < t_left {
+            l.point + t_left * l.direction
+        } else if t > t_right {
+            l.point + t_right * l.direction
+        } else {
+            l.point + t * l.direction
+        }
+    };
+    true
+}
+
+/// RVO2 `linearProgram2`: the velocity closest to `opt` (or furthest along it when
+/// `direction_opt`) inside the speed disc and all half-planes. Returns the index of the first
+/// line that failed, or `lines.len()`.
+fn linear_program2(
+    lines: &[Line],
+    radius: f32,
+    opt: Vec2,
+    direction_opt: bool,
+    result: &mut Vec2,
+) -> usize {
+    *result = if direction_opt {
+        opt * radius
+    } else if abs_sq(opt) > radius * radius {
+        normalize(opt) * radius
+    } else {
+        opt
+    };
+    for i in 0..lines.len() {
+        if det(lines[i].direction, lines[i].point - *result) > 0.0 {
+            let temp = *result;
+            if !linear_program1(lines, i, radius, opt, direction_opt, result) {
+                *result = temp;
+                return i;
+            }
+        }
+    }
+    lines.len()
+}
+
+/// RVO2 `linearProgram3`: when infeasible, minimise the largest penetration of the remaining
+/// half-planes (no obstacle lines here).
+fn linear_program3(lines: &[Line], begin_line: usize, radius: f32, result: &mut Vec2) {
+    let mut distance = 0.0f32;
+    for i in begin_line..lines.len() {
+        if det(lines[i].direction, lines[i].point - *result) > distance {
+            let mut proj_lines: Vec<Line> = Vec::with_capacity(i);
+            for j in 0..i {
+                let determinant = det(lines[i].direction, lines[j].direction);
+                let point = if determinant.abs() <= RVO_EPSILON {
+                    if dot(lines[i].direction, lines[j].direction) > 0.0 {
+                        continue;
+                    }
+                    0.5 * (lines[i].point + lines[j].point)
+                } else {
+                    lines[i].point
+                        + (det(lines[j].direction, lines[i].point - lines[j].point) / determinant)
+                            * lines[i].direction
+                };
+                proj_lines.push(Line {
+                    point,
+                    direction: normalize(lines[j].direction - lines[i].direction),
+                });
+            }
+            let temp = *result;
+            let opt = Vec2::new(-lines[i].direction.y, lines[i].direction.x);
+            if linear_program2(&proj_lines, radius, opt, true, result) < proj_lines.len() {
+                *result = temp;
+            }
+            distance = det(lines[i].direction, lines[i].point - *result);
+        }
+    }
+}
+
+/// ORCA's new velocity for agent `i` (RVO2 `computeNeighbors` + `computeNewVelocity`): the
+/// velocity closest to its preferred one inside every neighbour's half-plane and the speed disc.
+pub fn orca_velocity(i: usize, agents: &[OrcaAgent], p: &OrcaParams) -> Vec2 {
+    let lines: Vec<Line> = agent_neighbors(i, agents, p.neighbor_dist, p.max_neighbors)
+        .into_iter()
+        .map(|j| orca_line(&agents[i], &agents[j], p.radius, p))
+        .collect();
+    let mut result = Vec2::ZERO;
+    let fail = linear_program2(&lines, p.max_speed, agents[i].pref_vel, false, &mut result);
+    if fail < lines.len() {
+        linear_program3(&lines, fail, p.max_speed, &mut result);
+    }
+    result
+}
+
+/// The ORCA policy's velocity → native-action conversion (SPEC §11.1):
+/// ```text
+/// f = gain·(v_orca − v),  f ← f/|f| if |f| > 1,  n = [0, max(0, −fx), max(0, fx), max(0, −fy), max(0, fy)]
+/// ```
+/// in f64 from the f32 velocities.
+pub fn velocity_to_native_action(v_orca: Vec2, v: Vec2, gain: f64) -> [f64; 5] {
+    let mut f: DVec2 = gain * (v_orca.as_dvec2() - v.as_dvec2());
+    let norm = f.length();
+    if norm > 1.0 {
+        f /= norm;
+    }
+    [
+        0.0,
+        (-f.x).max(0.0),
+        f.x.max(0.0),
+        (-f.y).max(0.0),
+        f.y.max(0.0),
+    ]
+    .map(|c| c.clamp(0.0, 1.0))
+}
+
+/// Which model steers the pedestrians.
+#[derive(
+    Resource, Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum PedestrianModel {
+    /// The reference social force model (SPEC §3).
+    #[default]
+    Sfm,
+    /// ORCA pedestrians heading to their goals at `ped_pref_speed` (CrowdNav-style), reacting to
+    /// the robot and to each other; their ORCA velocity becomes a force as the ORCA robot's does.
+    Orca,
+}
+
+impl std::str::FromStr for PedestrianModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "sfm" => Ok(Self::Sfm),
+            "orca" => Ok(Self::Orca),
+            other => Err(format!(
+                "unknown pedestrian model '{other}'; use 'sfm' or 'orca'"
+            )),
+        }
+    }
+}
+
+/// Sets every active pedestrian's native action from an ORCA solve over the robot and the
+/// active pedestrians (the option [`PedestrianModel::Orca`]).
+pub fn steer_pedestrians_orca(
+    params: Res<OrcaParams>,
+    agents: Query<(&AgentIndex, &Position, &Velocity, &Goal, Has<Active>)>,
+    goals: Query<&Position>,
+    mut peds: Query<(&AgentIndex, &mut NativeAction, Has<Active>), With<Pedestrian>>,
+    mut scratch: Local<Vec<(usize, OrcaAgent)>>,
+) {
+    scratch.clear();
+    for (idx, pos, vel, goal, active) in &agents {
+        if !active {
+            continue;
+        }
+        let g = goals.get(goal.0).map(|g| g.0).unwrap_or(pos.0);
+        let to_goal = g - pos.0;
+        let d = to_goal.length();
+        let pref = if d > 1e-5 {
+            to_goal / d * params.ped_pref_speed.min(d / params.time_step)
+        } else {
+            Vec2::ZERO
+        };
+        scratch.push((
+            idx.0,
+            OrcaAgent {
+                pos: pos.0,
+                vel: vel.0,
+                pref_vel: pref,
+            },
+        ));
+    }
+    scratch.sort_by_key(|(i, _)| *i);
+    let solve: Vec<OrcaAgent> = scratch.iter().map(|(_, a)| *a).collect();
+    for (idx, mut action, active) in &mut peds {
+        action.0 = match (active, scratch.iter().position(|(i, _)| *i == idx.0)) {
+            (true, Some(k)) => {
+                let v = orca_velocity(k, &solve, &params);
+                velocity_to_native_action(v, solve[k].vel, params.force_gain).map(|c| c as f32)
+            }
+            _ => [0.0; 5],
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn agent(x: f32, y: f32, vx: f32, vy: f32, px: f32, py: f32) -> OrcaAgent {
+        OrcaAgent {
+            pos: Vec2::new(x, y),
+            vel: Vec2::new(vx, vy),
+            pref_vel: Vec2::new(px, py),
+        }
+    }
+
+    #[test]
+    fn lone_agent_takes_its_preferred_velocity_capped_at_max_speed() {
+        let p = OrcaParams::default();
+        assert_eq!(
+            orca_velocity(0, &[agent(0., 0., 0., 0., 0.6, 0.0)], &p),
+            Vec2::new(0.6, 0.0)
+        );
+        let v = orca_velocity(0, &[agent(0., 0., 0., 0., 3.0, 4.0)], &p);
+        assert!((v - Vec2::new(0.6, 0.8)).length() < 1e-6);
+    }
+
+    #[test]
+    fn head_on_agents_swerve_to_the_same_side_and_slow() {
+        let p = OrcaParams::default();
+        let a = [
+            agent(-1., 0., 1., 0., 1., 0.),
+            agent(1., 0., -1., 0., -1., 0.),
+        ];
+        let v0 = orca_velocity(0, &a, &p);
+        let v1 = orca_velocity(1, &a, &p);
+        assert!(v0.x < 1.0 && v0.y.abs() > 0.01, "{v0}");
+        // reciprocity: mirror-image answers
+        assert!((v0 + v1).length() < 1e-5, "{v0} {v1}");
+    }
+
+    #[test]
+    fn neighbours_are_the_nearest_sorted_within_range() {
+        let a: Vec<OrcaAgent> = [3.0f32, 0.5, 6.0, 1.0, 2.0]
+            .iter()
+            .map(|&x| agent(x, 0., 0., 0., 0., 0.))
+            .collect();
+        let mut with_origin = vec![agent(0., 0., 0., 0., 0., 0.)];
+        with_origin.extend(a);
+        assert_eq!(agent_neighbors(0, &with_origin, 5.0, 20), vec![2, 4, 5, 1]);
+        assert_eq!(agent_neighbors(0, &with_origin, 5.0, 2), vec![2, 4]);
+    }
+
+    #[test]
+    fn conversion_matches_the_policy_rule() {
+        let n = velocity_to_native_action(Vec2::new(1.0, 0.0), Vec2::new(0.8, 0.0), 2.0);
+        assert!((n[2] - 0.4).abs() < 1e-7 && n[1] == 0.0);
+        let n = velocity_to_native_action(Vec2::new(-1.0, 0.0), Vec2::new(1.0, 0.0), 2.0);
+        assert_eq!(n, [0.0, 1.0, 0.0, 0.0, 0.0]);
+    }
+}
