@@ -49,3 +49,134 @@ fn bench_json_has_the_tracked_keys() {
     );
     assert!(v["env_steps_per_s"]["vec4"]["11"].as_f64().unwrap() > 0.0);
 }
+
+fn assert_one_line_error(args: &[&str], needle: &str) {
+    let (ok, out, err) = throng(args);
+    assert!(!ok, "{args:?} should fail; stdout: {out}");
+    assert_eq!(
+        err.trim().lines().count(),
+        1,
+        "{args:?}: one line expected, got: {err}"
+    );
+    assert!(err.contains(needle), "{args:?}: '{needle}' not in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn eval_rejects_bad_input_before_any_work() {
+    let tmp = std::env::temp_dir().join(format!("throng-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let out = tmp.join("out");
+    let out = out.to_str().unwrap();
+    assert_one_line_error(
+        &["eval", "--policy", "dwa", "--out", out],
+        "unknown policy 'dwa'; use orca or sfm",
+    );
+    assert_one_line_error(
+        &["eval", "--policy", "orca", "--densities", "", "--out", out],
+        "the density list is empty",
+    );
+    assert_one_line_error(
+        &[
+            "eval",
+            "--policy",
+            "orca",
+            "--densities",
+            "11,25",
+            "--out",
+            out,
+        ],
+        "density 25: 25 pedestrians exceed the observation's 24 slots",
+    );
+    assert_one_line_error(
+        &[
+            "eval",
+            "--policy",
+            "orca",
+            "--densities",
+            "11,x",
+            "--out",
+            out,
+        ],
+        "--densities: 'x' is not",
+    );
+    assert_one_line_error(
+        &[
+            "eval",
+            "--policy",
+            "orca",
+            "--scenario",
+            "crossing",
+            "--out",
+            out,
+        ],
+        "unknown scenario 'crossing'",
+    );
+    assert_one_line_error(&["eval", "--out", out], "--policy");
+    // nothing was written for any of them
+    assert!(!std::path::Path::new(out).join("per_seed.csv").exists());
+    let file = tmp.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let under_file = file.join("results");
+    assert_one_line_error(
+        &[
+            "eval",
+            "--policy",
+            "orca",
+            "--out",
+            under_file.to_str().unwrap(),
+        ],
+        "choose another --out",
+    );
+}
+
+#[test]
+fn eval_writes_the_authors_schema_and_the_reports() {
+    let out = std::env::temp_dir().join(format!("throng-eval-{}", std::process::id()));
+    let (ok, stdout, err) = throng(&[
+        "eval",
+        "--policy",
+        "orca",
+        "--policy",
+        "sfm",
+        "--name",
+        "ORCA_test",
+        "--densities",
+        "11,21",
+        "--seeds",
+        "42",
+        "--episodes",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("| ORCA_test |"), "{stdout}");
+    let per_seed = std::fs::read_to_string(out.join("per_seed.csv")).unwrap();
+    let mut lines = per_seed.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "agent,density,scenario,seed,success_rate,safe_success_rate,collision_per_episode,avg_episode_length,avg_jerk,avg_min_dist,freezing_rate,num_episodes"
+    );
+    assert_eq!(per_seed.lines().count(), 1 + 2 * 2);
+    assert!(per_seed.contains("ORCA_test,21,random,42,") && per_seed.contains("SFM,11,random,42,"));
+    let episodes = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
+    assert_eq!(episodes.lines().count(), 1 + 2 * 2 * 5);
+    for f in [
+        "summary.md",
+        "safe_success.png",
+        "safe_success.svg",
+        "collisions_freezing.png",
+        "outcomes.svg",
+    ] {
+        assert!(std::fs::metadata(out.join(f)).unwrap().len() > 100, "{f}");
+    }
+    // no temporary files left behind
+    assert!(
+        std::fs::read_dir(&out).unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with(".tmp"))
+    );
+}

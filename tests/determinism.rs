@@ -64,3 +64,32 @@ fn eval_env_layouts_repeat_for_a_seed() {
     assert_eq!(first, b.reset(Some(123)));
     assert_ne!(first, a.reset(None));
 }
+
+#[test]
+fn eval_sweep_is_independent_of_thread_count() {
+    use throng::eval::{Baseline, BaselineSpec, PolicySpec, SweepConfig, run_sweep};
+    let cfg = SweepConfig {
+        densities: vec![13, 21],
+        seeds: vec![9, 42],
+        episodes: 10,
+        ..SweepConfig::default()
+    };
+    let sweep = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let specs: Vec<Box<dyn PolicySpec>> = vec![
+                Box::new(BaselineSpec::new(Baseline::Orca)),
+                Box::new(BaselineSpec::new(Baseline::Sfm)),
+            ];
+            run_sweep(&specs, &cfg, &|| {})
+                .unwrap()
+                .into_iter()
+                .map(|c| (c.agent, c.density, c.seed, c.episodes))
+                .collect::<Vec<_>>()
+        })
+    };
+    assert_eq!(sweep(1), sweep(3));
+}

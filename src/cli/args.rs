@@ -14,8 +14,42 @@ pub struct Cli {
 /// Subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// Evaluate policies over a density sweep with the paper's protocol and metrics.
+    Eval(EvalArgs),
     /// Measure throughput (env-steps/s).
     Bench(BenchArgs),
+}
+
+/// `throng eval`.
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// Policy to evaluate (repeatable): `orca`, `sfm`.
+    #[arg(long = "policy", required = true)]
+    pub policies: Vec<String>,
+    /// CSV agent name for the policy at the same position (repeatable; defaults: ORCA, SFM, …).
+    #[arg(long = "name")]
+    pub names: Vec<String>,
+    /// Pedestrian counts, comma-separated.
+    #[arg(long, default_value = "11,13,15,17,19,21")]
+    pub densities: String,
+    /// Layout seeds, comma-separated (the reference RNG seeded per seed, SPEC §12.1).
+    #[arg(long, default_value = "9,10,42,123,456")]
+    pub seeds: String,
+    /// Episodes per (density, seed).
+    #[arg(long, default_value_t = 100)]
+    pub episodes: usize,
+    /// Scenario: random, circle, corridor, intersection.
+    #[arg(long, default_value = "random")]
+    pub scenario: String,
+    /// Filled observation slots (K-cap ablation: 24 = no cap).
+    #[arg(long, default_value_t = 16)]
+    pub k_cap: usize,
+    /// Fill slots in spawn order instead of by distance (sort ablation).
+    #[arg(long)]
+    pub no_sort: bool,
+    /// Output folder (default: results/<policy names>).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
 }
 
 /// `throng bench`.
@@ -43,4 +77,6 @@ pub struct BenchArgs {
 pub enum BenchTarget {
     /// The environment: one thread, then a VecEnv on all cores.
     Env,
+    /// One policy's full paper sweep (6 densities × 5 seeds × 100 episodes) for ORCA and SFM.
+    Eval,
 }

@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     match args.target {
         BenchTarget::Env => bench_env(&args),
+        BenchTarget::Eval => bench_eval(&args),
     }
 }
 
@@ -55,6 +56,9 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
     if args.n_envs == 0 {
         bail!("--n-envs must be at least 1");
     }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .build()
+        .context("cannot start the thread pool")?;
     let mut single = BTreeMap::new();
     let mut vec = BTreeMap::new();
     for &n in &args.densities {
@@ -75,18 +79,22 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
         let mut venv = VecEnv::new(vec![cfg; args.n_envs], 42)?;
         venv.reset();
         let mut batch = vec![[0.0f32; 5]; args.n_envs];
-        let sps = measure(args.seconds, || {
-            for _ in 0..16 {
-                for a in batch.iter_mut() {
-                    *a = actions.next();
+        // NOTE: stepping from inside the pool keeps the caller a worker: no cross-thread
+        // wake-up per VecEnv step (which costs more than a 4-env step).
+        let sps = pool.install(|| {
+            measure(args.seconds, || {
+                for _ in 0..16 {
+                    for a in batch.iter_mut() {
+                        *a = actions.next();
+                    }
+                    venv.step(&batch);
                 }
-                venv.step(&batch);
-            }
-            16 * args.n_envs as u64
+                16 * args.n_envs as u64
+            })
         });
         vec.insert(n.to_string(), sps);
     }
-    let threads = rayon::current_num_threads();
+    let threads = pool.current_num_threads();
     if args.json {
         let key = format!("vec{}", args.n_envs);
         let out = serde_json::json!({
@@ -106,6 +114,52 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
         );
         for (n, s) in &single {
             println!("{n:>4} {s:>14.0} {:>14.0}", vec[n]);
+        }
+    }
+    Ok(())
+}
+
+/// Seconds the reference needs for one policy's sweep (≈ 45 min at ≈ 40 env-steps/s).
+const REFERENCE_SWEEP_S: f64 = 45.0 * 60.0;
+
+fn bench_eval(args: &BenchArgs) -> anyhow::Result<()> {
+    use crate::eval::{Baseline, BaselineSpec, PolicySpec, SweepConfig, run_sweep};
+    let cfg = SweepConfig::default();
+    let mut rows = serde_json::Map::new();
+    for kind in [Baseline::Orca, Baseline::Sfm] {
+        let spec = BaselineSpec::new(kind);
+        let name = spec.name.clone();
+        let specs: Vec<Box<dyn PolicySpec>> = vec![Box::new(spec)];
+        let start = Instant::now();
+        let cells = run_sweep(&specs, &cfg, &|| {})?;
+        let secs = start.elapsed().as_secs_f64();
+        let steps: u64 = cells
+            .iter()
+            .flat_map(|c| &c.episodes)
+            .map(|e| e.steps as u64)
+            .sum();
+        rows.insert(
+            name,
+            serde_json::json!({"sweep_s": secs, "env_steps": steps, "env_steps_per_s": steps as f64 / secs}),
+        );
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({ "eval_sweep": rows, "threads": rayon::current_num_threads() })
+        );
+    } else {
+        println!(
+            "one policy's paper sweep (6 densities × 5 seeds × 100 episodes), {} threads",
+            rayon::current_num_threads()
+        );
+        for (name, r) in &rows {
+            let secs = r["sweep_s"].as_f64().unwrap_or(f64::NAN);
+            println!(
+                "{name:>6}: {secs:6.2} s, {:>9.0} env-steps/s ({:.0}× faster than the reference's ≈ 45 min)",
+                r["env_steps_per_s"].as_f64().unwrap_or(f64::NAN),
+                REFERENCE_SWEEP_S / secs
+            );
         }
     }
     Ok(())

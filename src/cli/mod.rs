@@ -2,8 +2,10 @@
 
 pub mod args;
 pub mod bench;
+pub mod eval;
 
 use clap::Parser;
+use clap::error::ErrorKind;
 
 /// Parses `std::env::args` and runs the subcommand.
 ///
@@ -12,12 +14,32 @@ use clap::Parser;
 pub fn run() -> anyhow::Result<()> {
     let cli = match args::Cli::try_parse() {
         Ok(cli) => cli,
+        Err(e)
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) =>
+        {
+            e.exit()
+        }
         Err(e) => {
-            // Help and version go to stdout with success; usage errors keep clap's format.
-            e.exit();
+            // One line, like every other error: clap's message up to its usage block.
+            let text = e.render().to_string();
+            let message: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.trim().is_empty())
+                .map(str::trim)
+                .collect();
+            anyhow::bail!(
+                "{}; see 'throng --help'",
+                message.join(" ").trim_start_matches("error: ")
+            );
         }
     };
     match cli.command {
+        args::Command::Eval(e) => eval::run(e),
         args::Command::Bench(b) => bench::run(b),
     }
 }

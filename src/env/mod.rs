@@ -12,5 +12,5 @@ pub use config::{EnvConfig, scenario_mix};
 pub use episode::{Outcome, Step, StepInfo};
 pub use error::EnvError;
 pub use experiment::{ConfigError, ExperimentConfig};
-pub use single::{CrowdEnv, EnvSystems, native_action, native_action_f64};
+pub use single::{CrowdEnv, EnvSystems, native_action};
 pub use vectorised::{VecEnv, VecStep};

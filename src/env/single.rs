@@ -29,11 +29,6 @@ pub fn native_action(a: &[f32; 5]) -> [f32; 5] {
     a.map(|x| ((x + 1.0) / 2.0).clamp(0.0, 1.0))
 }
 
-/// The same mapping in f64, for analytic baselines whose commands are f64 arrays.
-pub fn native_action_f64(a: &[f64; 5]) -> [f64; 5] {
-    a.map(|x| ((x + 1.0) / 2.0).clamp(0.0, 1.0))
-}
-
 /// A single crowd-navigation environment (SPEC §1–§8).
 pub struct CrowdEnv {
     world: World,
@@ -145,25 +140,14 @@ impl CrowdEnv {
         self.world.resource::<CurrentObservation>().0
     }
 
-    /// Steps with a policy action in [−1, 1]⁵ (f32, as a policy network's; values outside are
-    /// clipped by the native mapping). Does not auto-reset.
+    /// Steps with a policy action in [−1, 1]⁵ (f32, as the reference's policies send; values
+    /// outside are clipped by the native mapping). Does not auto-reset.
     pub fn step(&mut self, action: &[f32; 5]) -> Step {
         let native = native_action(action);
         let sensitivity = self.world.resource::<WorldParams>().sensitivity;
         self.step_command(RobotCommand {
             native,
             force: action_force(&native, sensitivity),
-        })
-    }
-
-    /// Steps with an f64 command in [−1, 1]⁵, as the reference's analytic baselines send
-    /// (`2n − 1` computed in f64): the native mapping and force stay in f64.
-    pub fn step_f64(&mut self, action: &[f64; 5]) -> Step {
-        let n = native_action_f64(action);
-        let sensitivity = self.world.resource::<WorldParams>().sensitivity;
-        self.step_command(RobotCommand {
-            native: n.map(|x| x as f32),
-            force: glam::DVec2::new(n[2] - n[1], n[4] - n[3]) * sensitivity,
         })
     }
 

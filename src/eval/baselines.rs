@@ -1,7 +1,7 @@
 //! Oracle robot baselines (SPEC §11.1–§11.2): ORCA with RVO2 semantics and the reference SFM.
-//! Both read privileged world state and send `2n − 1` for a native action n.
+//! Both read privileged world state and send `2n − 1` (f32) for a native action n.
 
-use super::policy::{Command, Policy, PolicySpec};
+use super::policy::{Policy, PolicySpec};
 use crate::env::CrowdEnv;
 use crate::obs::Observation;
 use crate::sim::steering::{
@@ -23,7 +23,7 @@ pub struct OrcaPolicy {
 }
 
 impl Policy for OrcaPolicy {
-    fn act(&mut self, env: &CrowdEnv, _obs: &Observation) -> Command {
+    fn act(&mut self, env: &CrowdEnv, _obs: &Observation) -> [f32; 5] {
         let s = env.snapshot();
         let to_goal = s.goal - s.robot_pos;
         let d = to_goal.length();
@@ -60,7 +60,8 @@ impl Policy for OrcaPolicy {
             orca_velocity(0, &agents, &self.params)
         };
         let n = velocity_to_native_action(v_orca, s.robot_vel, self.params.force_gain);
-        Command::F64(n.map(|x| 2.0 * x - 1.0))
+        // REFERENCE: 2n − 1 in f64, sent as an f32 array (the CSV rows match only this way).
+        n.map(|x| (2.0 * x - 1.0) as f32)
     }
 }
 
@@ -73,7 +74,7 @@ pub struct SfmPolicy {
 }
 
 impl Policy for SfmPolicy {
-    fn act(&mut self, env: &CrowdEnv, _obs: &Observation) -> Command {
+    fn act(&mut self, env: &CrowdEnv, _obs: &Observation) -> [f32; 5] {
         let s = env.snapshot();
         let mut agents = vec![SfmAgent {
             pos: s.robot_pos.as_dvec2(),
@@ -97,8 +98,7 @@ impl Policy for SfmPolicy {
         } else {
             social_force(0, &agents, &self.params)
         };
-        let n = force_to_native_action(force);
-        Command::F32(n.map(|x| 2.0 * x - 1.0))
+        force_to_native_action(force).map(|x| 2.0 * x - 1.0)
     }
 }
 

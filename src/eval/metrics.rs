@@ -8,8 +8,8 @@ use glam::Vec2;
 pub const PERSONAL_SPACE: f32 = 0.5;
 /// Sum of radii: centre distance at contact, m.
 pub const CONTACT_DISTANCE: f32 = 0.3;
-/// Simulation step, s.
-pub const DT: f64 = 0.1;
+/// Simulation steps per second (dt = 0.1 s); times are `steps / 10` so they print exactly.
+pub const STEPS_PER_SECOND: f64 = 10.0;
 
 /// Everything measured over one episode.
 #[derive(Clone, Debug, PartialEq)]
@@ -54,11 +54,12 @@ impl EpisodeRecord {
     }
     /// Time to goal, s (successes only).
     pub fn time_to_goal(&self) -> Option<f64> {
-        self.success().then(|| self.steps as f64 * DT)
+        self.success()
+            .then_some(self.steps as f64 / STEPS_PER_SECOND)
     }
     /// Time with a pedestrian inside the personal space, s.
     pub fn time_in_personal_space(&self) -> f64 {
-        self.personal_space_steps as f64 * DT
+        self.personal_space_steps as f64 / STEPS_PER_SECOND
     }
     /// Minimum surface clearance, m (negative while overlapping; +inf without pedestrians).
     pub fn min_clearance(&self) -> f64 {
@@ -66,7 +67,7 @@ impl EpisodeRecord {
     }
     /// Mean speed, m/s.
     pub fn avg_speed(&self) -> f64 {
-        self.path_length / (self.steps.max(1) as f64 * DT)
+        self.path_length / (self.steps.max(1) as f64 / STEPS_PER_SECOND)
     }
 }
 
@@ -101,7 +102,8 @@ impl EpisodeRecorder {
     }
 
     /// Adds a step: the action sent and what the env reported, with the robot's new position.
-    pub fn record(&mut self, action: [f64; 5], step: &Step, robot_pos: Vec2) {
+    pub fn record(&mut self, action: &[f32; 5], step: &Step, robot_pos: Vec2) {
+        let action = action.map(f64::from);
         let r = &mut self.rec;
         if let Some(prev) = self.last_action {
             // REFERENCE: mean over all 5 dims, including the unused a0 (SPEC §12.2).

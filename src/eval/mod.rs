@@ -4,6 +4,7 @@
 pub mod baselines;
 pub mod error;
 pub mod metrics;
+pub mod plots;
 pub mod policy;
 pub mod results_csv;
 pub mod sweep;
@@ -12,5 +13,5 @@ pub mod tables;
 pub use baselines::{Baseline, BaselineSpec, OrcaPolicy, SfmPolicy};
 pub use error::EvalError;
 pub use metrics::{CellMetrics, EpisodeRecord};
-pub use policy::{Command, Policy, PolicySpec};
+pub use policy::{Policy, PolicySpec};
 pub use sweep::{CellResult, SweepConfig, run_sweep};

@@ -61,7 +61,8 @@ fn tmp_path(path: &Path) -> PathBuf {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp{}", std::process::id()))
+    // NOTE: the extension stays last: the PNG encoder picks its format from it.
+    path.with_file_name(format!(".tmp{}-{name}", std::process::id()))
 }
 
 fn csv_err(path: &Path) -> impl Fn(csv::Error) -> EvalError + '_ {

@@ -92,11 +92,7 @@ pub struct CellResult {
 /// Observes every step of an episode (for recordings); `episode` is the index in its cell.
 pub trait StepObserver {
     /// Called after each step with the env in its post-step state.
-    fn on_step(&mut self, env: &CrowdEnv, command: [f64; 5], step: &Step);
-}
-
-impl StepObserver for () {
-    fn on_step(&mut self, _: &CrowdEnv, _: [f64; 5], _: &Step) {}
+    fn on_step(&mut self, env: &CrowdEnv, action: &[f32; 5], step: &Step);
 }
 
 /// Runs `episodes` consecutive episodes of `spec` in `env` (already seeded), calling
@@ -117,12 +113,12 @@ pub fn run_episodes(
         let s = env.snapshot();
         let mut rec = EpisodeRecorder::new(e, s.robot_pos, s.goal);
         loop {
-            let cmd = policy.act(env, &obs);
-            let step = cmd.apply(env);
+            let action = policy.act(env, &obs);
+            let step = env.step(&action);
             let robot = env.snapshot().robot_pos;
-            rec.record(cmd.as_f64(), &step, robot);
+            rec.record(&action, &step, robot);
             if let Some(w) = watch.as_mut() {
-                w.on_step(env, cmd.as_f64(), &step);
+                w.on_step(env, &action, &step);
             }
             obs = step.obs;
             if step.done() {

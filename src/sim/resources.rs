@@ -60,11 +60,8 @@ impl Default for EpisodeParams {
     }
 }
 
-/// The robot's command for the next step, set by the environment before the step runs.
-///
-/// The environment computes the action force itself because its width depends on the caller
-/// (SPEC §1.4): a policy network's f32 action gives f32 differences, an analytic baseline's f64
-/// command f64 ones.
+/// The robot's command for the next step, set by the environment before the step runs: its
+/// native action and the action force computed from it (SPEC §2).
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct RobotCommand {
     /// Native action in [0, 1]⁵ (for display; the force below is what moves the robot).

@@ -47,8 +47,8 @@ pub trait ScenarioRng {
 /// The stream of one environment: either mode, chosen at run time.
 #[derive(Clone, Debug)]
 pub enum EnvRng {
-    /// numpy-legacy MT19937.
-    Reference(NumpyLegacyRng),
+    /// numpy-legacy MT19937 (boxed: its state is 2.5 kB).
+    Reference(Box<NumpyLegacyRng>),
     /// Xoshiro256++.
     Fast(FastRng),
 }
@@ -58,7 +58,7 @@ impl EnvRng {
     /// which takes the low 32 bits as numpy would reject larger seeds).
     pub fn new(mode: RngMode, seed: u64) -> Self {
         match mode {
-            RngMode::Reference => Self::Reference(NumpyLegacyRng::new(seed as u32)),
+            RngMode::Reference => Self::Reference(Box::new(NumpyLegacyRng::new(seed as u32))),
             RngMode::Fast => Self::Fast(FastRng::new(seed)),
         }
     }

@@ -82,8 +82,14 @@ fn abs_sq(a: Vec2) -> f32 {
     dot(a, a)
 }
 
+/// RVO2's `Vector2 / s`: multiplication by the f32 reciprocal, not a true division.
+fn div(a: Vec2, s: f32) -> Vec2 {
+    let inv = 1.0 / s;
+    Vec2::new(a.x * inv, a.y * inv)
+}
+
 fn normalize(a: Vec2) -> Vec2 {
-    a / abs_sq(a).sqrt()
+    div(a, abs_sq(a).sqrt())
 }
 
 /// Neighbours of agent `i` as RVO2's kd-tree query returns them: the `max` nearest with
@@ -133,22 +139,28 @@ pub fn orca_line(me: &OrcaAgent, other: &OrcaAgent, radius: f32, p: &OrcaParams)
         let dot_product1 = dot(w, relative_position);
         if dot_product1 < 0.0 && dot_product1 * dot_product1 > combined_radius_sq * w_length_sq {
             let w_length = w_length_sq.sqrt();
-            let unit_w = w / w_length;
+            let unit_w = div(w, w_length);
             direction = Vec2::new(unit_w.y, -unit_w.x);
             u = (combined_radius * inv_time_horizon - w_length) * unit_w;
         } else {
             let leg = (dist_sq - combined_radius_sq).sqrt();
             let rp = relative_position;
             direction = if det(rp, w) > 0.0 {
-                Vec2::new(
-                    rp.x * leg - rp.y * combined_radius,
-                    rp.x * combined_radius + rp.y * leg,
-                ) / dist_sq
+                div(
+                    Vec2::new(
+                        rp.x * leg - rp.y * combined_radius,
+                        rp.x * combined_radius + rp.y * leg,
+                    ),
+                    dist_sq,
+                )
             } else {
-                -Vec2::new(
-                    rp.x * leg + rp.y * combined_radius,
-                    -rp.x * combined_radius + rp.y * leg,
-                ) / dist_sq
+                -div(
+                    Vec2::new(
+                        rp.x * leg + rp.y * combined_radius,
+                        -rp.x * combined_radius + rp.y * leg,
+                    ),
+                    dist_sq,
+                )
             };
             let dot_product2 = dot(relative_velocity, direction);
             u = dot_product2 * direction - relative_velocity;
@@ -157,7 +169,7 @@ pub fn orca_line(me: &OrcaAgent, other: &OrcaAgent, radius: f32, p: &OrcaParams)
         let inv_time_step = 1.0 / p.time_step;
         let w = relative_velocity - inv_time_step * relative_position;
         let w_length = abs_sq(w).sqrt();
-        let unit_w = w / w_length;
+        let unit_w = div(w, w_length);
         direction = Vec2::new(unit_w.y, -unit_w.x);
         u = (combined_radius * inv_time_step - w_length) * unit_w;
     }

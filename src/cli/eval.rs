@@ -1,0 +1,153 @@
+//! `throng eval`: the paper's evaluation sweep for one or more policies.
+
+use super::args::EvalArgs;
+use crate::eval::plots::write_plots;
+use crate::eval::results_csv::{write_atomic, write_episodes, write_per_seed};
+use crate::eval::tables::summary_markdown;
+use crate::eval::{Baseline, BaselineSpec, EvalError, PolicySpec, SweepConfig, run_sweep};
+use crate::obs::{KnnSlots, ObsConfig};
+use crate::sim::scenarios::Scenario;
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Resolves `--policy` values to specs; every problem is reported before any work starts.
+pub fn policy_specs(
+    policies: &[String],
+    names: &[String],
+) -> anyhow::Result<Vec<Box<dyn PolicySpec>>> {
+    if names.len() > policies.len() {
+        bail!(
+            "{} --name values for {} --policy values; give at most one name per policy",
+            names.len(),
+            policies.len()
+        );
+    }
+    let mut specs: Vec<Box<dyn PolicySpec>> = Vec::new();
+    for (i, p) in policies.iter().enumerate() {
+        let Some(kind) = Baseline::parse(p) else {
+            bail!("unknown policy '{p}'; use orca or sfm");
+        };
+        let mut spec = BaselineSpec::new(kind);
+        if let Some(name) = names.get(i) {
+            spec.name = name.clone();
+        }
+        specs.push(Box::new(spec));
+    }
+    let mut seen = std::collections::HashSet::new();
+    for s in &specs {
+        if !seen.insert(s.name().to_string()) {
+            bail!(
+                "two policies are named '{}'; give one of them another --name",
+                s.name()
+            );
+        }
+    }
+    Ok(specs)
+}
+
+/// Creates `dir` and proves it writable, so a bad `--out` fails before the sweep.
+pub fn prepare_output(dir: &Path) -> Result<(), EvalError> {
+    let err = |source| EvalError::Output {
+        path: dir.to_path_buf(),
+        source,
+    };
+    std::fs::create_dir_all(dir).map_err(err)?;
+    let probe = dir.join(format!(".throng-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(err)?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// Parses a comma-separated list (`11,13,15`); empty items are skipped, so `""` is empty.
+pub fn parse_list<T: std::str::FromStr>(flag: &str, text: &str) -> anyhow::Result<Vec<T>> {
+    text.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            s.parse::<T>().map_err(|_| {
+                anyhow::anyhow!(
+                    "{flag}: '{s}' is not a non-negative integer; write e.g. {flag} 11,13,15"
+                )
+            })
+        })
+        .collect()
+}
+
+/// Runs the command.
+///
+/// # Errors
+/// Bad arguments (one line each, before any work), or an output that cannot be written.
+pub fn run(args: EvalArgs) -> anyhow::Result<()> {
+    let scenario: Scenario = args.scenario.parse().map_err(anyhow::Error::msg)?;
+    let specs = policy_specs(&args.policies, &args.names)?;
+    let cfg = SweepConfig {
+        densities: parse_list("--densities", &args.densities)?,
+        seeds: parse_list("--seeds", &args.seeds)?,
+        episodes: args.episodes,
+        scenario,
+        obs: ObsConfig {
+            slots: KnnSlots {
+                k_cap: args.k_cap,
+                sort_by_distance: !args.no_sort,
+            },
+        },
+    };
+    cfg.validate()?;
+    let out: PathBuf = args.out.clone().unwrap_or_else(|| {
+        let names: Vec<&str> = specs.iter().map(|s| s.name()).collect();
+        PathBuf::from("results").join(names.join("_"))
+    });
+    prepare_output(&out)?;
+
+    let total = (specs.len() * cfg.densities.len() * cfg.seeds.len() * cfg.episodes) as u64;
+    let bar = ProgressBar::new(total).with_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let start = Instant::now();
+    let cells = run_sweep(&specs, &cfg, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let secs = start.elapsed().as_secs_f64();
+
+    write_per_seed(&out.join("per_seed.csv"), &cells, scenario.name())?;
+    write_episodes(&out.join("episodes.csv"), &cells)?;
+    let header = format!(
+        "Scenario {scenario}, densities {:?}, seeds {:?}, {} episodes each; K-cap {}, {}; reference RNG. \
+         Reproduce: `throng eval {}`",
+        cfg.densities,
+        cfg.seeds,
+        cfg.episodes,
+        args.k_cap,
+        if args.no_sort {
+            "index-ordered slots"
+        } else {
+            "distance-sorted slots"
+        },
+        std::env::args().skip(2).collect::<Vec<_>>().join(" "),
+    );
+    let summary = summary_markdown(&cells, &header);
+    let summary_path = out.join("summary.md");
+    write_atomic(&summary_path, |tmp| {
+        std::fs::write(tmp, &summary).map_err(|source| EvalError::Output {
+            path: summary_path.clone(),
+            source,
+        })
+    })?;
+    write_plots(&out, &cells).context("writing plots")?;
+
+    // The headline table on stdout.
+    let table = summary.split("\n## ").nth(1).unwrap_or_default();
+    println!("## {}", table.trim_end());
+    println!(
+        "\n{} episodes in {secs:.1} s ({:.0} episodes/s); results in {}",
+        total,
+        total as f64 / secs.max(1e-9),
+        out.display()
+    );
+    Ok(())
+}

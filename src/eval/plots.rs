@@ -1,0 +1,317 @@
+//! Plots of a sweep, as PNG and SVG (plotters): (a) safe success vs density with ±std bands and
+//! the training range shaded; (b) collisions per episode and freezing rate; (c) stacked outcome
+//! bars per policy per density.
+
+use super::error::EvalError;
+use super::metrics::CellMetrics;
+use super::results_csv::write_atomic;
+use super::sweep::CellResult;
+use super::tables::{axes, mean_std, over_seeds};
+use crate::env::Outcome;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+/// Densities the paper trains on (SPEC §4.4), shaded in the plots.
+pub const TRAINING_RANGE: (f64, f64) = (11.0, 16.0);
+
+static FONT: Once = Once::new();
+
+/// The bundled DejaVu Sans, registered once as "sans-serif" (no system fonts needed).
+fn register_font() {
+    FONT.call_once(|| {
+        // NOTE: the bytes are a valid TTF shipped with the crate; failure would be a build bug.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("../../assets/fonts/DejaVuSans.ttf"),
+        );
+    });
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+type Series = Vec<(String, Vec<(f64, f64, f64)>)>;
+
+/// (density, mean, std) per agent for one metric, scaled.
+fn series(cells: &[CellResult], get: fn(&CellMetrics) -> f64, scale: f64) -> Series {
+    let (agents, densities) = axes(cells);
+    agents
+        .into_iter()
+        .map(|a| {
+            let pts = densities
+                .iter()
+                .map(|&n| {
+                    let xs: Vec<f64> = over_seeds(cells, &a, n, get)
+                        .into_iter()
+                        .map(|x| x * scale)
+                        .collect();
+                    let (m, s) = mean_std(&xs);
+                    (n as f64, m, s)
+                })
+                .collect();
+            (a, pts)
+        })
+        .collect()
+}
+
+fn x_range(s: &Series) -> (f64, f64) {
+    let xs = s.iter().flat_map(|(_, p)| p.iter().map(|q| q.0));
+    let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
+        (l.min(x), h.max(x))
+    });
+    if lo.is_finite() {
+        (lo - 1.0, hi + 1.0)
+    } else {
+        (0.0, 1.0)
+    }
+}
+
+fn line_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    data: &Series,
+    title: &str,
+    y_label: &str,
+    y_max: Option<f64>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (x0, x1) = x_range(data);
+    let top = y_max.unwrap_or_else(|| {
+        data.iter()
+            .flat_map(|(_, p)| p.iter().map(|q| q.1 + q.2))
+            .fold(0.0, f64::max)
+            .max(1e-3)
+            * 1.15
+    });
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, 0.0..top)?;
+    chart
+        .configure_mesh()
+        .x_desc("pedestrians N")
+        .y_desc(y_label)
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y}"))
+        .label_style(("sans-serif", 15))
+        .draw()?;
+    let (t0, t1) = TRAINING_RANGE;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(t0.max(x0), 0.0), (t1.min(x1), top)],
+        RGBColor(200, 200, 200).mix(0.35).filled(),
+    )))?;
+    for (i, (name, pts)) in data.iter().enumerate() {
+        let c = PALETTE[i % PALETTE.len()];
+        let band: Vec<(f64, f64)> = pts
+            .iter()
+            .map(|p| (p.0, (p.1 + p.2).min(top)))
+            .chain(pts.iter().rev().map(|p| (p.0, (p.1 - p.2).max(0.0))))
+            .collect();
+        chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))?;
+        chart
+            .draw_series(LineSeries::new(
+                pts.iter().map(|p| (p.0, p.1)),
+                c.stroke_width(2),
+            ))?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
+        chart.draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 4, c.filled())))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()?;
+    Ok(())
+}
+
+fn draw_safe_success<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    cells: &[CellResult],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let data = series(cells, |m| m.safe_success_rate, 100.0);
+    line_panel(
+        &root,
+        &data,
+        "Safe success vs density (grey: training range)",
+        "safe success %",
+        Some(105.0),
+    )?;
+    root.present()
+}
+
+fn draw_collisions_freezing<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    cells: &[CellResult],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
+    line_panel(
+        &left,
+        &series(cells, |m| m.collision_per_episode, 1.0),
+        "Collisions per episode",
+        "contact-steps × pedestrians",
+        None,
+    )?;
+    line_panel(
+        &right,
+        &series(cells, |m| m.freezing_rate, 100.0),
+        "Freezing rate",
+        "% of steps",
+        None,
+    )?;
+    root.present()
+}
+
+/// Outcome fractions per (agent, density), pooled over seeds.
+fn outcome_shares(cells: &[CellResult], agent: &str, density: usize) -> [f64; 3] {
+    let mut counts = [0usize; 3];
+    for c in cells
+        .iter()
+        .filter(|c| c.agent == agent && c.density == density)
+    {
+        for e in &c.episodes {
+            counts[match e.outcome {
+                Outcome::SafeSuccess => 0,
+                Outcome::SuccessWithCollision => 1,
+                Outcome::Timeout => 2,
+            }] += 1;
+        }
+    }
+    let total = counts.iter().sum::<usize>().max(1) as f64;
+    counts.map(|k| k as f64 / total)
+}
+
+fn draw_outcomes<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    cells: &[CellResult],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let (agents, densities) = axes(cells);
+    let groups = densities.len().max(1) as f64;
+    let (plot, legend) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(230));
+    let mut chart = ChartBuilder::on(&plot)
+        .caption(
+            "Episode outcomes per policy and density",
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..groups, 0.0..106.0)?;
+    let dens = densities.clone();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(densities.len() * 2 + 1)
+        .x_label_formatter(&move |x| {
+            let k = x.floor() as usize;
+            if (x - k as f64 - 0.5).abs() < 0.26 && k < dens.len() {
+                format!("N={}", dens[k])
+            } else {
+                String::new()
+            }
+        })
+        .y_label_formatter(&|y| {
+            if *y <= 100.0 {
+                format!("{y}")
+            } else {
+                String::new()
+            }
+        })
+        .y_desc("% of episodes")
+        .label_style(("sans-serif", 15))
+        .draw()?;
+    let colors = [
+        RGBColor(44, 160, 44),
+        RGBColor(255, 160, 40),
+        RGBColor(214, 39, 40),
+    ];
+    let names = ["safe success", "success with collision", "timeout"];
+    let width = 0.8 / agents.len().max(1) as f64;
+    for k in 0..names.len() {
+        let mut rects = Vec::new();
+        for (g, &n) in densities.iter().enumerate() {
+            for (i, a) in agents.iter().enumerate() {
+                let s = outcome_shares(cells, a, n);
+                let base: f64 = s[..k].iter().sum::<f64>() * 100.0;
+                let x0 = g as f64 + 0.1 + i as f64 * width;
+                rects.push(Rectangle::new(
+                    [(x0 + 0.01, base), (x0 + width - 0.01, base + s[k] * 100.0)],
+                    colors[k].filled(),
+                ));
+            }
+        }
+        chart.draw_series(rects)?;
+    }
+    // agent names above each bar
+    for g in 0..densities.len() {
+        for (i, a) in agents.iter().enumerate() {
+            let x = g as f64 + 0.1 + i as f64 * width + 0.02;
+            chart.draw_series(std::iter::once(Text::new(
+                a.clone(),
+                (x, 104.5),
+                ("sans-serif", 12),
+            )))?;
+        }
+    }
+    for (k, name) in names.iter().enumerate() {
+        let y = 60 + 30 * k as i32;
+        legend.draw(&Rectangle::new([(10, y), (30, y + 16)], colors[k].filled()))?;
+        legend.draw(&Text::new(*name, (38, y), ("sans-serif", 16)))?;
+    }
+    root.present()
+}
+
+/// Draws one figure with `$draw` into `$dir/$stem.png` and `.svg`, each written atomically.
+macro_rules! both_formats {
+    ($dir:expr, $stem:expr, $size:expr, $draw:ident, $cells:expr) => {{
+        for ext in ["png", "svg"] {
+            let path = $dir.join(format!("{}.{ext}", $stem));
+            write_atomic(&path, |tmp| {
+                let result = if ext == "png" {
+                    $draw(BitMapBackend::new(tmp, $size).into_drawing_area(), $cells)
+                        .map_err(|e| e.to_string())
+                } else {
+                    $draw(SVGBackend::new(tmp, $size).into_drawing_area(), $cells)
+                        .map_err(|e| e.to_string())
+                };
+                result.map_err(|reason| EvalError::Plot {
+                    path: path.clone(),
+                    reason,
+                })
+            })?;
+        }
+    }};
+}
+
+/// Writes `safe_success.{png,svg}`, `collisions_freezing.{png,svg}` and `outcomes.{png,svg}`.
+///
+/// # Errors
+/// A file cannot be written or drawn.
+pub fn write_plots(dir: &Path, cells: &[CellResult]) -> Result<(), EvalError> {
+    register_font();
+    both_formats!(dir, "safe_success", (900, 600), draw_safe_success, cells);
+    both_formats!(
+        dir,
+        "collisions_freezing",
+        (1400, 560),
+        draw_collisions_freezing,
+        cells
+    );
+    both_formats!(dir, "outcomes", (1200, 600), draw_outcomes, cells);
+    Ok(())
+}
