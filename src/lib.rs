@@ -16,4 +16,5 @@ pub mod env;
 pub mod eval;
 pub mod obs;
 pub mod reward;
+pub mod rl;
 pub mod sim;

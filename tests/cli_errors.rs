@@ -70,7 +70,7 @@ fn eval_rejects_bad_input_before_any_work() {
     let out = out.to_str().unwrap();
     assert_one_line_error(
         &["eval", "--policy", "dwa", "--out", out],
-        "unknown policy 'dwa'; use orca or sfm",
+        "unknown policy 'dwa'; use orca, sfm, a checkpoint folder or an SB3 best_model.zip",
     );
     assert_one_line_error(
         &["eval", "--policy", "orca", "--densities", "", "--out", out],
@@ -178,5 +178,25 @@ fn eval_writes_the_authors_schema_and_the_reports() {
             .file_name()
             .to_string_lossy()
             .starts_with(".tmp"))
+    );
+}
+
+#[test]
+fn import_rejects_files_that_are_not_sb3_checkpoints() {
+    let manifest = concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml");
+    assert_one_line_error(
+        &[
+            "import-sb3",
+            manifest,
+            manifest,
+            "--out",
+            "/tmp/throng-never",
+        ],
+        "is not a readable SB3 zip",
+    );
+    assert!(!std::path::Path::new("/tmp/throng-never").exists());
+    assert_one_line_error(
+        &["eval", "--policy", manifest],
+        "neither a throng checkpoint folder",
     );
 }

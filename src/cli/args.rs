@@ -16,14 +16,33 @@ pub struct Cli {
 pub enum Command {
     /// Evaluate policies over a density sweep with the paper's protocol and metrics.
     Eval(EvalArgs),
+    /// Convert an SB3 checkpoint (model zip + VecNormalize pickle) to throng's format.
+    #[command(name = "import-sb3")]
+    ImportSb3(ImportSb3Args),
     /// Measure throughput (env-steps/s).
     Bench(BenchArgs),
+}
+
+/// `throng import-sb3`.
+#[derive(Args, Debug)]
+pub struct ImportSb3Args {
+    /// The SB3 model zip (`best_model.zip`).
+    pub model_zip: std::path::PathBuf,
+    /// The VecNormalize pickle saved with it (`best_vecnorm.pkl`).
+    pub vecnorm: std::path::PathBuf,
+    /// Output checkpoint folder (default: checkpoints/<agent>_seed<seed>).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Agent name for result CSVs (default: `exp_name` of meta.json beside the zip).
+    #[arg(long)]
+    pub name: Option<String>,
 }
 
 /// `throng eval`.
 #[derive(Args, Debug)]
 pub struct EvalArgs {
-    /// Policy to evaluate (repeatable): `orca`, `sfm`.
+    /// Policy to evaluate (repeatable): `orca`, `sfm`, a throng checkpoint folder, or an SB3
+    /// `best_model.zip` (its `best_vecnorm.pkl` beside it).
     #[arg(long = "policy", required = true)]
     pub policies: Vec<String>,
     /// CSV agent name for the policy at the same position (repeatable; defaults: ORCA, SFM, …).
@@ -50,6 +69,9 @@ pub struct EvalArgs {
     /// Output folder (default: results/<policy names>).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
+    /// burn device for learned policies: flex or ndarray.
+    #[arg(long, default_value = "flex")]
+    pub device: String,
 }
 
 /// `throng bench`.

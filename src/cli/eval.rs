@@ -1,11 +1,13 @@
 //! `throng eval`: the paper's evaluation sweep for one or more policies.
 
 use super::args::EvalArgs;
+use super::policies::resolve_policy;
 use crate::eval::plots::write_plots;
 use crate::eval::results_csv::{write_atomic, write_episodes, write_per_seed};
 use crate::eval::tables::summary_markdown;
-use crate::eval::{Baseline, BaselineSpec, EvalError, PolicySpec, SweepConfig, run_sweep};
+use crate::eval::{EvalError, PolicySpec, SweepConfig, run_sweep};
 use crate::obs::{KnnSlots, ObsConfig};
+use crate::rl::DeviceKind;
 use crate::sim::scenarios::Scenario;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -16,6 +18,7 @@ use std::time::Instant;
 pub fn policy_specs(
     policies: &[String],
     names: &[String],
+    device: DeviceKind,
 ) -> anyhow::Result<Vec<Box<dyn PolicySpec>>> {
     if names.len() > policies.len() {
         bail!(
@@ -24,17 +27,11 @@ pub fn policy_specs(
             policies.len()
         );
     }
-    let mut specs: Vec<Box<dyn PolicySpec>> = Vec::new();
-    for (i, p) in policies.iter().enumerate() {
-        let Some(kind) = Baseline::parse(p) else {
-            bail!("unknown policy '{p}'; use orca or sfm");
-        };
-        let mut spec = BaselineSpec::new(kind);
-        if let Some(name) = names.get(i) {
-            spec.name = name.clone();
-        }
-        specs.push(Box::new(spec));
-    }
+    let specs = policies
+        .iter()
+        .enumerate()
+        .map(|(i, p)| resolve_policy(p, names.get(i).map(String::as_str), device))
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let mut seen = std::collections::HashSet::new();
     for s in &specs {
         if !seen.insert(s.name().to_string()) {
@@ -49,9 +46,9 @@ pub fn policy_specs(
 
 /// Creates `dir` and proves it writable, so a bad `--out` fails before the sweep.
 pub fn prepare_output(dir: &Path) -> Result<(), EvalError> {
-    let err = |source| EvalError::Output {
+    let err = |cause| EvalError::Output {
         path: dir.to_path_buf(),
-        source,
+        cause,
     };
     std::fs::create_dir_all(dir).map_err(err)?;
     let probe = dir.join(format!(".throng-write-test-{}", std::process::id()));
@@ -81,7 +78,8 @@ pub fn parse_list<T: std::str::FromStr>(flag: &str, text: &str) -> anyhow::Resul
 /// Bad arguments (one line each, before any work), or an output that cannot be written.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let scenario: Scenario = args.scenario.parse().map_err(anyhow::Error::msg)?;
-    let specs = policy_specs(&args.policies, &args.names)?;
+    let device: DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
+    let specs = policy_specs(&args.policies, &args.names, device)?;
     let cfg = SweepConfig {
         densities: parse_list("--densities", &args.densities)?,
         seeds: parse_list("--seeds", &args.seeds)?,
@@ -133,9 +131,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let summary = summary_markdown(&cells, &header);
     let summary_path = out.join("summary.md");
     write_atomic(&summary_path, |tmp| {
-        std::fs::write(tmp, &summary).map_err(|source| EvalError::Output {
+        std::fs::write(tmp, &summary).map_err(|cause| EvalError::Output {
             path: summary_path.clone(),
-            source,
+            cause,
         })
     })?;
     write_plots(&out, &cells).context("writing plots")?;

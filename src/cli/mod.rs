@@ -3,6 +3,8 @@
 pub mod args;
 pub mod bench;
 pub mod eval;
+pub mod import_sb3;
+pub mod policies;
 
 use clap::Parser;
 use clap::error::ErrorKind;
@@ -40,6 +42,7 @@ pub fn run() -> anyhow::Result<()> {
     };
     match cli.command {
         args::Command::Eval(e) => eval::run(e),
+        args::Command::ImportSb3(a) => import_sb3::run(a),
         args::Command::Bench(b) => bench::run(b),
     }
 }

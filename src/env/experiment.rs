@@ -20,20 +20,20 @@ pub struct ExperimentConfig {
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
     /// The file could not be read.
-    #[error("cannot read config {}: {source}; check the path", .path.display())]
+    #[error("cannot read config {}: {cause}; check the path", .path.display())]
     Read {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (the message includes it).
+        cause: std::io::Error,
     },
     /// The file is not valid TOML for this schema.
-    #[error("invalid config {}: {}", .path.display(), .source.message().trim())]
+    #[error("invalid config {}: {}", .path.display(), .cause.message().trim())]
     Parse {
         /// The file.
         path: PathBuf,
         /// The parse error.
-        source: toml::de::Error,
+        cause: toml::de::Error,
     },
 }
 
@@ -43,13 +43,13 @@ impl ExperimentConfig {
     /// # Errors
     /// The file is unreadable or not a valid configuration (unknown keys are errors).
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        let text = std::fs::read_to_string(path).map_err(|cause| ConfigError::Read {
             path: path.to_path_buf(),
-            source,
+            cause,
         })?;
-        toml::from_str(&text).map_err(|source| ConfigError::Parse {
+        toml::from_str(&text).map_err(|cause| ConfigError::Parse {
             path: path.to_path_buf(),
-            source,
+            cause,
         })
     }
 }

@@ -20,28 +20,28 @@ pub enum EvalError {
     #[error("no policy to evaluate; pass --policy orca (or sfm)")]
     NoPolicies,
     /// An environment could not be built (e.g. a density beyond 24 slots).
-    #[error("density {density}: {source}")]
+    #[error("density {density}: {cause}")]
     Env {
         /// The density.
         density: usize,
         /// Why.
-        source: EnvError,
+        cause: EnvError,
     },
     /// The output folder cannot be written.
-    #[error("cannot write to {}: {source}; choose another --out", .path.display())]
+    #[error("cannot write to {}: {cause}; choose another --out", .path.display())]
     Output {
         /// The path.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (the message includes it).
+        cause: std::io::Error,
     },
     /// A CSV could not be written.
-    #[error("cannot write {}: {source}", .path.display())]
+    #[error("cannot write {}: {cause}", .path.display())]
     Csv {
         /// The file.
         path: PathBuf,
         /// The CSV error.
-        source: csv::Error,
+        cause: csv::Error,
     },
     /// A plot could not be drawn.
     #[error("cannot draw {}: {reason}", .path.display())]

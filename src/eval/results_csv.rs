@@ -45,9 +45,9 @@ pub fn write_atomic(
 ) -> Result<(), EvalError> {
     let tmp = tmp_path(path);
     match write(&tmp) {
-        Ok(()) => std::fs::rename(&tmp, path).map_err(|source| EvalError::Output {
+        Ok(()) => std::fs::rename(&tmp, path).map_err(|cause| EvalError::Output {
             path: path.to_path_buf(),
-            source,
+            cause,
         }),
         Err(e) => {
             let _ = std::fs::remove_file(&tmp);
@@ -66,9 +66,9 @@ fn tmp_path(path: &Path) -> PathBuf {
 }
 
 fn csv_err(path: &Path) -> impl Fn(csv::Error) -> EvalError + '_ {
-    move |source| EvalError::Csv {
+    move |cause| EvalError::Csv {
         path: path.to_path_buf(),
-        source,
+        cause,
     }
 }
 
@@ -95,9 +95,9 @@ pub fn write_per_seed(path: &Path, cells: &[CellResult], scenario: &str) -> Resu
             ])
             .map_err(csv_err(path))?;
         }
-        w.flush().map_err(|source| EvalError::Output {
+        w.flush().map_err(|cause| EvalError::Output {
             path: path.to_path_buf(),
-            source,
+            cause,
         })
     })
 }
@@ -147,9 +147,9 @@ pub fn write_episodes(path: &Path, cells: &[CellResult]) -> Result<(), EvalError
                 .map_err(csv_err(path))?;
             }
         }
-        w.flush().map_err(|source| EvalError::Output {
+        w.flush().map_err(|cause| EvalError::Output {
             path: path.to_path_buf(),
-            source,
+            cause,
         })
     })
 }

@@ -60,7 +60,7 @@ impl SweepConfig {
         for &n in &self.densities {
             self.env_config(n)
                 .validate()
-                .map_err(|source| EvalError::Env { density: n, source })?;
+                .map_err(|cause| EvalError::Env { density: n, cause })?;
         }
         Ok(())
     }
@@ -143,7 +143,7 @@ pub fn run_cell(
     progress: &(dyn Fn() + Sync),
 ) -> Result<CellResult, EvalError> {
     let mut env = CrowdEnv::new(cfg.env_config(density), seed)
-        .map_err(|source| EvalError::Env { density, source })?;
+        .map_err(|cause| EvalError::Env { density, cause })?;
     let episodes = run_episodes(spec, &mut env, cfg.episodes, |_| None, progress);
     Ok(CellResult {
         agent: spec.name().to_string(),

@@ -5,9 +5,11 @@ pub mod crowd_summaries;
 pub mod ego;
 pub mod knn_slots;
 pub mod layout;
+pub mod normalize;
 
 pub use knn_slots::KnnSlots;
 pub use layout::{OBS_DIM, Observation};
+pub use normalize::ObsNormalizer;
 
 use crate::sim::resources::CrowdSnapshot;
 use bevy_ecs::prelude::*;

@@ -1,0 +1,94 @@
+//! Resolving `--policy` values: baseline names (`orca`, `sfm`), throng checkpoint folders, or an
+//! SB3 `best_model.zip` (its VecNormalize pickle found beside it).
+
+use crate::env::CrowdEnv;
+use crate::eval::{Baseline, BaselineSpec, Policy, PolicySpec};
+use crate::obs::Observation;
+use crate::rl::checkpoint::is_checkpoint_dir;
+use crate::rl::sb3_import::vecnorm_beside;
+use crate::rl::{Checkpoint, DeviceKind, import_sb3};
+use anyhow::{Context, bail};
+use std::path::Path;
+use std::sync::Arc;
+
+/// A learned policy: frozen normaliser + deterministic actor.
+pub struct CheckpointSpec {
+    name: String,
+    ckpt: Arc<Checkpoint>,
+    device: DeviceKind,
+}
+
+impl CheckpointSpec {
+    /// Wraps a loaded checkpoint under `name`.
+    pub fn new(ckpt: Checkpoint, name: Option<&str>, device: DeviceKind) -> Self {
+        let name = name.map_or_else(|| ckpt.meta.agent_name.clone(), str::to_string);
+        Self {
+            name,
+            ckpt: Arc::new(ckpt),
+            device,
+        }
+    }
+}
+
+struct CheckpointPolicy {
+    ckpt: Arc<Checkpoint>,
+    device: burn::tensor::Device,
+}
+
+impl Policy for CheckpointPolicy {
+    fn act(&mut self, _env: &CrowdEnv, obs: &Observation) -> [f32; 5] {
+        self.ckpt.act_batch(std::slice::from_ref(obs), &self.device)[0]
+    }
+}
+
+impl PolicySpec for CheckpointSpec {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn build(&self) -> Box<dyn Policy> {
+        Box::new(CheckpointPolicy {
+            ckpt: Arc::clone(&self.ckpt),
+            device: self.device.device(),
+        })
+    }
+}
+
+/// Loads what `--policy <value>` names.
+///
+/// # Errors
+/// An unknown name, a path that is neither a checkpoint folder nor an SB3 zip, or an unreadable
+/// or unsupported checkpoint.
+pub fn resolve_policy(
+    value: &str,
+    name: Option<&str>,
+    device: DeviceKind,
+) -> anyhow::Result<Box<dyn PolicySpec>> {
+    if let Some(kind) = Baseline::parse(value) {
+        let mut spec = BaselineSpec::new(kind);
+        if let Some(n) = name {
+            spec.name = n.to_string();
+        }
+        return Ok(Box::new(spec));
+    }
+    let path = Path::new(value);
+    if is_checkpoint_dir(path) {
+        let ckpt =
+            Checkpoint::load(path, &device.device()).with_context(|| format!("loading {value}"))?;
+        return Ok(Box::new(CheckpointSpec::new(ckpt, name, device)));
+    }
+    if path.is_file() && path.extension().is_some_and(|e| e == "zip") {
+        let Some(vecnorm) = vecnorm_beside(path) else {
+            bail!(
+                "no VecNormalize pickle beside {value} (looked for best_vecnorm.pkl / vecnorm.pkl); import it with 'throng import-sb3 <zip> <pkl>'"
+            );
+        };
+        let ckpt = import_sb3(path, &vecnorm, None, &device.device())?;
+        return Ok(Box::new(CheckpointSpec::new(ckpt, name, device)));
+    }
+    if path.exists() {
+        bail!(
+            "'{value}' is neither a throng checkpoint folder (no checkpoint.toml) nor an SB3 .zip"
+        );
+    }
+    bail!("unknown policy '{value}'; use orca, sfm, a checkpoint folder or an SB3 best_model.zip");
+}

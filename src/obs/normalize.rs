@@ -1,0 +1,120 @@
+//! Observation normalisation as SB3's `VecNormalize` (SPEC §9): running mean and variance with
+//! the parallel (Chan) update, frozen at evaluation.
+
+use super::layout::OBS_DIM;
+use serde::{Deserialize, Serialize};
+
+/// Running statistics and the normalisation rule.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ObsNormalizer {
+    /// Running mean per feature.
+    pub mean: Vec<f64>,
+    /// Running (population) variance per feature.
+    pub var: Vec<f64>,
+    /// Samples seen (starts at ε = 1e-4).
+    pub count: f64,
+    /// ε inside the square root.
+    pub epsilon: f64,
+    /// Clip of the normalised value.
+    pub clip: f64,
+}
+
+impl Default for ObsNormalizer {
+    /// SB3's initial state: mean 0, var 1, count 1e-4, ε 1e-8, clip 10.
+    fn default() -> Self {
+        Self {
+            mean: vec![0.0; OBS_DIM],
+            var: vec![1.0; OBS_DIM],
+            count: 1e-4,
+            epsilon: 1e-8,
+            clip: 10.0,
+        }
+    }
+}
+
+impl ObsNormalizer {
+    /// Normalises one observation (SPEC §9), in f64 and cast to f32:
+    /// ```text
+    /// o_n = clip((o − μ) / sqrt(σ² + ε), −c, c)
+    /// ```
+    pub fn normalize(&self, obs: &[f32]) -> Vec<f32> {
+        obs.iter()
+            .zip(self.mean.iter().zip(&self.var))
+            .map(|(o, (m, v))| {
+                ((*o as f64 - m) / (v + self.epsilon).sqrt()).clamp(-self.clip, self.clip) as f32
+            })
+            .collect()
+    }
+
+    /// Chan's parallel update with a batch's mean and population variance (SB3
+    /// `RunningMeanStd.update_from_moments`):
+    /// ```text
+    /// δ = μ_b − μ,  n = n_a + n_b,  μ' = μ + δ·n_b/n,
+    /// σ'² = (σ²·n_a + σ_b²·n_b + δ²·n_a·n_b/n) / n
+    /// ```
+    pub fn update(&mut self, batch: &[impl AsRef<[f32]>]) {
+        let n_b = batch.len();
+        if n_b == 0 {
+            return;
+        }
+        let dim = self.mean.len();
+        let mut b_mean = vec![0.0f64; dim];
+        for row in batch {
+            for (m, x) in b_mean.iter_mut().zip(row.as_ref()) {
+                *m += *x as f64;
+            }
+        }
+        b_mean.iter_mut().for_each(|m| *m /= n_b as f64);
+        let mut b_var = vec![0.0f64; dim];
+        for row in batch {
+            for ((v, x), m) in b_var.iter_mut().zip(row.as_ref()).zip(&b_mean) {
+                *v += (*x as f64 - m).powi(2);
+            }
+        }
+        b_var.iter_mut().for_each(|v| *v /= n_b as f64);
+        let (n_a, n_b) = (self.count, n_b as f64);
+        let total = n_a + n_b;
+        for i in 0..dim {
+            let delta = b_mean[i] - self.mean[i];
+            let m2 = self.var[i] * n_a + b_var[i] * n_b + delta * delta * n_a * n_b / total;
+            self.mean[i] += delta * n_b / total;
+            self.var[i] = m2 / total;
+        }
+        self.count = total;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chan_update_matches_hand_computation() {
+        let mut n = ObsNormalizer {
+            mean: vec![0.0],
+            var: vec![1.0],
+            count: 1e-4,
+            ..Default::default()
+        };
+        n.update(&[[1.0f32], [3.0]]);
+        // batch mean 2, var 1; n = 2.0001; μ = 2·2/2.0001; σ² = (1e-4 + 2 + 4·1e-4·2/2.0001)/2.0001
+        let total = 2.0001;
+        assert!((n.mean[0] - 4.0 / total).abs() < 1e-12);
+        assert!((n.var[0] - (1e-4 + 2.0 + 4.0 * 1e-4 * 2.0 / total) / total).abs() < 1e-12);
+        assert_eq!(n.count, total);
+    }
+
+    #[test]
+    fn normalisation_clips_at_ten() {
+        let n = ObsNormalizer {
+            mean: vec![10.0, 0.0],
+            var: vec![1.2e-9, 4.0],
+            count: 1.0,
+            ..Default::default()
+        };
+        let o = n.normalize(&[10.0, 2.0]);
+        assert_eq!(o[0], 0.0);
+        assert!((o[1] - 1.0).abs() < 1e-6);
+        assert_eq!(n.normalize(&[11.0, 0.0])[0], 10.0);
+    }
+}

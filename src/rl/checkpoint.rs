@@ -1,0 +1,186 @@
+//! throng's checkpoint format: one folder holding
+//! - `model.bpk`: the network in burn's own store (burnpack);
+//! - `normalizer.toml`: the frozen observation statistics (SPEC §9; TOML because its float
+//!   parser round-trips f64 exactly, which serde_json's default parser does not);
+//! - `checkpoint.toml`: metadata (architecture, observation layout, agent name, source).
+//!
+//! Folders are written next to their target and renamed into place, so a reader never sees
+//! half a checkpoint.
+
+use super::error::CheckpointError;
+use super::policy::{ACTION_DIM, ARCH, ActorCritic};
+use crate::obs::{OBS_DIM, ObsNormalizer};
+use burn::store::{BurnpackStore, ModuleSnapshot};
+use burn::tensor::Device;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Current `checkpoint.toml` format.
+pub const FORMAT_VERSION: u32 = 1;
+/// Name of the observation layout the network expects.
+pub const OBS_LAYOUT: &str = "pss_social_115";
+
+/// `checkpoint.toml`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckpointMeta {
+    /// Format version ([`FORMAT_VERSION`]).
+    pub format_version: u32,
+    /// Network architecture ([`ARCH`]).
+    pub architecture: String,
+    /// Observation layout ([`OBS_LAYOUT`], SPEC §8).
+    pub obs_layout: String,
+    /// Observation length.
+    pub obs_dim: usize,
+    /// Action length.
+    pub action_dim: usize,
+    /// Agent name for result CSVs (`PSS_Social`, …).
+    pub agent_name: String,
+    /// Training seed (the evaluation's layout seed in the reference protocol).
+    pub seed: Option<u64>,
+    /// Steps trained.
+    pub num_timesteps: Option<u64>,
+    /// Where it came from (`sb3:<path>`, `throng train`).
+    pub source: String,
+}
+
+/// A network with its normaliser and metadata.
+#[derive(Debug)]
+pub struct Checkpoint {
+    /// The actor-critic.
+    pub net: ActorCritic,
+    /// Frozen observation statistics.
+    pub normalizer: ObsNormalizer,
+    /// Metadata.
+    pub meta: CheckpointMeta,
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> CheckpointError + '_ {
+    move |cause| CheckpointError::Io {
+        path: path.to_path_buf(),
+        cause,
+    }
+}
+
+impl Checkpoint {
+    /// Writes the checkpoint folder `dir` (replacing an existing one).
+    ///
+    /// # Errors
+    /// The folder cannot be written.
+    pub fn save(&self, dir: &Path) -> Result<(), CheckpointError> {
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "checkpoint".into());
+        let parent = dir
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::fs::create_dir_all(parent).map_err(io_err(parent))?;
+        let tmp = parent.join(format!(".{name}.tmp{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&tmp);
+        std::fs::create_dir_all(&tmp).map_err(io_err(&tmp))?;
+        let model = tmp.join("model.bpk");
+        let mut store = BurnpackStore::from_file(&model).overwrite(true);
+        self.net
+            .save_into(&mut store)
+            .map_err(|e| CheckpointError::Store {
+                path: model.clone(),
+                reason: e.to_string(),
+            })?;
+        let norm = toml::to_string(&self.normalizer).map_err(|e| CheckpointError::Io {
+            path: tmp.join("normalizer.toml"),
+            cause: std::io::Error::other(e),
+        })?;
+        std::fs::write(tmp.join("normalizer.toml"), norm).map_err(io_err(&tmp))?;
+        let toml = toml::to_string_pretty(&self.meta).map_err(|e| CheckpointError::Io {
+            path: tmp.join("checkpoint.toml"),
+            cause: std::io::Error::other(e),
+        })?;
+        std::fs::write(tmp.join("checkpoint.toml"), toml).map_err(io_err(&tmp))?;
+        if dir.exists() {
+            std::fs::remove_dir_all(dir).map_err(io_err(dir))?;
+        }
+        std::fs::rename(&tmp, dir).map_err(io_err(dir))
+    }
+
+    /// Loads a checkpoint folder onto `device`.
+    ///
+    /// # Errors
+    /// Missing files, another format version or architecture, or tensors that do not fit.
+    pub fn load(dir: &Path, device: &Device) -> Result<Self, CheckpointError> {
+        let not = |reason: String| CheckpointError::NotACheckpoint {
+            path: dir.to_path_buf(),
+            reason,
+        };
+        let meta_path = dir.join("checkpoint.toml");
+        let text =
+            std::fs::read_to_string(&meta_path).map_err(|_| not("no checkpoint.toml".into()))?;
+        let meta: CheckpointMeta =
+            toml::from_str(&text).map_err(|e| not(format!("checkpoint.toml: {}", e.message())))?;
+        if meta.format_version != FORMAT_VERSION {
+            return Err(not(format!(
+                "format version {} (this build reads {FORMAT_VERSION})",
+                meta.format_version
+            )));
+        }
+        if meta.architecture != ARCH || meta.obs_dim != OBS_DIM || meta.action_dim != ACTION_DIM {
+            return Err(not(format!(
+                "architecture {} {}→{} is not supported (only {ARCH})",
+                meta.architecture, meta.obs_dim, meta.action_dim
+            )));
+        }
+        let norm_path = dir.join("normalizer.toml");
+        let text =
+            std::fs::read_to_string(&norm_path).map_err(|_| not("no normalizer.toml".into()))?;
+        let normalizer: ObsNormalizer =
+            toml::from_str(&text).map_err(|e| not(format!("normalizer.toml: {}", e.message())))?;
+        if normalizer.mean.len() != OBS_DIM || normalizer.var.len() != OBS_DIM {
+            return Err(not(
+                "normalizer.toml does not hold 115 means and variances".into()
+            ));
+        }
+        let model = dir.join("model.bpk");
+        if !model.exists() {
+            return Err(not("no model.bpk".into()));
+        }
+        let mut net = ActorCritic::new(device);
+        let mut store = BurnpackStore::from_file(&model);
+        net.load_from(&mut store)
+            .map_err(|e| CheckpointError::Store {
+                path: model.clone(),
+                reason: e.to_string(),
+            })?;
+        Ok(Self {
+            net,
+            normalizer,
+            meta,
+        })
+    }
+
+    /// Deterministic actions for raw observations: normalise (frozen), then `clip(μ, −1, 1)`.
+    pub fn act_batch(
+        &self,
+        raw: &[crate::obs::Observation],
+        device: &Device,
+    ) -> Vec<[f32; ACTION_DIM]> {
+        let flat: Vec<f32> = raw
+            .iter()
+            .flat_map(|o| self.normalizer.normalize(o))
+            .collect();
+        self.net.deterministic_actions(&flat, device)
+    }
+}
+
+/// The folder a `--policy` path names: a checkpoint folder itself.
+pub fn is_checkpoint_dir(path: &Path) -> bool {
+    path.join("checkpoint.toml").is_file()
+}
+
+/// Where `import-sb3` puts a checkpoint by default.
+pub fn default_import_dir(agent: &str, seed: Option<u64>) -> PathBuf {
+    PathBuf::from("checkpoints").join(match seed {
+        Some(s) => format!("{agent}_seed{s}"),
+        None => agent.to_string(),
+    })
+}

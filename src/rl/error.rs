@@ -1,0 +1,94 @@
+//! Why a checkpoint could not be read or written; each message names the problem and the fix.
+
+use super::pickle::PickleError;
+use super::state_dict::StateDictError;
+use std::path::PathBuf;
+
+/// A checkpoint problem.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// A file could not be read or written.
+    #[error("{}: {cause}", .path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error (the message includes it).
+        cause: std::io::Error,
+    },
+    /// Not a zip archive, or a damaged one.
+    #[error("{} is not a readable SB3 zip ({cause}); pass the best_model.zip SB3 saved", .path.display())]
+    Zip {
+        /// The file.
+        path: PathBuf,
+        /// The zip error.
+        cause: zip::result::ZipError,
+    },
+    /// A member SB3 always writes is absent.
+    #[error("{} has no '{member}'; this is not a Stable-Baselines3 checkpoint", .path.display())]
+    MissingMember {
+        /// The archive.
+        path: PathBuf,
+        /// The member.
+        member: &'static str,
+    },
+    /// `policy.pth` could not be parsed.
+    #[error("cannot read policy.pth in {}: {reason}", .path.display())]
+    Torch {
+        /// The archive.
+        path: PathBuf,
+        /// What the reader said.
+        reason: String,
+    },
+    /// A tensor is not float32.
+    #[error("tensor '{name}' is {dtype}, expected float32; only float32 policies are supported")]
+    Dtype {
+        /// The tensor.
+        name: String,
+        /// Its dtype.
+        dtype: String,
+    },
+    /// A pickle could not be parsed.
+    #[error("{}: {cause}", .path.display())]
+    Pickle {
+        /// The file.
+        path: PathBuf,
+        /// The parse error.
+        cause: PickleError,
+    },
+    /// The VecNormalize pickle lacks what the normaliser needs.
+    #[error("{}: {reason}; pass the VecNormalize pickle saved with the model (best_vecnorm.pkl)", .path.display())]
+    VecNormalize {
+        /// The file.
+        path: PathBuf,
+        /// What is missing.
+        reason: String,
+    },
+    /// The SB3 `data` member is not the expected JSON.
+    #[error("{}: bad 'data' member: {reason}", .path.display())]
+    Data {
+        /// The archive.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The tensors do not fit the supported architecture.
+    #[error(transparent)]
+    StateDict(#[from] StateDictError),
+    /// A throng checkpoint folder is incomplete or of another version.
+    #[error("{} is not a throng checkpoint: {reason}", .path.display())]
+    NotACheckpoint {
+        /// The folder.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// burn's store failed.
+    #[error("{}: cannot store the network: {reason}", .path.display())]
+    Store {
+        /// The file.
+        path: PathBuf,
+        /// What burn said.
+        reason: String,
+    },
+}

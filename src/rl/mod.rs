@@ -1,0 +1,100 @@
+//! Learning: the actor-critic network (burn), checkpoints (throng's format and the authors'
+//! Stable-Baselines3 files), and — with training — PPO.
+
+pub mod checkpoint;
+pub mod error;
+pub mod pickle;
+pub mod policy;
+pub mod sb3_import;
+pub mod state_dict;
+
+pub use checkpoint::{Checkpoint, CheckpointMeta};
+pub use error::CheckpointError;
+pub use policy::ActorCritic;
+
+use burn::tensor::Device;
+use std::path::Path;
+
+/// Which burn device runs the networks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DeviceKind {
+    /// burn's pure-Rust Flex CPU backend.
+    #[default]
+    Flex,
+    /// burn-ndarray (deprecated upstream; kept for comparison).
+    Ndarray,
+}
+
+impl DeviceKind {
+    /// The burn device.
+    pub fn device(self) -> Device {
+        match self {
+            DeviceKind::Flex => Device::flex(),
+            #[expect(
+                deprecated,
+                reason = "NdArray stays selectable for benchmarks against Flex"
+            )]
+            DeviceKind::Ndarray => Device::ndarray(),
+        }
+    }
+}
+
+impl std::str::FromStr for DeviceKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "flex" => Ok(Self::Flex),
+            "ndarray" => Ok(Self::Ndarray),
+            other => Err(format!("unknown device '{other}'; use flex or ndarray")),
+        }
+    }
+}
+
+/// Imports an SB3 model zip and its VecNormalize pickle as a [`Checkpoint`] (SPEC §13).
+/// The agent name comes from `meta.json` beside the zip (`exp_name`), else `name`.
+///
+/// # Errors
+/// Unreadable files or an unsupported architecture (the message names the tensor and shape).
+pub fn import_sb3(
+    model_zip: &Path,
+    vecnorm: &Path,
+    name: Option<&str>,
+    device: &Device,
+) -> Result<Checkpoint, CheckpointError> {
+    let (sd, meta) = sb3_import::read_sb3_zip(model_zip)?;
+    let normalizer = sb3_import::read_vecnormalize(vecnorm)?;
+    let net = ActorCritic::from_sb3_state_dict(&sd, device)?;
+    let exp_name = model_zip
+        .parent()
+        .map(|d| d.join("meta.json"))
+        .and_then(|p| std::fs::read_to_string(p).ok())
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["exp_name"].as_str().map(str::to_string));
+    let agent_name = name.map(str::to_string).or(exp_name).unwrap_or_else(|| {
+        model_zip
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    });
+    Ok(Checkpoint {
+        net,
+        normalizer,
+        meta: CheckpointMeta {
+            format_version: checkpoint::FORMAT_VERSION,
+            architecture: policy::ARCH.to_string(),
+            obs_layout: checkpoint::OBS_LAYOUT.to_string(),
+            obs_dim: crate::obs::OBS_DIM,
+            action_dim: policy::ACTION_DIM,
+            agent_name,
+            seed: meta.seed,
+            num_timesteps: meta.num_timesteps,
+            source: format!(
+                "sb3 {} ({}): {}",
+                meta.sb3_version,
+                meta.policy_class,
+                model_zip.display()
+            ),
+        },
+    })
+}

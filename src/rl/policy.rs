@@ -1,0 +1,122 @@
+//! The actor-critic MLP of SPEC §10.1 (SB3 `ActorCriticPolicy`, `MlpPolicy` defaults) as a burn
+//! module. Device-agnostic: burn 0.22 modules carry no backend type; the device picks Flex or
+//! NdArray at run time.
+//!
+//! ```text
+//! obs_n [B,115] ─┬─ pi: Linear(115,64) → tanh → Linear(64,64) → tanh → action_net(64,5) = μ
+//!                └─ vf: Linear(115,64) → tanh → Linear(64,64) → tanh → value_net(64,1)  = V
+//! log_std [5], state-independent;  π(a|s) = N(μ, diag(exp(log_std)²))
+//! ```
+
+use super::state_dict::{StateDict, StateDictError, take};
+use crate::obs::OBS_DIM;
+use burn::module::{Module, Param};
+use burn::nn::{Linear, LinearConfig};
+use burn::tensor::{Device, Tensor, TensorData};
+
+/// Action dimension (MPE's 5-d continuous action, SPEC §2).
+pub const ACTION_DIM: usize = 5;
+/// Hidden width of both trunks.
+pub const HIDDEN: usize = 64;
+/// Name of this architecture in checkpoint metadata.
+pub const ARCH: &str = "sb3_mlp_115_64x64_tanh";
+
+/// Separate policy and value trunks with their heads and the free log-std.
+#[derive(Module, Debug)]
+pub struct ActorCritic {
+    /// `mlp_extractor.policy_net.0`.
+    pub pi1: Linear,
+    /// `mlp_extractor.policy_net.2`.
+    pub pi2: Linear,
+    /// `action_net`.
+    pub action: Linear,
+    /// `mlp_extractor.value_net.0`.
+    pub vf1: Linear,
+    /// `mlp_extractor.value_net.2`.
+    pub vf2: Linear,
+    /// `value_net`.
+    pub value: Linear,
+    /// `log_std`.
+    pub log_std: Param<Tensor<1>>,
+}
+
+impl ActorCritic {
+    /// A randomly initialised network (burn's default init; training re-initialises
+    /// orthogonally, SPEC §10.1).
+    pub fn new(device: &Device) -> Self {
+        let lin = |i, o| LinearConfig::new(i, o).init(device);
+        Self {
+            pi1: lin(OBS_DIM, HIDDEN),
+            pi2: lin(HIDDEN, HIDDEN),
+            action: lin(HIDDEN, ACTION_DIM),
+            vf1: lin(OBS_DIM, HIDDEN),
+            vf2: lin(HIDDEN, HIDDEN),
+            value: lin(HIDDEN, 1),
+            log_std: Param::from_tensor(Tensor::zeros([ACTION_DIM], device)),
+        }
+    }
+
+    /// Action mean μ `[B, 5]` and value V `[B, 1]` of normalised observations `[B, 115]`.
+    pub fn forward(&self, obs_n: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let pi = self
+            .pi2
+            .forward(self.pi1.forward(obs_n.clone()).tanh())
+            .tanh(); // [B, 64]
+        let vf = self.vf2.forward(self.vf1.forward(obs_n).tanh()).tanh(); // [B, 64]
+        (self.action.forward(pi), self.value.forward(vf))
+    }
+
+    /// Deterministic actions `clip(μ, −1, 1)` for a batch of normalised observations (row-major
+    /// `[B, 115]`), as SB3's `predict(deterministic=True)` sends them.
+    pub fn deterministic_actions(&self, obs_n: &[f32], device: &Device) -> Vec<[f32; ACTION_DIM]> {
+        let b = obs_n.len() / OBS_DIM;
+        let x = Tensor::<2>::from_data(TensorData::new(obs_n.to_vec(), [b, OBS_DIM]), device);
+        let (mu, _) = self.forward(x);
+        let flat: Vec<f32> = mu.into_data().try_to_vec::<f32>().unwrap_or_default();
+        flat.chunks_exact(ACTION_DIM)
+            .map(|c| std::array::from_fn(|k| c[k].clamp(-1.0, 1.0)))
+            .collect()
+    }
+
+    /// Builds the network from an SB3 `MlpPolicy` state dict (PyTorch layout, SPEC §13).
+    ///
+    /// # Errors
+    /// A tensor is missing, has another shape, or the dict holds tensors of another
+    /// architecture (SARL, DS-RNN, …).
+    pub fn from_sb3_state_dict(sd: &StateDict, device: &Device) -> Result<Self, StateDictError> {
+        let mut sd = sd.clone();
+        let mut lin = |prefix: &str, i: usize, o: usize| -> Result<Linear, StateDictError> {
+            let w = take(&mut sd, &format!("{prefix}.weight"), &[o, i], ARCH)?;
+            let b = take(&mut sd, &format!("{prefix}.bias"), &[o], ARCH)?;
+            // PyTorch stores (out, in); burn's Linear holds (in, out).
+            let w = Tensor::<2>::from_data(TensorData::new(w.values, [o, i]), device).transpose();
+            let b = Tensor::<1>::from_data(TensorData::new(b.values, [o]), device);
+            Ok(Linear {
+                weight: Param::from_tensor(w),
+                bias: Some(Param::from_tensor(b)),
+            })
+        };
+        let net = Self {
+            pi1: lin("mlp_extractor.policy_net.0", OBS_DIM, HIDDEN)?,
+            pi2: lin("mlp_extractor.policy_net.2", HIDDEN, HIDDEN)?,
+            action: lin("action_net", HIDDEN, ACTION_DIM)?,
+            vf1: lin("mlp_extractor.value_net.0", OBS_DIM, HIDDEN)?,
+            vf2: lin("mlp_extractor.value_net.2", HIDDEN, HIDDEN)?,
+            value: lin("value_net", HIDDEN, 1)?,
+            log_std: {
+                let t = take(&mut sd, "log_std", &[ACTION_DIM], ARCH)?;
+                Param::from_tensor(Tensor::<1>::from_data(
+                    TensorData::new(t.values, [ACTION_DIM]),
+                    device,
+                ))
+            },
+        };
+        if !sd.is_empty() {
+            return Err(StateDictError::Unexpected {
+                names: sd.keys().cloned().collect(),
+                arch: ARCH,
+            });
+        }
+        Ok(net)
+    }
+}

@@ -1,0 +1,250 @@
+//! Reading the authors' Stable-Baselines3 checkpoints in Rust (SPEC §13): the SB3 zip (`data`
+//! JSON, `policy.pth` torch zip-pickle) and the `VecNormalize` pickle. No Python, no torch.
+//!
+//! The readers return a plain [`StateDict`] and an [`ObsNormalizer`]; modules consume the state
+//! dict, so other architectures (SARL, DS-RNN) only need their own module.
+
+use super::error::CheckpointError;
+use super::pickle::{PickleValue, parse_pickle};
+use super::state_dict::{NamedTensor, StateDict};
+use crate::obs::ObsNormalizer;
+use burn::store::pytorch_reader::{self, PytorchReader};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+/// What the SB3 zip says about the run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sb3Meta {
+    /// `module.Class` of the policy (`stable_baselines3.common.policies.ActorCriticPolicy`).
+    pub policy_class: String,
+    /// Training seed (also the evaluation layout seed, SPEC §12.1).
+    pub seed: Option<u64>,
+    /// Steps trained when saved.
+    pub num_timesteps: Option<u64>,
+    /// SB3 version string.
+    pub sb3_version: String,
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> CheckpointError + '_ {
+    move |cause| CheckpointError::Io {
+        path: path.to_path_buf(),
+        cause,
+    }
+}
+
+fn member(
+    archive: &mut zip::ZipArchive<std::fs::File>,
+    path: &Path,
+    name: &'static str,
+) -> Result<Vec<u8>, CheckpointError> {
+    let mut f = archive
+        .by_name(name)
+        .map_err(|_| CheckpointError::MissingMember {
+            path: path.to_path_buf(),
+            member: name,
+        })?;
+    let mut buf = Vec::new();
+    f.read_to_end(&mut buf).map_err(io_err(path))?;
+    Ok(buf)
+}
+
+/// Reads the state dict and metadata of an SB3 zip.
+///
+/// # Errors
+/// Not a zip, missing members, non-f32 tensors, unreadable pickles.
+pub fn read_sb3_zip(path: &Path) -> Result<(StateDict, Sb3Meta), CheckpointError> {
+    let file = std::fs::File::open(path).map_err(io_err(path))?;
+    let mut archive = zip::ZipArchive::new(file).map_err(|cause| CheckpointError::Zip {
+        path: path.to_path_buf(),
+        cause,
+    })?;
+    let data = member(&mut archive, path, "data")?;
+    let pth = member(&mut archive, path, "policy.pth")?;
+    let version = member(&mut archive, path, "_stable_baselines3_version")
+        .map(|v| String::from_utf8_lossy(&v).trim().to_string())
+        .unwrap_or_default();
+    let meta = parse_data_json(path, &data, version)?;
+    Ok((read_policy_pth(path, &pth)?, meta))
+}
+
+fn parse_data_json(
+    path: &Path,
+    data: &[u8],
+    sb3_version: String,
+) -> Result<Sb3Meta, CheckpointError> {
+    let bad = |reason: String| CheckpointError::Data {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let json: serde_json::Value = serde_json::from_slice(data).map_err(|e| bad(e.to_string()))?;
+    let serialized = json["policy_class"][":serialized:"]
+        .as_str()
+        .ok_or_else(|| bad("no serialized policy_class".into()))?;
+    let pickled =
+        base64_decode(serialized).ok_or_else(|| bad("policy_class is not base64".into()))?;
+    let class = parse_pickle(&pickled).map_err(|e| bad(e.to_string()))?;
+    let policy_class = match class {
+        PickleValue::Global(m, n) => format!("{m}.{n}"),
+        other => return Err(bad(format!("policy_class is {other:?}, not a class"))),
+    };
+    Ok(Sb3Meta {
+        policy_class,
+        seed: json["seed"].as_u64(),
+        num_timesteps: json["num_timesteps"].as_u64(),
+        sb3_version,
+    })
+}
+
+/// Standard base64 (RFC 4648, with padding), as SB3 writes `:serialized:` fields.
+fn base64_decode(s: &str) -> Option<Vec<u8>> {
+    let val = |c: u8| -> Option<u32> {
+        Some(match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' => 62,
+            b'/' => 63,
+            _ => return None,
+        } as u32)
+    };
+    let bytes: Vec<u8> = s.bytes().filter(|c| !c.is_ascii_whitespace()).collect();
+    let mut out = Vec::with_capacity(bytes.len() * 3 / 4);
+    for chunk in bytes.chunks(4) {
+        let pad = chunk.iter().rev().take_while(|c| **c == b'=').count();
+        let mut n = 0u32;
+        for (i, c) in chunk.iter().enumerate() {
+            n |= if *c == b'=' { 0 } else { val(*c)? } << (18 - 6 * i);
+        }
+        let take = chunk.len().saturating_sub(1).saturating_sub(pad);
+        out.extend_from_slice(&n.to_be_bytes()[1..1 + take]);
+    }
+    Some(out)
+}
+
+/// Reads `policy.pth` (a torch zip-pickle) with burn's PyTorch reader.
+fn read_policy_pth(path: &Path, pth: &[u8]) -> Result<StateDict, CheckpointError> {
+    // NOTE: the reader needs a file: torch keeps tensor data outside the pickle.
+    let tmp = std::env::temp_dir().join(format!(
+        "throng-policy-{}-{}.pth",
+        std::process::id(),
+        unique()
+    ));
+    std::fs::write(&tmp, pth).map_err(io_err(&tmp))?;
+    let result = PytorchReader::new(&tmp);
+    let _ = std::fs::remove_file(&tmp);
+    let reader = result.map_err(|e| CheckpointError::Torch {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    let mut sd = StateDict::new();
+    for (name, t) in reader.tensors() {
+        if t.dtype() != pytorch_reader::DType::F32 {
+            return Err(CheckpointError::Dtype {
+                name: name.clone(),
+                dtype: format!("{:?}", t.dtype()),
+            });
+        }
+        let bytes = t.read().map_err(|e| CheckpointError::Torch {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        let values = bytes
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        sd.insert(
+            name.clone(),
+            NamedTensor {
+                shape: t.shape().to_vec(),
+                values,
+            },
+        );
+    }
+    Ok(sd)
+}
+
+fn unique() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static N: AtomicU64 = AtomicU64::new(0);
+    N.fetch_add(1, Ordering::Relaxed)
+}
+
+/// Reads the observation statistics of a pickled SB3 `VecNormalize` (SPEC §9, §13).
+///
+/// # Errors
+/// Unreadable pickle, or no `obs_rms` with 115-long `mean` and `var`.
+pub fn read_vecnormalize(path: &Path) -> Result<ObsNormalizer, CheckpointError> {
+    let data = std::fs::read(path).map_err(io_err(path))?;
+    let root = parse_pickle(&data).map_err(|cause| CheckpointError::Pickle {
+        path: path.to_path_buf(),
+        cause,
+    })?;
+    let bad = |reason: &str| CheckpointError::VecNormalize {
+        path: path.to_path_buf(),
+        reason: reason.to_string(),
+    };
+    let state = root.state().ok_or_else(|| bad("not a pickled object"))?;
+    let rms = state
+        .get("obs_rms")
+        .and_then(PickleValue::state)
+        .ok_or_else(|| bad("no obs_rms"))?;
+    let array = |key: &str| -> Result<Vec<f64>, CheckpointError> {
+        let (shape, values) = rms
+            .get(key)
+            .and_then(PickleValue::as_ndarray_f64)
+            .ok_or_else(|| bad(&format!("obs_rms.{key} is not a float array")))?;
+        if shape != [crate::obs::OBS_DIM] {
+            return Err(bad(&format!(
+                "obs_rms.{key} has shape {shape:?}, expected [115]"
+            )));
+        }
+        Ok(values)
+    };
+    Ok(ObsNormalizer {
+        mean: array("mean")?,
+        var: array("var")?,
+        count: rms
+            .get("count")
+            .and_then(PickleValue::as_f64)
+            .ok_or_else(|| bad("no obs_rms.count"))?,
+        epsilon: state
+            .get("epsilon")
+            .and_then(PickleValue::as_f64)
+            .unwrap_or(1e-8),
+        clip: state
+            .get("clip_obs")
+            .and_then(PickleValue::as_f64)
+            .unwrap_or(10.0),
+    })
+}
+
+/// The VecNormalize pickle next to a model zip: `best_model.zip` → `best_vecnorm.pkl`,
+/// `final_model.zip` → `vecnorm.pkl` (SPEC §13), else `<stem>_vecnorm.pkl`.
+pub fn vecnorm_beside(model: &Path) -> Option<PathBuf> {
+    let dir = model.parent().unwrap_or(Path::new("."));
+    let stem = model.file_stem()?.to_string_lossy().into_owned();
+    let candidates = [
+        stem.strip_suffix("_model")
+            .map(|s| format!("{s}_vecnorm.pkl")),
+        Some("vecnorm.pkl".to_string()),
+        Some(format!("{stem}_vecnorm.pkl")),
+    ];
+    candidates
+        .into_iter()
+        .flatten()
+        .map(|n| dir.join(n))
+        .find(|p| p.exists())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_round_trips_rfc_vectors() {
+        assert_eq!(base64_decode("Zm9vYmFy").unwrap(), b"foobar");
+        assert_eq!(base64_decode("Zm9vYg==").unwrap(), b"foob");
+        assert_eq!(base64_decode("Zm9vYmE=").unwrap(), b"fooba");
+        assert!(base64_decode("Zm9v!").is_none());
+    }
+}
