@@ -19,8 +19,33 @@ pub enum Command {
     /// Convert an SB3 checkpoint (model zip + VecNormalize pickle) to throng's format.
     #[command(name = "import-sb3")]
     ImportSb3(ImportSb3Args),
+    /// Train a policy with PPO (headless), as the paper's protocol.
+    Train(TrainArgs),
     /// Measure throughput (env-steps/s).
     Bench(BenchArgs),
+}
+
+/// `throng train`.
+#[derive(Args, Debug)]
+pub struct TrainArgs {
+    /// Run configuration (reward, PPO, protocol).
+    #[arg(long, default_value = "assets/configs/pss_social.toml")]
+    pub config: std::path::PathBuf,
+    /// Seed of envs, initialisation, sampling and minibatches.
+    #[arg(long, default_value_t = 42)]
+    pub seed: u64,
+    /// Transitions to train (default: the config's `train.total_timesteps`).
+    #[arg(long)]
+    pub timesteps: Option<u64>,
+    /// Output folder (default: runs/<config name>/seed_<seed>).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Continue from <out>/periodic.
+    #[arg(long)]
+    pub resume: bool,
+    /// burn device: flex or ndarray.
+    #[arg(long, default_value = "flex")]
+    pub device: String,
 }
 
 /// `throng import-sb3`.
@@ -92,6 +117,12 @@ pub struct BenchArgs {
     /// Envs in the vectorised figure.
     #[arg(long, default_value_t = 64)]
     pub n_envs: usize,
+    /// Updates for `bench train`.
+    #[arg(long, default_value_t = 2)]
+    pub updates: usize,
+    /// burn device for `bench train`: flex or ndarray.
+    #[arg(long, default_value = "flex")]
+    pub device: String,
 }
 
 /// Benchmarks.
@@ -101,4 +132,6 @@ pub enum BenchTarget {
     Env,
     /// One policy's full paper sweep (6 densities × 5 seeds × 100 episodes) for ORCA and SFM.
     Eval,
+    /// End-to-end PPO training with the paper's settings for a few updates.
+    Train,
 }

@@ -15,6 +15,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     match args.target {
         BenchTarget::Env => bench_env(&args),
         BenchTarget::Eval => bench_eval(&args),
+        BenchTarget::Train => bench_train(&args),
     }
 }
 
@@ -161,6 +162,74 @@ fn bench_eval(args: &BenchArgs) -> anyhow::Result<()> {
                 REFERENCE_SWEEP_S / secs
             );
         }
+    }
+    Ok(())
+}
+
+/// Reference: SB3 + torch on the authors' env trains at ≈ 98 env-steps/s end-to-end.
+const REFERENCE_TRAIN_SPS: f64 = 98.0;
+
+fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
+    use crate::rl::run_config::RunConfig;
+    use crate::rl::train::{TrainOptions, train};
+    let device: crate::rl::DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
+    if args.updates == 0 {
+        bail!("--updates must be at least 1");
+    }
+    let cfg = RunConfig::load(std::path::Path::new("assets/configs/pss_social.toml"))
+        .or_else(|_| toml::from_str::<RunConfig>("name = \"PSS_Social\""))
+        .context("loading the PSS_Social configuration")?;
+    let opts = TrainOptions {
+        seed: 42,
+        out: std::env::temp_dir().join("throng-bench-train"),
+        device,
+        resume: false,
+        max_updates: Some(args.updates),
+        write: false,
+        stop: Default::default(),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .build()
+        .context("cannot start the thread pool")?;
+    let start = Instant::now();
+    let s = pool.install(|| train(&cfg, &opts, &mut |_| {}))?;
+    let wall = start.elapsed().as_secs_f64();
+    let sps = s.timesteps as f64 / wall;
+    let minibatches = (cfg.ppo.n_envs * cfg.ppo.n_steps).div_ceil(cfg.ppo.batch_size)
+        * cfg.ppo.n_epochs
+        * s.updates;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "env_steps_per_s": sps, "rollout_s": s.rollout_s, "update_s": s.update_s,
+                "updates": s.updates, "timesteps": s.timesteps,
+                "update_ms_per_minibatch": 1e3 * s.update_s / minibatches.max(1) as f64,
+                "device": args.device, "threads": pool.current_num_threads(),
+            })
+        );
+    } else {
+        println!(
+            "PPO, paper settings (64 envs × 2048 steps, 5 epochs × 512 minibatches of 256), {} updates, {} device, {} threads",
+            s.updates,
+            args.device,
+            pool.current_num_threads()
+        );
+        println!(
+            "  end-to-end   {sps:>9.0} env-steps/s ({:.0}× the reference's ≈ 98)",
+            sps / REFERENCE_TRAIN_SPS
+        );
+        println!(
+            "  rollout      {:>9.2} s ({:.0} env-steps/s incl. policy inference)",
+            s.rollout_s,
+            s.timesteps as f64 / s.rollout_s
+        );
+        println!(
+            "  update       {:>9.2} s ({:.2} ms per 256-sample minibatch)",
+            s.update_s,
+            1e3 * s.update_s / minibatches.max(1) as f64
+        );
+        println!("  12M steps at this rate: {:.1} min", 12e6 / sps / 60.0);
     }
     Ok(())
 }

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod eval;
 pub mod import_sb3;
 pub mod policies;
+pub mod train;
 
 use clap::Parser;
 use clap::error::ErrorKind;
@@ -43,6 +44,7 @@ pub fn run() -> anyhow::Result<()> {
     match cli.command {
         args::Command::Eval(e) => eval::run(e),
         args::Command::ImportSb3(a) => import_sb3::run(a),
+        args::Command::Train(t) => train::run(t),
         args::Command::Bench(b) => bench::run(b),
     }
 }

@@ -4,13 +4,11 @@
 pub mod config;
 pub mod episode;
 pub mod error;
-pub mod experiment;
 pub mod single;
 pub mod vectorised;
 
 pub use config::{EnvConfig, scenario_mix};
 pub use episode::{Outcome, Step, StepInfo};
 pub use error::EnvError;
-pub use experiment::{ConfigError, ExperimentConfig};
 pub use single::{CrowdEnv, EnvSystems, native_action};
 pub use vectorised::{VecEnv, VecStep};

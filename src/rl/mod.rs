@@ -3,10 +3,17 @@
 
 pub mod checkpoint;
 pub mod error;
+pub mod gaussian;
+pub mod init;
 pub mod pickle;
 pub mod policy;
+pub mod ppo;
+pub mod ppo_config;
+pub mod rollout;
+pub mod run_config;
 pub mod sb3_import;
 pub mod state_dict;
+pub mod train;
 
 pub use checkpoint::{Checkpoint, CheckpointMeta};
 pub use error::CheckpointError;

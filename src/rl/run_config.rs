@@ -1,18 +1,26 @@
-//! Experiment configurations as data: `assets/configs/*.toml` (SPEC §7.4).
+//! Run configurations as data: `assets/configs/{pss_social,pss_only,baseline}.toml` hold the
+//! reward (SPEC §7.4), PPO (§10.2) and training-protocol settings of one experiment.
 
+use super::ppo_config::{PpoConfig, TrainConfig};
 use crate::reward::RewardConfig;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// A named reward configuration (PSS_Social, PSS_Only_V0, Baseline, or a user's own).
+/// A named experiment (PSS_Social, PSS_Only_V0, Baseline, or a user's own).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ExperimentConfig {
+pub struct RunConfig {
     /// Agent name, spelled as in the authors' CSVs.
     pub name: String,
     /// Reward settings; omitted keys take PSS_Social's values.
     #[serde(default)]
     pub reward: RewardConfig,
+    /// PPO hyper-parameters.
+    #[serde(default)]
+    pub ppo: PpoConfig,
+    /// Training protocol.
+    #[serde(default)]
+    pub train: TrainConfig,
 }
 
 /// Why a configuration file was rejected.
@@ -24,7 +32,7 @@ pub enum ConfigError {
     Read {
         /// The file.
         path: PathBuf,
-        /// The I/O error (the message includes it).
+        /// The I/O error.
         cause: std::io::Error,
     },
     /// The file is not valid TOML for this schema.
@@ -37,7 +45,7 @@ pub enum ConfigError {
     },
 }
 
-impl ExperimentConfig {
+impl RunConfig {
     /// Reads a TOML configuration.
     ///
     /// # Errors
@@ -59,11 +67,11 @@ mod tests {
     use super::*;
     use crate::reward::{PssParams, beta3};
 
-    fn asset(name: &str) -> ExperimentConfig {
+    fn asset(name: &str) -> RunConfig {
         let p = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("assets/configs")
             .join(name);
-        ExperimentConfig::load(&p).unwrap()
+        RunConfig::load(&p).unwrap()
     }
 
     #[test]
@@ -71,6 +79,7 @@ mod tests {
         let social = asset("pss_social.toml");
         assert_eq!(social.name, "PSS_Social");
         assert_eq!(social.reward, RewardConfig::default());
+        assert_eq!(social.ppo, PpoConfig::default());
 
         let only = asset("pss_only.toml");
         assert_eq!(
@@ -88,6 +97,7 @@ mod tests {
             base.reward.pss.intimate_space,
             PssParams::default().intimate_space
         );
+        assert_eq!(base.train.total_timesteps, 11_000_000);
     }
 
     #[test]
@@ -95,10 +105,10 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("throng-cfg-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("bad.toml");
-        std::fs::write(&p, "name = \"x\"\n[reward]\ncolision_penalty = 1.0\n").unwrap();
-        let err = ExperimentConfig::load(&p).unwrap_err().to_string();
+        std::fs::write(&p, "name = \"x\"\n[ppo]\nlearning_rte = 1.0\n").unwrap();
+        let err = RunConfig::load(&p).unwrap_err().to_string();
         assert!(
-            err.contains("bad.toml") && err.contains("colision_penalty"),
+            err.contains("bad.toml") && err.contains("learning_rte"),
             "{err}"
         );
     }

@@ -1,0 +1,102 @@
+//! `throng train`: headless PPO with a progress bar, `metrics.csv`, checkpoints and `--resume`.
+
+use super::args::TrainArgs;
+use crate::rl::DeviceKind;
+use crate::rl::run_config::RunConfig;
+use crate::rl::train::{TrainOptions, train};
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_sigint(_: libc::c_int) {
+    // NOTE: only an atomic store: async-signal-safe.
+    STOP.store(true, Ordering::Relaxed);
+}
+
+/// Runs the command.
+///
+/// # Errors
+/// A bad configuration, nothing to resume, or unwritable outputs.
+pub fn run(args: TrainArgs) -> anyhow::Result<()> {
+    let mut cfg = RunConfig::load(&args.config)?;
+    if let Some(t) = args.timesteps {
+        cfg.train.total_timesteps = t;
+    }
+    let device: DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("runs")
+            .join(cfg.name.to_lowercase())
+            .join(format!("seed_{}", args.seed))
+    });
+    let stop = Arc::new(AtomicBool::new(false));
+    // SAFETY: installs a handler that only stores to an atomic.
+    unsafe {
+        libc::signal(
+            libc::SIGINT,
+            on_sigint as extern "C" fn(libc::c_int) as libc::sighandler_t,
+        );
+    }
+    let opts = TrainOptions {
+        seed: args.seed,
+        out: out.clone(),
+        device,
+        resume: args.resume,
+        max_updates: None,
+        write: true,
+        stop: stop.clone(),
+    };
+    let bar = ProgressBar::new(cfg.train.total_timesteps).with_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} steps {per_sec} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .build()
+        .context("cannot start the thread pool")?;
+    let watcher = {
+        let stop = stop.clone();
+        std::thread::spawn(move || {
+            while !stop.load(Ordering::Relaxed) {
+                if STOP.load(Ordering::Relaxed) {
+                    stop.store(true, Ordering::Relaxed);
+                }
+                std::thread::sleep(std::time::Duration::from_millis(100));
+            }
+        })
+    };
+    let summary = pool.install(|| {
+        train(&cfg, &opts, &mut |p| {
+            bar.set_position(p.timesteps);
+            bar.set_message(format!(
+                "update {} | safe success {:.2} | return {:.2} | β3 {:.2}",
+                p.updates, p.safe_success, p.ep_return, p.beta3
+            ));
+        })
+    });
+    stop.store(true, Ordering::Relaxed);
+    let _ = watcher.join();
+    bar.finish_and_clear();
+    let s = summary.with_context(|| format!("training into {}", out.display()))?;
+    println!(
+        "{} after {} steps ({} updates; rollout {:.0} s, update {:.0} s); best rolling safe success {:.3} at {} steps → {}",
+        if s.interrupted {
+            "stopped (checkpoint written; continue with --resume)"
+        } else {
+            "done"
+        },
+        s.timesteps,
+        s.updates,
+        s.rollout_s,
+        s.update_s,
+        s.best_score,
+        s.best_at,
+        out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,105 @@
+//! Every PPO and training hyper-parameter, one documented field each, with the paper's values
+//! as defaults (SPEC §10.2, §4.4–§4.5, §10.5).
+
+use serde::{Deserialize, Serialize};
+
+/// PPO hyper-parameters (SB3 2.7.1 `PPO` as the authors ran it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PpoConfig {
+    /// Parallel environments.
+    pub n_envs: usize,
+    /// Steps per env per rollout (rollout = n_envs·n_steps transitions).
+    pub n_steps: usize,
+    /// Minibatch size.
+    pub batch_size: usize,
+    /// Passes over the rollout per update.
+    pub n_epochs: usize,
+    /// Adam learning rate (constant).
+    pub learning_rate: f64,
+    /// Adam ε.
+    pub adam_eps: f64,
+    /// Discount γ.
+    pub gamma: f64,
+    /// GAE λ.
+    pub gae_lambda: f64,
+    /// PPO clip range ε.
+    pub clip_range: f64,
+    /// Entropy coefficient.
+    pub ent_coef: f64,
+    /// Value-loss coefficient.
+    pub vf_coef: f64,
+    /// Global gradient-norm clip.
+    pub max_grad_norm: f64,
+    /// Normalise advantages per minibatch.
+    pub normalize_advantage: bool,
+    /// Initial log σ of the Gaussian.
+    pub log_std_init: f64,
+    /// Orthogonal initialisation (gains √2 hidden, 0.01 actor head, 1 value head).
+    pub ortho_init: bool,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            n_envs: 64,
+            n_steps: 2048,
+            batch_size: 256,
+            n_epochs: 5,
+            learning_rate: 3e-4,
+            adam_eps: 1e-5,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            clip_range: 0.2,
+            ent_coef: 0.01,
+            vf_coef: 0.5,
+            max_grad_norm: 0.5,
+            normalize_advantage: true,
+            log_std_init: 0.0,
+            ortho_init: true,
+        }
+    }
+}
+
+/// The training protocol around PPO.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Transitions to train for (the shipped PSS_Social ran 14 M; the β3 horizon is 12 M).
+    pub total_timesteps: u64,
+    /// Pedestrian slots of training envs.
+    pub n_slots: usize,
+    /// Smallest active pedestrian count drawn per episode.
+    pub min_active: usize,
+    /// Largest active pedestrian count drawn per episode.
+    pub max_active: usize,
+    /// Scenario per env index (`parse_scenario_mix`).
+    pub scenario_mix: String,
+    /// Layout stream: "fast" (default) or "reference" (numpy MT19937 per env).
+    pub rng: String,
+    /// Steps between periodic checkpoints.
+    pub checkpoint_every: u64,
+    /// Completed training episodes in the rolling safe-success window of the best rule.
+    pub best_window: usize,
+    /// Episodes needed before a best checkpoint can be written.
+    pub best_min_episodes: usize,
+    /// Steps between best-rule checks (≥ 1000, i.e. every 16 VecEnv steps with 64 envs).
+    pub best_check_every: u64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            total_timesteps: 12_000_000,
+            n_slots: 16,
+            min_active: 11,
+            max_active: 16,
+            scenario_mix: "random:0.5,circle:0.5".into(),
+            rng: "fast".into(),
+            checkpoint_every: 500_000,
+            best_window: 100,
+            best_min_episodes: 20,
+            best_check_every: 1000,
+        }
+    }
+}

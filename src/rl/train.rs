@@ -1,0 +1,615 @@
+//! The training loop (SB3 `PPO.learn` with the authors' wrappers, SPEC §10.3): rollouts on a
+//! [`VecEnv`] with running observation normalisation, the truncation bootstrap, GAE, PPO
+//! updates, the best-checkpoint rule of SPEC §10.5, periodic and final checkpoints, and
+//! `metrics.csv`.
+//!
+//! One VecEnv step, in the reference order:
+//! 1. normalise the current observations (already done when they arrived) and sample a ~ π;
+//! 2. clip a to [−1, 1] and step every env (SFM → MPE → clamp → r_env → observation);
+//! 3. the env computes r_pss; the VecEnv adds β3·r_pss and the extra collision penalty;
+//! 4. the normaliser is updated with the new raw observations, then normalises them (and the
+//!    terminal observations of finished episodes);
+//! 5. truncated episodes bootstrap `r += γ·V(terminal_obs)`; the best rule may save.
+
+use super::DeviceKind;
+use super::checkpoint::{Checkpoint, CheckpointMeta, FORMAT_VERSION, OBS_LAYOUT};
+use super::error::CheckpointError;
+use super::gaussian;
+use super::policy::{ACTION_DIM, ARCH, ActorCritic};
+use super::ppo::{Ppo, UpdateStats, initial_state_dict, log_std, policy_outputs};
+use super::rollout::{Rollout, explained_variance, gae_advantages};
+use super::run_config::RunConfig;
+use crate::env::{EnvConfig, EnvError, VecEnv, scenario_mix};
+use crate::obs::{OBS_DIM, ObsNormalizer, Observation};
+use crate::reward::beta3;
+use crate::sim::rng::RngMode;
+use rand::SeedableRng;
+use rand::rngs::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// How to run one training.
+#[derive(Clone, Debug)]
+pub struct TrainOptions {
+    /// Seed of everything (envs, init, sampling, minibatches).
+    pub seed: u64,
+    /// Output folder (`best/`, `final/`, `periodic/`, `metrics.csv`).
+    pub out: PathBuf,
+    /// burn device.
+    pub device: DeviceKind,
+    /// Continue from `out/periodic`.
+    pub resume: bool,
+    /// Stop after this many updates (benchmarks); `None`: run the configured timesteps.
+    pub max_updates: Option<usize>,
+    /// Write checkpoints and metrics (off for benchmarks).
+    pub write: bool,
+    /// Set to stop at the next VecEnv step (Ctrl-C): a checkpoint is written, then it returns.
+    pub stop: Arc<AtomicBool>,
+}
+
+/// Why training stopped early or could not start.
+#[non_exhaustive]
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// The env configuration is invalid.
+    #[error("training env: {cause}")]
+    Env {
+        /// Why.
+        cause: EnvError,
+    },
+    /// A checkpoint could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// A file could not be written.
+    #[error("{}: {cause}", .path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        cause: std::io::Error,
+    },
+    /// `--resume` without a periodic checkpoint.
+    #[error("nothing to resume in {}: no periodic/ checkpoint; run without --resume first", .path.display())]
+    NothingToResume {
+        /// The output folder.
+        path: PathBuf,
+    },
+    /// The optimiser state could not be saved or loaded.
+    #[error("optimizer state {}: {reason}", .path.display())]
+    Optimizer {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// Bad settings.
+    #[error("{0}")]
+    Config(String),
+}
+
+/// What the progress callback sees after every VecEnv step batch.
+#[derive(Clone, Debug, Default)]
+pub struct Progress {
+    /// Transitions so far.
+    pub timesteps: u64,
+    /// Transitions planned.
+    pub total: u64,
+    /// Rolling safe success of training episodes (last `best_window`).
+    pub safe_success: f64,
+    /// Rolling mean episode return (r_env).
+    pub ep_return: f64,
+    /// β3 now.
+    pub beta3: f64,
+    /// Updates done.
+    pub updates: usize,
+}
+
+/// Per-update record written to `metrics.csv`.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct UpdateRecord {
+    /// Update index (1-based).
+    pub update: usize,
+    /// Transitions so far.
+    pub timesteps: u64,
+    /// End-to-end env-steps/s of this update.
+    pub fps: f64,
+    /// Rollout seconds.
+    pub rollout_s: f64,
+    /// Update seconds.
+    pub update_s: f64,
+    /// `losses/policy`.
+    pub policy_loss: f64,
+    /// `losses/value`.
+    pub value_loss: f64,
+    /// `losses/entropy`.
+    pub entropy: f64,
+    /// `losses/approx_kl`.
+    pub approx_kl: f64,
+    /// `losses/clip_fraction`.
+    pub clip_fraction: f64,
+    /// `losses/explained_variance`.
+    pub explained_variance: f64,
+    /// β3 at the end of the rollout.
+    pub beta3: f64,
+    /// Rolling safe success.
+    pub safe_success: f64,
+    /// Rolling success.
+    pub success: f64,
+    /// Rolling collisions per episode.
+    pub collisions: f64,
+    /// Rolling episode length.
+    pub episode_length: f64,
+    /// Rolling episode return (r_env).
+    pub episode_return: f64,
+    /// Best rolling safe success so far.
+    pub best_safe_success: f64,
+}
+
+/// A finished training episode, for the rolling statistics.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeSummary {
+    /// Goal reached without contact.
+    pub safe: bool,
+    /// Goal reached.
+    pub success: bool,
+    /// Σ C_t.
+    pub collisions: u32,
+    /// Steps.
+    pub length: u32,
+    /// Σ r_env.
+    pub ret: f64,
+}
+
+/// Counters saved with the periodic checkpoint.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainerState {
+    /// Updates done.
+    pub updates: usize,
+    /// Transitions so far.
+    pub timesteps: u64,
+    /// Best rolling safe success.
+    pub best_score: f64,
+    /// Timesteps at the last best check.
+    pub last_check: u64,
+    /// The rolling window.
+    pub recent: Vec<EpisodeSummary>,
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug, Default)]
+pub struct TrainSummary {
+    /// Transitions trained.
+    pub timesteps: u64,
+    /// Updates.
+    pub updates: usize,
+    /// Seconds in rollouts.
+    pub rollout_s: f64,
+    /// Seconds in updates.
+    pub update_s: f64,
+    /// Best rolling safe success.
+    pub best_score: f64,
+    /// Timesteps at which `best/` was last written.
+    pub best_at: u64,
+    /// Stopped by the stop flag.
+    pub interrupted: bool,
+}
+
+fn mix(seed: u64, salt: u64) -> u64 {
+    // splitmix64 of (seed, salt): independent streams per purpose and update.
+    let mut z = seed ^ salt.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> TrainError + '_ {
+    move |cause| TrainError::Io {
+        path: path.to_path_buf(),
+        cause,
+    }
+}
+
+/// The training envs of a run configuration: scenario per env index, density range, slots.
+///
+/// # Errors
+/// A bad scenario mix or density range.
+pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainError> {
+    let t = &cfg.train;
+    let rng: RngMode = t.rng.parse().map_err(TrainError::Config)?;
+    let scenarios =
+        scenario_mix(&t.scenario_mix, cfg.ppo.n_envs).map_err(|cause| TrainError::Env { cause })?;
+    let configs: Vec<EnvConfig> = scenarios
+        .into_iter()
+        .map(|sc| EnvConfig {
+            n_slots: t.n_slots,
+            // NOTE: an empty crowd has nothing to randomise.
+            density: (t.max_active > 0).then_some((t.min_active, t.max_active)),
+            reward: cfg.reward.clone(),
+            rng,
+            ..EnvConfig::training(sc)
+        })
+        .collect();
+    for c in &configs {
+        c.validate().map_err(|cause| TrainError::Env { cause })?;
+    }
+    Ok(configs)
+}
+
+struct Trainer<'a> {
+    cfg: &'a RunConfig,
+    opts: &'a TrainOptions,
+    venv: VecEnv,
+    ppo: Ppo,
+    normalizer: ObsNormalizer,
+    device: burn::tensor::Device,
+    state: TrainerState,
+    recent: VecDeque<EpisodeSummary>,
+    ep_returns: Vec<f64>,
+    best_at: u64,
+}
+
+/// Trains PPO as configured; see the module docs for the loop.
+///
+/// # Errors
+/// Invalid configuration, nothing to resume, or unwritable outputs.
+pub fn train(
+    cfg: &RunConfig,
+    opts: &TrainOptions,
+    on_progress: &mut dyn FnMut(&Progress),
+) -> Result<TrainSummary, TrainError> {
+    let p = &cfg.ppo;
+    if p.n_envs == 0 || p.n_steps == 0 || p.batch_size == 0 || p.n_epochs == 0 {
+        return Err(TrainError::Config(
+            "n_envs, n_steps, batch_size and n_epochs must be at least 1".into(),
+        ));
+    }
+    let device = opts.device.device();
+    let configs = training_env_configs(cfg)?;
+    let mut state = TrainerState::default();
+    let mut normalizer = ObsNormalizer::default();
+    let periodic = opts.out.join("periodic");
+    let model = if opts.resume {
+        if !periodic.join("checkpoint.toml").exists() {
+            return Err(TrainError::NothingToResume {
+                path: opts.out.clone(),
+            });
+        }
+        let ck = Checkpoint::load(&periodic, &device)?;
+        normalizer = ck.normalizer;
+        let text = std::fs::read_to_string(periodic.join("trainer.toml")).map_err(io(&periodic))?;
+        state = toml::from_str(&text)
+            .map_err(|e| TrainError::Config(format!("periodic/trainer.toml: {}", e.message())))?;
+        ck.net
+    } else {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(opts.seed, 1));
+        ActorCritic::from_sb3_state_dict(&initial_state_dict(p, &mut rng), &device)
+            .map_err(CheckpointError::from)?
+    };
+    let mut ppo = Ppo::new(model, p.clone(), &device);
+    if opts.resume {
+        let path = periodic.join("optimizer.bpk");
+        ppo.load_optimizer(&path)
+            .map_err(|reason| TrainError::Optimizer { path, reason })?;
+    }
+    // NOTE: on resume the envs restart fresh episodes from a stream seeded by the update count;
+    // model, optimiser, normaliser and counters continue exactly.
+    let env_seed = if opts.resume {
+        mix(opts.seed, 1000 + state.updates as u64)
+    } else {
+        opts.seed
+    };
+    let mut venv = VecEnv::new(configs, env_seed).map_err(|cause| TrainError::Env { cause })?;
+    venv.set_total_steps(state.timesteps);
+    if opts.write {
+        std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
+    }
+    let recent: VecDeque<EpisodeSummary> = state.recent.iter().copied().collect();
+    let n_envs = p.n_envs;
+    let mut t = Trainer {
+        cfg,
+        opts,
+        venv,
+        ppo,
+        normalizer,
+        device,
+        state,
+        recent,
+        ep_returns: vec![0.0; n_envs],
+        best_at: 0,
+    };
+    t.run(on_progress)
+}
+
+impl Trainer<'_> {
+    fn run(&mut self, on_progress: &mut dyn FnMut(&Progress)) -> Result<TrainSummary, TrainError> {
+        let p = self.cfg.ppo.clone();
+        let total = self.cfg.train.total_timesteps;
+        let n_envs = p.n_envs;
+        let metrics_path = self.opts.out.join("metrics.csv");
+        let mut metrics = if self.opts.write {
+            let exists = metrics_path.exists() && self.opts.resume;
+            let f = std::fs::OpenOptions::new()
+                .create(true)
+                .append(exists)
+                .write(true)
+                .truncate(!exists)
+                .open(&metrics_path)
+                .map_err(io(&metrics_path))?;
+            // The header is written with the first record (not again when resuming).
+            Some(
+                csv::WriterBuilder::new()
+                    .has_headers(!exists)
+                    .from_writer(f),
+            )
+        } else {
+            None
+        };
+
+        let raw = self.venv.reset().to_vec();
+        self.venv.set_total_steps(self.state.timesteps);
+        self.normalizer.update(&raw);
+        let mut obs_n: Vec<f32> = raw
+            .iter()
+            .flat_map(|o| self.normalizer.normalize(o))
+            .collect();
+        let mut episode_starts = vec![true; n_envs];
+        let mut summary = TrainSummary::default();
+        let mut rollout = Rollout {
+            n_envs,
+            ..Default::default()
+        };
+        let mut next_periodic = (self.state.timesteps / self.cfg.train.checkpoint_every.max(1) + 1)
+            * self.cfg.train.checkpoint_every.max(1);
+
+        while self.state.timesteps < total
+            && self.opts.max_updates.is_none_or(|m| summary.updates < m)
+        {
+            let update = self.state.updates + 1;
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(self.opts.seed, 2 * update as u64));
+            let started = Instant::now();
+            let model = self.ppo.inference_model();
+            let ls = log_std(&model);
+            rollout.clear();
+            let mut last_dones = vec![false; n_envs];
+            for _ in 0..p.n_steps {
+                let (mu, values) = policy_outputs(&model, &obs_n, &self.device);
+                let mut actions = Vec::with_capacity(n_envs * ACTION_DIM);
+                let mut clipped: Vec<[f32; 5]> = Vec::with_capacity(n_envs);
+                let mut log_probs = Vec::with_capacity(n_envs);
+                for e in 0..n_envs {
+                    let m = &mu[e * ACTION_DIM..(e + 1) * ACTION_DIM];
+                    let a = gaussian::sample(m, &ls, &mut rng);
+                    log_probs.push(gaussian::log_prob(&a, m, &ls) as f32);
+                    clipped.push(std::array::from_fn(|k| a[k].clamp(-1.0, 1.0)));
+                    actions.extend_from_slice(&a);
+                }
+                let step = self.venv.step(&clipped);
+                self.state.timesteps += n_envs as u64;
+                self.normalizer.update(&step.obs);
+                let new_obs_n: Vec<f32> = step
+                    .obs
+                    .iter()
+                    .flat_map(|o| self.normalizer.normalize(o))
+                    .collect();
+                let mut rewards: Vec<f32> = step.rewards.iter().map(|r| *r as f32).collect();
+                // truncation bootstrap from the (normalised) terminal observation
+                let truncated: Vec<usize> = (0..n_envs)
+                    .filter(|&e| step.truncated[e] && !step.terminated[e])
+                    .collect();
+                if !truncated.is_empty() {
+                    let term: Vec<f32> = truncated
+                        .iter()
+                        .flat_map(|&e| {
+                            self.normalizer
+                                .normalize(step.terminal_obs[e].as_ref().unwrap_or(&step.obs[e]))
+                        })
+                        .collect();
+                    let (_, tv) = policy_outputs(&model, &term, &self.device);
+                    for (k, &e) in truncated.iter().enumerate() {
+                        rewards[e] += (p.gamma * tv[k] as f64) as f32;
+                    }
+                }
+                for (e, last_done) in last_dones.iter_mut().enumerate() {
+                    self.ep_returns[e] += step.terms[e].extrinsic.total;
+                    let done = step.terminated[e] || step.truncated[e];
+                    *last_done = done;
+                    if done {
+                        let info = &step.infos[e];
+                        self.recent.push_back(EpisodeSummary {
+                            safe: info.goal_reached && info.episode_collisions == 0,
+                            success: info.goal_reached,
+                            collisions: info.episode_collisions as u32,
+                            length: info.episode_steps,
+                            ret: self.ep_returns[e],
+                        });
+                        while self.recent.len() > self.cfg.train.best_window {
+                            self.recent.pop_front();
+                        }
+                        self.ep_returns[e] = 0.0;
+                    }
+                }
+                rollout.obs.extend_from_slice(&obs_n);
+                rollout.actions.extend_from_slice(&actions);
+                rollout.log_probs.extend_from_slice(&log_probs);
+                rollout.values.extend_from_slice(&values);
+                rollout.rewards.extend_from_slice(&rewards);
+                rollout.episode_starts.extend_from_slice(&episode_starts);
+                obs_n = new_obs_n;
+                episode_starts.clone_from(&last_dones);
+                self.best_rule(&model)?;
+                if self.opts.stop.load(Ordering::Relaxed) {
+                    break;
+                }
+            }
+            let interrupted = self.opts.stop.load(Ordering::Relaxed);
+            if interrupted {
+                summary.interrupted = true;
+                self.write_periodic()?;
+                break;
+            }
+            let (_, last_values) = policy_outputs(&model, &obs_n, &self.device);
+            let (adv, ret) =
+                gae_advantages(&rollout, &last_values, &last_dones, p.gamma, p.gae_lambda);
+            let rollout_s = started.elapsed().as_secs_f64();
+            let upd_start = Instant::now();
+            let mut mb_rng =
+                Xoshiro256PlusPlus::seed_from_u64(mix(self.opts.seed, 2 * update as u64 + 1));
+            let stats: UpdateStats = self.ppo.update(&rollout, &adv, &ret, &mut mb_rng);
+            let update_s = upd_start.elapsed().as_secs_f64();
+            self.state.updates = update;
+            summary.updates += 1;
+            summary.rollout_s += rollout_s;
+            summary.update_s += update_s;
+            let rec = self.record(update, &stats, &rollout, &ret, rollout_s, update_s);
+            if let Some(w) = metrics.as_mut() {
+                w.serialize(&rec).map_err(|e| TrainError::Io {
+                    path: metrics_path.clone(),
+                    cause: std::io::Error::other(e),
+                })?;
+                w.flush().map_err(io(&metrics_path))?;
+            }
+            on_progress(&self.progress(total));
+            if self.state.timesteps >= next_periodic {
+                self.write_periodic()?;
+                next_periodic += self.cfg.train.checkpoint_every.max(1);
+            }
+        }
+        if self.opts.write && !summary.interrupted {
+            self.checkpoint(&self.ppo.inference_model(), "throng train (final)")
+                .save(&self.opts.out.join("final"))?;
+            self.write_periodic()?;
+        }
+        summary.timesteps = self.state.timesteps;
+        summary.best_score = self.state.best_score;
+        summary.best_at = self.best_at;
+        Ok(summary)
+    }
+
+    fn rolling(&self) -> (f64, f64, f64, f64, f64) {
+        let n = self.recent.len().max(1) as f64;
+        let sum = |f: &dyn Fn(&EpisodeSummary) -> f64| self.recent.iter().map(f).sum::<f64>() / n;
+        (
+            sum(&|e| f64::from(u8::from(e.safe))),
+            sum(&|e| f64::from(u8::from(e.success))),
+            sum(&|e| e.collisions as f64),
+            sum(&|e| e.length as f64),
+            sum(&|e| e.ret),
+        )
+    }
+
+    /// The reference's best rule (SPEC §10.5): every ≥ 1000 transitions, the mean safe success
+    /// of the last 100 training episodes; strictly better and ≥ 20 episodes → save `best/`.
+    fn best_rule(&mut self, model: &ActorCritic) -> Result<(), TrainError> {
+        if self.state.timesteps - self.state.last_check < self.cfg.train.best_check_every {
+            return Ok(());
+        }
+        self.state.last_check = self.state.timesteps;
+        if self.recent.len() < self.cfg.train.best_min_episodes {
+            return Ok(());
+        }
+        let (score, ..) = self.rolling();
+        if score > self.state.best_score {
+            self.state.best_score = score;
+            self.best_at = self.state.timesteps;
+            if self.opts.write {
+                let src = format!(
+                    "throng train (best: rolling safe success {score:.3} at {} steps)",
+                    self.state.timesteps
+                );
+                self.checkpoint(model, &src)
+                    .save(&self.opts.out.join("best"))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn checkpoint(&self, model: &ActorCritic, source: &str) -> Checkpoint {
+        Checkpoint {
+            net: model.clone(),
+            normalizer: self.normalizer.clone(),
+            meta: CheckpointMeta {
+                format_version: FORMAT_VERSION,
+                architecture: ARCH.into(),
+                obs_layout: OBS_LAYOUT.into(),
+                obs_dim: OBS_DIM,
+                action_dim: ACTION_DIM,
+                agent_name: self.cfg.name.clone(),
+                seed: Some(self.opts.seed),
+                num_timesteps: Some(self.state.timesteps),
+                source: source.to_string(),
+            },
+        }
+    }
+
+    fn write_periodic(&mut self) -> Result<(), TrainError> {
+        if !self.opts.write {
+            return Ok(());
+        }
+        let dir = self.opts.out.join("periodic");
+        self.checkpoint(&self.ppo.inference_model(), "throng train (periodic)")
+            .save(&dir)?;
+        let path = dir.join("optimizer.bpk");
+        self.ppo
+            .save_optimizer(&path)
+            .map_err(|reason| TrainError::Optimizer { path, reason })?;
+        self.state.recent = self.recent.iter().copied().collect();
+        let text = toml::to_string(&self.state).map_err(|e| TrainError::Config(e.to_string()))?;
+        let path = dir.join("trainer.toml");
+        let tmp = dir.join(".trainer.toml.tmp");
+        std::fs::write(&tmp, text).map_err(io(&tmp))?;
+        std::fs::rename(&tmp, &path).map_err(io(&path))
+    }
+
+    fn progress(&self, total: u64) -> Progress {
+        let (safe, _, _, _, ret) = self.rolling();
+        Progress {
+            timesteps: self.state.timesteps,
+            total,
+            safe_success: safe,
+            ep_return: ret,
+            beta3: beta3(&self.cfg.reward.beta3, self.state.timesteps),
+            updates: self.state.updates,
+        }
+    }
+
+    fn record(
+        &self,
+        update: usize,
+        s: &UpdateStats,
+        r: &Rollout,
+        ret: &[f32],
+        rollout_s: f64,
+        update_s: f64,
+    ) -> UpdateRecord {
+        let (safe, success, coll, len, epret) = self.rolling();
+        UpdateRecord {
+            update,
+            timesteps: self.state.timesteps,
+            fps: r.values.len() as f64 / (rollout_s + update_s).max(1e-9),
+            rollout_s,
+            update_s,
+            policy_loss: s.policy_loss,
+            value_loss: s.value_loss,
+            entropy: s.entropy,
+            approx_kl: s.approx_kl,
+            clip_fraction: s.clip_fraction,
+            explained_variance: explained_variance(&r.values, ret),
+            beta3: beta3(&self.cfg.reward.beta3, self.state.timesteps),
+            safe_success: safe,
+            success,
+            collisions: coll,
+            episode_length: len,
+            episode_return: epret,
+            best_safe_success: self.state.best_score,
+        }
+    }
+}
+
+/// Raw observations → normalised, row-major (helper for tests and tools).
+pub fn normalize_batch(n: &ObsNormalizer, raw: &[Observation]) -> Vec<f32> {
+    raw.iter().flat_map(|o| n.normalize(o)).collect()
+}

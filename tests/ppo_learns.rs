@@ -1,0 +1,120 @@
+//! PPO learns: on a tiny setting (no pedestrians), a few tens of thousands of steps raise the
+//! goal-reach rate of the deterministic policy from ≈ 0 to most episodes, with a fixed seed;
+//! and the same seed gives the same `metrics.csv`.
+
+use rand::SeedableRng;
+use throng::cli::policies::CheckpointSpec;
+use throng::eval::{PolicySpec, SweepConfig, run_sweep};
+use throng::rl::checkpoint::{Checkpoint, CheckpointMeta};
+use throng::rl::ppo::initial_state_dict;
+use throng::rl::run_config::RunConfig;
+use throng::rl::train::{TrainOptions, train};
+use throng::rl::{ActorCritic, DeviceKind};
+
+fn tiny_config() -> RunConfig {
+    let mut cfg: RunConfig = toml::from_str("name = \"tiny\"").unwrap();
+    cfg.ppo.n_envs = 8;
+    cfg.ppo.n_steps = 256;
+    cfg.ppo.batch_size = 256;
+    cfg.ppo.n_epochs = 4;
+    cfg.train.total_timesteps = 40_960;
+    cfg.train.n_slots = 0;
+    cfg.train.min_active = 0;
+    cfg.train.max_active = 0;
+    cfg.train.scenario_mix = "random:1.0".into();
+    cfg
+}
+
+fn success_rate(ckpt: Checkpoint) -> f64 {
+    let specs: Vec<Box<dyn PolicySpec>> = vec![Box::new(CheckpointSpec::new(
+        ckpt,
+        Some("p"),
+        DeviceKind::Flex,
+    ))];
+    let cfg = SweepConfig {
+        densities: vec![0],
+        seeds: vec![7],
+        episodes: 50,
+        ..SweepConfig::default()
+    };
+    run_sweep(&specs, &cfg, &|| {}).unwrap()[0]
+        .metrics
+        .success_rate
+}
+
+#[test]
+fn a_few_updates_teach_the_robot_to_reach_its_goal() {
+    let cfg = tiny_config();
+    let device = DeviceKind::Flex;
+    let out = std::env::temp_dir().join(format!("throng-learn-{}", std::process::id()));
+    let opts = TrainOptions {
+        seed: 5,
+        out: out.clone(),
+        device,
+        resume: false,
+        max_updates: None,
+        write: true,
+        stop: Default::default(),
+    };
+    let summary = train(&cfg, &opts, &mut |_| {}).unwrap();
+    assert_eq!(summary.timesteps, 40_960);
+
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(5);
+    let untrained =
+        ActorCritic::from_sb3_state_dict(&initial_state_dict(&cfg.ppo, &mut rng), &device.device())
+            .unwrap();
+    let trained = Checkpoint::load(&out.join("final"), &device.device()).unwrap();
+    let meta = CheckpointMeta {
+        agent_name: "untrained".into(),
+        ..trained.meta.clone()
+    };
+    let before = success_rate(Checkpoint {
+        net: untrained,
+        normalizer: trained.normalizer.clone(),
+        meta,
+    });
+    let after = success_rate(trained);
+    eprintln!("goal-reach rate: untrained {before:.2}, trained {after:.2}");
+    assert!(before <= 0.1, "untrained {before}");
+    assert!(after >= 0.7, "trained {after} (untrained {before})");
+
+    // same seed and config → identical metrics.csv (apart from the timing columns)
+    let strip = |p: &std::path::Path| -> Vec<String> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .map(|l| {
+                l.split(',')
+                    .enumerate()
+                    .filter(|(i, _)| !(2..=4).contains(i))
+                    .map(|(_, c)| c)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            })
+            .collect()
+    };
+    let out2 = std::env::temp_dir().join(format!("throng-learn2-{}", std::process::id()));
+    let mut cfg2 = cfg.clone();
+    cfg2.train.total_timesteps = 8 * 256 * 3;
+    let mut cfg1 = cfg.clone();
+    cfg1.train.total_timesteps = 8 * 256 * 3;
+    let o1 = TrainOptions {
+        out: out.join("again"),
+        ..opts.clone()
+    };
+    let o2 = TrainOptions {
+        out: out2.clone(),
+        ..opts
+    };
+    train(&cfg1, &o1, &mut |_| {}).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| train(&cfg2, &o2, &mut |_| {})).unwrap();
+    assert_eq!(
+        strip(&out.join("again/metrics.csv")),
+        strip(&out2.join("metrics.csv")),
+        "1 vs default threads"
+    );
+}
