@@ -118,3 +118,65 @@ fn a_few_updates_teach_the_robot_to_reach_its_goal() {
         "1 vs default threads"
     );
 }
+
+#[test]
+fn a_resumed_run_equals_an_uninterrupted_one() {
+    let mut cfg = tiny_config();
+    cfg.train.n_slots = 4;
+    cfg.train.min_active = 2;
+    cfg.train.max_active = 4;
+    cfg.train.scenario_mix = "random:0.5,circle:0.5".into();
+    cfg.ppo.n_steps = 64; // episodes span update boundaries
+    cfg.train.total_timesteps = 8 * 64 * 4;
+    cfg.train.checkpoint_every = 8 * 64 * 2;
+    let base = std::env::temp_dir().join(format!("throng-resume-{}", std::process::id()));
+    let opts = |dir: &str| TrainOptions {
+        seed: 11,
+        out: base.join(dir),
+        device: DeviceKind::Flex,
+        resume: false,
+        max_updates: None,
+        write: true,
+        stop: Default::default(),
+    };
+    train(&cfg, &opts("straight"), &mut |_| {}).unwrap();
+    // the same run cut after 2 updates, then resumed from periodic/
+    let cut = TrainOptions {
+        max_updates: Some(2),
+        ..opts("resumed")
+    };
+    train(&cfg, &cut, &mut |_| {}).unwrap();
+    train(
+        &cfg,
+        &TrainOptions {
+            resume: true,
+            ..opts("resumed")
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    let strip = |p: std::path::PathBuf| -> Vec<String> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .map(|l| {
+                l.split(',')
+                    .enumerate()
+                    .filter(|(i, _)| !(2..=4).contains(i))
+                    .map(|(_, c)| c)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            })
+            .collect()
+    };
+    let a = strip(base.join("straight/metrics.csv"));
+    let b = strip(base.join("resumed/metrics.csv"));
+    assert_eq!(a.len(), 5, "header + 4 updates");
+    assert_eq!(a, b);
+    let device = DeviceKind::Flex.device();
+    let fa = Checkpoint::load(&base.join("straight/final"), &device).unwrap();
+    let fb = Checkpoint::load(&base.join("resumed/final"), &device).unwrap();
+    assert_eq!(fa.normalizer, fb.normalizer);
+    let obs = vec![[0.3f32; 115]];
+    assert_eq!(fa.act_batch(&obs, &device), fb.act_batch(&obs, &device));
+}

@@ -10,5 +10,5 @@ pub mod vectorised;
 pub use config::{EnvConfig, scenario_mix};
 pub use episode::{Outcome, Step, StepInfo};
 pub use error::EnvError;
-pub use single::{CrowdEnv, EnvSystems, native_action};
+pub use single::{CrowdEnv, EnvSnapshot, EnvSystems, native_action};
 pub use vectorised::{VecEnv, VecStep};

@@ -9,7 +9,7 @@ use crate::sim::physics::action_force;
 use crate::sim::resources::{
     ContactReport, EpisodeParams, EpisodeStatus, RobotCommand, WorldParams,
 };
-use crate::sim::rng::{EnvRng, ScenarioRng};
+use crate::sim::rng::{EnvRng, RngPosition, ScenarioRng};
 use crate::sim::scenarios::parking_spot;
 use crate::sim::{self, SimEntities, SimSystems, WorldState};
 use bevy_ecs::prelude::*;
@@ -37,8 +37,30 @@ pub struct CrowdEnv {
     entities: SimEntities,
     config: EnvConfig,
     rng: EnvRng,
+    rng_seed: u64,
     active: usize,
     episode_collisions: usize,
+}
+
+/// Everything that defines a [`CrowdEnv`] mid-episode, for exact checkpoints (`--resume`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EnvSnapshot {
+    /// Layout stream position.
+    pub rng: RngPosition,
+    /// Positions of every agent (robot first), m.
+    pub pos: Vec<[f32; 2]>,
+    /// Velocities, m/s.
+    pub vel: Vec<[f32; 2]>,
+    /// Goals, m.
+    pub goal: Vec<[f32; 2]>,
+    /// Active pedestrians (slots `0..active`).
+    pub active: usize,
+    /// Steps taken this episode.
+    pub step: u32,
+    /// Σ C_t this episode.
+    pub episode_collisions: usize,
+    /// Φ of the last step (`None` right after reset).
+    pub last_phi: Option<f64>,
 }
 
 impl CrowdEnv {
@@ -78,6 +100,7 @@ impl CrowdEnv {
             observe_schedule,
             entities,
             rng: EnvRng::new(config.rng, seed),
+            rng_seed: seed,
             config,
             active: 0,
             episode_collisions: 0,
@@ -95,6 +118,7 @@ impl CrowdEnv {
     pub fn reset(&mut self, seed: Option<u64>) -> Observation {
         if let Some(seed) = seed {
             self.rng = EnvRng::new(self.config.rng, seed);
+            self.rng_seed = seed;
         }
         let n_slots = self.config.n_slots;
         let active = match self.config.density {
@@ -177,6 +201,47 @@ impl CrowdEnv {
             truncated: status.truncated,
             info,
         }
+    }
+
+    /// The full mid-episode state.
+    pub fn save_state(&self) -> EnvSnapshot {
+        let s = self.state();
+        let arr = |v: &[glam::Vec2]| v.iter().map(|p| p.to_array()).collect();
+        EnvSnapshot {
+            rng: RngPosition {
+                mode: self.config.rng,
+                seed: self.rng_seed,
+                draws: self.rng.draws(),
+            },
+            pos: arr(&s.pos),
+            vel: arr(&s.vel),
+            goal: arr(&s.goal),
+            active: self.active,
+            step: self.world.resource::<sim::resources::SimClock>().step,
+            episode_collisions: self.episode_collisions,
+            last_phi: self.world.resource::<PssState>().last_phi,
+        }
+    }
+
+    /// Restores a state saved by [`CrowdEnv::save_state`] (same configuration); returns the
+    /// observation, identical to the one the saved env last returned.
+    pub fn restore_state(&mut self, snap: &EnvSnapshot) -> Observation {
+        let v = |a: &[[f32; 2]]| a.iter().map(|p| glam::Vec2::from_array(*p)).collect();
+        let state = WorldState {
+            pos: v(&snap.pos),
+            vel: v(&snap.vel),
+            goal: v(&snap.goal),
+        };
+        self.rng = EnvRng::at(snap.rng);
+        self.rng_seed = snap.rng.seed;
+        self.reset_to_state(&state, snap.active);
+        self.episode_collisions = snap.episode_collisions;
+        self.world
+            .insert_resource(sim::resources::SimClock { step: snap.step });
+        self.world.insert_resource(PssState {
+            last_phi: snap.last_phi,
+        });
+        self.world.resource::<CurrentObservation>().0
     }
 
     /// Positions, velocities and goals of every agent (robot first).

@@ -85,6 +85,38 @@ impl VecEnv {
         &self.envs
     }
 
+    /// Every env's state and the global step count, for exact checkpoints.
+    pub fn save_state(&self) -> (Vec<super::single::EnvSnapshot>, u64) {
+        (
+            self.envs.iter().map(CrowdEnv::save_state).collect(),
+            self.total_steps,
+        )
+    }
+
+    /// Restores [`VecEnv::save_state`]; returns the observations the saved VecEnv last returned.
+    ///
+    /// # Panics
+    /// If the snapshot count differs from the env count (a programming error).
+    pub fn restore_state(
+        &mut self,
+        envs: &[super::single::EnvSnapshot],
+        total_steps: u64,
+    ) -> &[Observation] {
+        assert_eq!(
+            envs.len(),
+            self.envs.len(),
+            "invariant: one snapshot per env"
+        );
+        self.obs = self
+            .envs
+            .iter_mut()
+            .zip(envs)
+            .map(|(e, s)| e.restore_state(s))
+            .collect();
+        self.total_steps = total_steps;
+        &self.obs
+    }
+
     /// Resets every env and the global step count; returns the first observations.
     pub fn reset(&mut self) -> &[Observation] {
         self.total_steps = 0;

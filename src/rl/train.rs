@@ -47,7 +47,7 @@ pub struct TrainOptions {
     pub max_updates: Option<usize>,
     /// Write checkpoints and metrics (off for benchmarks).
     pub write: bool,
-    /// Set to stop at the next VecEnv step (Ctrl-C): a checkpoint is written, then it returns.
+    /// Set to stop after the current update (Ctrl-C): a checkpoint is written, then it returns.
     pub stop: Arc<AtomicBool>,
 }
 
@@ -177,6 +177,12 @@ pub struct TrainerState {
     pub last_check: u64,
     /// The rolling window.
     pub recent: Vec<EpisodeSummary>,
+    /// Every env mid-episode.
+    pub envs: Vec<crate::env::EnvSnapshot>,
+    /// Σ r_env of each env's running episode.
+    pub ep_returns: Vec<f64>,
+    /// Whether each env's current observation starts an episode.
+    pub episode_starts: Vec<bool>,
 }
 
 /// What a finished run reports.
@@ -295,20 +301,21 @@ pub fn train(
         ppo.load_optimizer(&path)
             .map_err(|reason| TrainError::Optimizer { path, reason })?;
     }
-    // NOTE: on resume the envs restart fresh episodes from a stream seeded by the update count;
-    // model, optimiser, normaliser and counters continue exactly.
-    let env_seed = if opts.resume {
-        mix(opts.seed, 1000 + state.updates as u64)
-    } else {
-        opts.seed
-    };
-    let mut venv = VecEnv::new(configs, env_seed).map_err(|cause| TrainError::Env { cause })?;
+    let mut venv = VecEnv::new(configs, opts.seed).map_err(|cause| TrainError::Env { cause })?;
+    if opts.resume && state.envs.len() != p.n_envs {
+        return Err(TrainError::Config(format!(
+            "periodic/trainer.toml holds {} envs but the config has {}; resume with the same config",
+            state.envs.len(),
+            p.n_envs
+        )));
+    }
     venv.set_total_steps(state.timesteps);
     if opts.write {
         std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
     }
     let recent: VecDeque<EpisodeSummary> = state.recent.iter().copied().collect();
     let n_envs = p.n_envs;
+    let state_ep_returns = state.ep_returns.clone();
     let mut t = Trainer {
         cfg,
         opts,
@@ -318,7 +325,11 @@ pub fn train(
         device,
         state,
         recent,
-        ep_returns: vec![0.0; n_envs],
+        ep_returns: if opts.resume {
+            state_ep_returns
+        } else {
+            vec![0.0; n_envs]
+        },
         best_at: 0,
     };
     t.run(on_progress)
@@ -349,14 +360,23 @@ impl Trainer<'_> {
             None
         };
 
-        let raw = self.venv.reset().to_vec();
-        self.venv.set_total_steps(self.state.timesteps);
-        self.normalizer.update(&raw);
+        let (raw, mut episode_starts) = if self.opts.resume {
+            let envs = std::mem::take(&mut self.state.envs);
+            let raw = self
+                .venv
+                .restore_state(&envs, self.state.timesteps)
+                .to_vec();
+            (raw, self.state.episode_starts.clone())
+        } else {
+            let raw = self.venv.reset().to_vec();
+            self.venv.set_total_steps(self.state.timesteps);
+            self.normalizer.update(&raw);
+            (raw, vec![true; n_envs])
+        };
         let mut obs_n: Vec<f32> = raw
             .iter()
             .flat_map(|o| self.normalizer.normalize(o))
             .collect();
-        let mut episode_starts = vec![true; n_envs];
         let mut summary = TrainSummary::default();
         let mut rollout = Rollout {
             n_envs,
@@ -441,15 +461,6 @@ impl Trainer<'_> {
                 obs_n = new_obs_n;
                 episode_starts.clone_from(&last_dones);
                 self.best_rule(&model)?;
-                if self.opts.stop.load(Ordering::Relaxed) {
-                    break;
-                }
-            }
-            let interrupted = self.opts.stop.load(Ordering::Relaxed);
-            if interrupted {
-                summary.interrupted = true;
-                self.write_periodic()?;
-                break;
             }
             let (_, last_values) = policy_outputs(&model, &obs_n, &self.device);
             let (adv, ret) =
@@ -473,6 +484,12 @@ impl Trainer<'_> {
                 w.flush().map_err(io(&metrics_path))?;
             }
             on_progress(&self.progress(total));
+            self.state.episode_starts.clone_from(&episode_starts);
+            if self.opts.stop.load(Ordering::Relaxed) {
+                summary.interrupted = true;
+                self.write_periodic()?;
+                break;
+            }
             if self.state.timesteps >= next_periodic {
                 self.write_periodic()?;
                 next_periodic += self.cfg.train.checkpoint_every.max(1);
@@ -557,6 +574,8 @@ impl Trainer<'_> {
             .save_optimizer(&path)
             .map_err(|reason| TrainError::Optimizer { path, reason })?;
         self.state.recent = self.recent.iter().copied().collect();
+        self.state.envs = self.venv.save_state().0;
+        self.state.ep_returns.clone_from(&self.ep_returns);
         let text = toml::to_string(&self.state).map_err(|e| TrainError::Config(e.to_string()))?;
         let path = dir.join("trainer.toml");
         let tmp = dir.join(".trainer.toml.tmp");

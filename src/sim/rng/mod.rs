@@ -53,6 +53,17 @@ pub enum EnvRng {
     Fast(FastRng),
 }
 
+/// Where a stream stands: enough to rebuild it exactly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RngPosition {
+    /// Mode.
+    pub mode: RngMode,
+    /// Seed it was created with.
+    pub seed: u64,
+    /// Raw outputs drawn since.
+    pub draws: u64,
+}
+
 impl EnvRng {
     /// A stream of `mode` seeded with `seed` (numpy's `np.random.seed(seed)` in reference mode,
     /// which takes the low 32 bits as numpy would reject larger seeds).
@@ -61,6 +72,24 @@ impl EnvRng {
             RngMode::Reference => Self::Reference(Box::new(NumpyLegacyRng::new(seed as u32))),
             RngMode::Fast => Self::Fast(FastRng::new(seed)),
         }
+    }
+
+    /// Raw outputs drawn so far.
+    pub fn draws(&self) -> u64 {
+        match self {
+            Self::Reference(r) => r.draws(),
+            Self::Fast(r) => r.draws(),
+        }
+    }
+
+    /// Rebuilds the stream at `pos`.
+    pub fn at(pos: RngPosition) -> Self {
+        let mut rng = Self::new(pos.mode, pos.seed);
+        match &mut rng {
+            Self::Reference(r) => r.discard(pos.draws),
+            Self::Fast(r) => r.discard(pos.draws),
+        }
+        rng
     }
 }
 

@@ -7,12 +7,33 @@ use rand_mt::Mt;
 #[derive(Clone, Debug)]
 pub struct NumpyLegacyRng {
     mt: Mt,
+    draws: u64,
 }
 
 impl NumpyLegacyRng {
     /// Equivalent of `np.random.seed(seed)` for an integer seed.
     pub fn new(seed: u32) -> Self {
-        Self { mt: Mt::new(seed) }
+        Self {
+            mt: Mt::new(seed),
+            draws: 0,
+        }
+    }
+
+    /// 32-bit outputs drawn so far.
+    pub fn draws(&self) -> u64 {
+        self.draws
+    }
+
+    /// Skips `n` outputs (restores a stream to a saved position).
+    pub fn discard(&mut self, n: u64) {
+        for _ in 0..n {
+            self.next_u32();
+        }
+    }
+
+    fn next_u32(&mut self) -> u32 {
+        self.draws += 1;
+        self.mt.next_u32()
     }
 
     /// numpy's `random_double` (legacy `rk_double`):
@@ -21,8 +42,8 @@ impl NumpyLegacyRng {
     /// ```
     /// from two consecutive 32-bit outputs x1, x2 (SPEC Appendix B).
     pub fn next_double(&mut self) -> f64 {
-        let a = (self.mt.next_u32() >> 5) as f64;
-        let b = (self.mt.next_u32() >> 6) as f64;
+        let a = (self.next_u32() >> 5) as f64;
+        let b = (self.next_u32() >> 6) as f64;
         (a * 67_108_864.0 + b) / 9_007_199_254_740_992.0
     }
 }
@@ -45,7 +66,7 @@ impl ScenarioRng for NumpyLegacyRng {
             mask |= mask >> shift;
         }
         loop {
-            let x = (self.mt.next_u32() as u64) & mask;
+            let x = (self.next_u32() as u64) & mask;
             if x <= range {
                 return lo + x as i64;
             }
