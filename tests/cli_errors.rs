@@ -112,7 +112,6 @@ fn eval_rejects_bad_input_before_any_work() {
         ],
         "unknown scenario 'crossing'",
     );
-    assert_one_line_error(&["eval", "--out", out], "--policy");
     // nothing was written for any of them
     assert!(!std::path::Path::new(out).join("per_seed.csv").exists());
     let file = tmp.join("a-file");

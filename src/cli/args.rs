@@ -67,8 +67,9 @@ pub struct ImportSb3Args {
 #[derive(Args, Debug)]
 pub struct EvalArgs {
     /// Policy to evaluate (repeatable): `orca`, `sfm`, a throng checkpoint folder, or an SB3
-    /// `best_model.zip` (its `best_vecnorm.pkl` beside it).
-    #[arg(long = "policy", required = true)]
+    /// `best_model.zip` (its `best_vecnorm.pkl` beside it). Default: the shipped PSS_Social
+    /// policy, `assets/policies/pss_social`.
+    #[arg(long = "policy")]
     pub policies: Vec<String>,
     /// CSV agent name for the policy at the same position (repeatable; defaults: ORCA, SFM, …).
     #[arg(long = "name")]

@@ -1,7 +1,7 @@
 //! `throng eval`: the paper's evaluation sweep for one or more policies.
 
 use super::args::EvalArgs;
-use super::policies::resolve_policy;
+use super::policies::{default_policy, resolve_policy};
 use crate::eval::plots::write_plots;
 use crate::eval::results_csv::{write_atomic, write_episodes, write_per_seed};
 use crate::eval::tables::summary_markdown;
@@ -79,7 +79,12 @@ pub fn parse_list<T: std::str::FromStr>(flag: &str, text: &str) -> anyhow::Resul
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let scenario: Scenario = args.scenario.parse().map_err(anyhow::Error::msg)?;
     let device: DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
-    let specs = policy_specs(&args.policies, &args.names, device)?;
+    let policies = if args.policies.is_empty() {
+        vec![default_policy()]
+    } else {
+        args.policies.clone()
+    };
+    let specs = policy_specs(&policies, &args.names, device)?;
     let cfg = SweepConfig {
         densities: parse_list("--densities", &args.densities)?,
         seeds: parse_list("--seeds", &args.seeds)?,

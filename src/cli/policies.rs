@@ -53,6 +53,24 @@ impl PolicySpec for CheckpointSpec {
     }
 }
 
+/// The shipped policy folder, relative to the working directory.
+pub const DEFAULT_POLICY: &str = "assets/policies/pss_social";
+
+/// The default `--policy`: the shipped policy, found in the working directory or, failing that,
+/// in the source tree this binary was built from.
+pub fn default_policy() -> String {
+    let local = Path::new(DEFAULT_POLICY);
+    if is_checkpoint_dir(local) {
+        return DEFAULT_POLICY.to_string();
+    }
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_POLICY);
+    if is_checkpoint_dir(&built) {
+        built.display().to_string()
+    } else {
+        DEFAULT_POLICY.to_string()
+    }
+}
+
 /// Loads what `--policy <value>` names.
 ///
 /// # Errors
