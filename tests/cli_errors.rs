@@ -199,3 +199,16 @@ fn import_rejects_files_that_are_not_sb3_checkpoints() {
         "neither a throng checkpoint folder",
     );
 }
+
+#[test]
+fn eval_defaults_to_the_shipped_policy() {
+    let out = std::env::temp_dir().join(format!("throng-default-{}", std::process::id()));
+    let (ok, stdout, err) = throng(&["eval", "--densities", "11", "--seeds", "42", "--episodes", "100", "--out", out.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(stdout.contains("| PSS_Social |"), "{stdout}");
+    // the shipped policy is a trained one: it reaches its goal safely in most layouts
+    let csv = std::fs::read_to_string(out.join("per_seed.csv")).unwrap();
+    let row = csv.lines().nth(1).unwrap();
+    let safe: f64 = row.split(',').nth(5).unwrap().parse().unwrap();
+    assert!(safe >= 0.9, "shipped policy safe success {safe} at N=11, seed 42");
+}
