@@ -203,12 +203,83 @@ fn import_rejects_files_that_are_not_sb3_checkpoints() {
 #[test]
 fn eval_defaults_to_the_shipped_policy() {
     let out = std::env::temp_dir().join(format!("throng-default-{}", std::process::id()));
-    let (ok, stdout, err) = throng(&["eval", "--densities", "11", "--seeds", "42", "--episodes", "100", "--out", out.to_str().unwrap()]);
+    let (ok, stdout, err) = throng(&[
+        "eval",
+        "--densities",
+        "11",
+        "--seeds",
+        "42",
+        "--episodes",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(ok, "{err}");
     assert!(stdout.contains("| PSS_Social |"), "{stdout}");
     // the shipped policy is a trained one: it reaches its goal safely in most layouts
     let csv = std::fs::read_to_string(out.join("per_seed.csv")).unwrap();
     let row = csv.lines().nth(1).unwrap();
     let safe: f64 = row.split(',').nth(5).unwrap().parse().unwrap();
-    assert!(safe >= 0.9, "shipped policy safe success {safe} at N=11, seed 42");
+    assert!(
+        safe >= 0.9,
+        "shipped policy safe success {safe} at N=11, seed 42"
+    );
+}
+
+#[test]
+fn train_writes_checkpoints_metrics_and_the_rerun_curves() {
+    let dir = std::env::temp_dir().join(format!("throng-train-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny.toml");
+    std::fs::write(
+        &cfg,
+        "name = \"Tiny\"\n[ppo]\nn_envs = 4\nn_steps = 64\nbatch_size = 64\nn_epochs = 1\n\
+         [train]\ntotal_timesteps = 512\nn_slots = 4\nmin_active = 2\nmax_active = 4\n",
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let (ok, stdout, err) = throng(&[
+        "train",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--rerun",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        stdout.contains("done after 512 steps (2 updates"),
+        "{stdout}"
+    );
+    let metrics = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert_eq!(metrics.lines().count(), 3, "{metrics}");
+    assert!(metrics.starts_with(
+        "update,timesteps,fps,rollout_s,update_s,policy_loss,value_loss,entropy,approx_kl"
+    ));
+    for f in [
+        "final/checkpoint.toml",
+        "final/model.bpk",
+        "periodic/trainer.toml",
+        "periodic/optimizer.bpk",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    assert!(std::fs::metadata(out.join("training.rrd")).unwrap().len() > 100);
+    assert!(!out.join(".training.rrd.tmp").exists());
+    // a config error is one line
+    std::fs::write(&cfg, "name = \"Tiny\"\n[ppo]\nn_env = 4\n").unwrap();
+    assert_one_line_error(
+        &[
+            "train",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "unknown field `n_env`",
+    );
+    assert_one_line_error(
+        &["train", "--config", "/nonexistent.toml"],
+        "cannot read config /nonexistent.toml",
+    );
 }

@@ -43,6 +43,9 @@ pub struct TrainArgs {
     /// Continue from <out>/periodic.
     #[arg(long)]
     pub resume: bool,
+    /// Also stream the training curves into <out>/training.rrd (Rerun time series).
+    #[arg(long)]
+    pub rerun: bool,
     /// burn device: flex or ndarray.
     #[arg(long, default_value = "flex")]
     pub device: String,

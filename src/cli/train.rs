@@ -70,8 +70,23 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             }
         })
     };
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let rrd = out.join("training.rrd");
+    let rrd_tmp = out.join(".training.rrd.tmp");
+    let rec = if args.rerun {
+        Some(
+            rerun::RecordingStreamBuilder::new("throng_training")
+                .save(&rrd_tmp)
+                .with_context(|| format!("cannot write {}", rrd_tmp.display()))?,
+        )
+    } else {
+        None
+    };
     let summary = pool.install(|| {
         train(&cfg, &opts, &mut |p| {
+            if let (Some(rec), Some(u)) = (rec.as_ref(), p.last_update.as_ref()) {
+                log_update(rec, u);
+            }
             bar.set_position(p.timesteps);
             bar.set_message(format!(
                 "update {} | safe success {:.2} | return {:.2} | β3 {:.2}",
@@ -81,6 +96,12 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     });
     stop.store(true, Ordering::Relaxed);
     let _ = watcher.join();
+    if let Some(rec) = rec {
+        rec.flush_blocking().context("flushing training.rrd")?;
+        drop(rec);
+        std::fs::rename(&rrd_tmp, &rrd)
+            .with_context(|| format!("cannot write {}", rrd.display()))?;
+    }
     bar.finish_and_clear();
     let s = summary.with_context(|| format!("training into {}", out.display()))?;
     println!(
@@ -99,4 +120,33 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         out.display()
     );
     Ok(())
+}
+
+/// Logs one update's metrics as Rerun time series on the `update` and `timesteps` timelines
+/// (entity paths `train/<metric>`, the names of `metrics.csv`).
+fn log_update(rec: &rerun::RecordingStream, u: &crate::rl::train::UpdateRecord) {
+    rec.set_time_sequence("update", u.update as i64);
+    rec.set_time_sequence("timesteps", u.timesteps as i64);
+    let series = [
+        ("fps", u.fps),
+        ("rollout_s", u.rollout_s),
+        ("update_s", u.update_s),
+        ("losses/policy", u.policy_loss),
+        ("losses/value", u.value_loss),
+        ("losses/entropy", u.entropy),
+        ("losses/approx_kl", u.approx_kl),
+        ("losses/clip_fraction", u.clip_fraction),
+        ("losses/explained_variance", u.explained_variance),
+        ("beta3", u.beta3),
+        ("episodes/safe_success", u.safe_success),
+        ("episodes/success", u.success),
+        ("episodes/collisions", u.collisions),
+        ("episodes/length", u.episode_length),
+        ("episodes/return", u.episode_return),
+        ("episodes/best_safe_success", u.best_safe_success),
+    ];
+    for (name, v) in series {
+        // NOTE: a failed log only loses a point of a curve; training goes on.
+        let _ = rec.log(format!("train/{name}"), &rerun::Scalars::new([v]));
+    }
 }

@@ -106,6 +106,8 @@ pub struct Progress {
     pub beta3: f64,
     /// Updates done.
     pub updates: usize,
+    /// The metrics of the update that just finished.
+    pub last_update: Option<UpdateRecord>,
 }
 
 /// Per-update record written to `metrics.csv`.
@@ -483,7 +485,10 @@ impl Trainer<'_> {
                 })?;
                 w.flush().map_err(io(&metrics_path))?;
             }
-            on_progress(&self.progress(total));
+            on_progress(&Progress {
+                last_update: Some(rec.clone()),
+                ..self.progress(total)
+            });
             self.state.episode_starts.clone_from(&episode_starts);
             if self.opts.stop.load(Ordering::Relaxed) {
                 summary.interrupted = true;
@@ -592,6 +597,7 @@ impl Trainer<'_> {
             ep_return: ret,
             beta3: beta3(&self.cfg.reward.beta3, self.state.timesteps),
             updates: self.state.updates,
+            last_update: None,
         }
     }
 
