@@ -25,6 +25,22 @@ fn tiny_config() -> RunConfig {
     cfg
 }
 
+/// `metrics.csv` without its timing columns (fps, rollout_s, update_s).
+fn strip_timings(p: &std::path::Path) -> Vec<String> {
+    std::fs::read_to_string(p)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| !(2..=4).contains(i))
+                .map(|(_, c)| c)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect()
+}
+
 fn success_rate(ckpt: Checkpoint) -> f64 {
     let specs: Vec<Box<dyn PolicySpec>> = vec![Box::new(CheckpointSpec::new(
         ckpt,
@@ -79,20 +95,6 @@ fn a_few_updates_teach_the_robot_to_reach_its_goal() {
     assert!(after >= 0.7, "trained {after} (untrained {before})");
 
     // same seed and config → identical metrics.csv (apart from the timing columns)
-    let strip = |p: &std::path::Path| -> Vec<String> {
-        std::fs::read_to_string(p)
-            .unwrap()
-            .lines()
-            .map(|l| {
-                l.split(',')
-                    .enumerate()
-                    .filter(|(i, _)| !(2..=4).contains(i))
-                    .map(|(_, c)| c)
-                    .collect::<Vec<_>>()
-                    .join(",")
-            })
-            .collect()
-    };
     let out2 = std::env::temp_dir().join(format!("throng-learn2-{}", std::process::id()));
     let mut cfg2 = cfg.clone();
     cfg2.train.total_timesteps = 8 * 256 * 3;
@@ -113,8 +115,8 @@ fn a_few_updates_teach_the_robot_to_reach_its_goal() {
         .unwrap();
     pool.install(|| train(&cfg2, &o2, &mut |_| {})).unwrap();
     assert_eq!(
-        strip(&out.join("again/metrics.csv")),
-        strip(&out2.join("metrics.csv")),
+        strip_timings(&out.join("again/metrics.csv")),
+        strip_timings(&out2.join("metrics.csv")),
         "1 vs default threads"
     );
 }
@@ -155,22 +157,8 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
         &mut |_| {},
     )
     .unwrap();
-    let strip = |p: std::path::PathBuf| -> Vec<String> {
-        std::fs::read_to_string(p)
-            .unwrap()
-            .lines()
-            .map(|l| {
-                l.split(',')
-                    .enumerate()
-                    .filter(|(i, _)| !(2..=4).contains(i))
-                    .map(|(_, c)| c)
-                    .collect::<Vec<_>>()
-                    .join(",")
-            })
-            .collect()
-    };
-    let a = strip(base.join("straight/metrics.csv"));
-    let b = strip(base.join("resumed/metrics.csv"));
+    let a = strip_timings(&base.join("straight/metrics.csv"));
+    let b = strip_timings(&base.join("resumed/metrics.csv"));
     assert_eq!(a.len(), 5, "header + 4 updates");
     assert_eq!(a, b);
     let device = DeviceKind::Flex.device();

@@ -434,34 +434,18 @@ impl Reader<'_> {
                     a.copy_from_slice(b);
                     self.stack.push(PickleValue::Float(f64::from_be_bytes(a)));
                 }
-                0x8c => {
-                    let n = self.u8()? as usize;
-                    let v = self.string(n)?;
-                    self.stack.push(v);
-                }
-                b'X' => {
-                    let n = self.u32()? as usize;
-                    let v = self.string(n)?;
-                    self.stack.push(v);
-                }
-                0x8d => {
-                    let n = self.u64()? as usize;
-                    let v = self.string(n)?;
-                    self.stack.push(v);
-                }
-                b'C' => {
-                    let n = self.u8()? as usize;
-                    let v = self.bytes(n)?;
-                    self.stack.push(v);
-                }
-                b'B' => {
-                    let n = self.u32()? as usize;
-                    let v = self.bytes(n)?;
-                    self.stack.push(v);
-                }
-                0x8e => {
-                    let n = self.u64()? as usize;
-                    let v = self.bytes(n)?;
+                // SHORT_BINUNICODE, BINUNICODE, BINUNICODE8, SHORT_BINBYTES, BINBYTES, BINBYTES8
+                0x8c | b'X' | 0x8d | b'C' | b'B' | 0x8e => {
+                    let n = match op {
+                        0x8c | b'C' => self.u8()? as usize,
+                        b'X' | b'B' => self.u32()? as usize,
+                        _ => self.u64()? as usize,
+                    };
+                    let v = if matches!(op, 0x8c | b'X' | 0x8d) {
+                        self.string(n)?
+                    } else {
+                        self.bytes(n)?
+                    };
                     self.stack.push(v);
                 }
                 other => {
