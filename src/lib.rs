@@ -7,9 +7,11 @@
 //! sim (ECS world: components, scenarios, steering, physics, contact)
 //!   → obs, reward (observation vector; r_env, Φ, r_pss, β3)
 //!     → env (CrowdEnv, VecEnv)
-//!       → cli
+//!       → eval (policies, the sweep, metrics), viz (Rerun recordings; also uses eval)
+//!         → cli
 //! ```
-//! `tests/layering.rs` checks the `use crate::` lines against this map.
+//! `tests/layering.rs` checks the `use crate::` lines against this map: `viz` may use `eval`
+//! (it records the sweep's own episodes), `eval` never uses `viz`.
 
 pub mod cli;
 pub mod env;
@@ -17,3 +19,4 @@ pub mod eval;
 pub mod obs;
 pub mod reward;
 pub mod sim;
+pub mod viz;

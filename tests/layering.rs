@@ -1,4 +1,6 @@
-//! The layer map of `src/lib.rs`: each layer `use`s only the layers before it.
+//! The layer map of `src/lib.rs`: each layer `use`s only the layers before it. One sibling use
+//! is allowed: `viz` builds on `eval` (its sweep hook, policies and episode records), never the
+//! other way round.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -16,6 +18,9 @@ fn layer_rank() -> HashMap<&'static str, usize> {
         ("cli", 4),
     ])
 }
+
+/// (user, used) pairs of the same rank that are allowed.
+const ALLOWED_SIBLINGS: [(&str, &str); 1] = [("viz", "eval")];
 
 fn visit(dir: &Path, files: &mut Vec<std::path::PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -56,9 +61,11 @@ fn layers_only_use_earlier_layers() {
                 {
                     violations.push(format!("{}:{}: {layer} uses {used}", rel.display(), i + 1));
                 }
+                let layer_name = layer.trim_end_matches(".rs");
                 if let Some(&r) = ranks.get(used.as_str())
                     && r == own
-                    && used != layer.trim_end_matches(".rs")
+                    && used != layer_name
+                    && !ALLOWED_SIBLINGS.contains(&(layer_name, used.as_str()))
                 {
                     violations.push(format!(
                         "{}:{}: {layer} uses sibling layer {used}",

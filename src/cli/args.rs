@@ -16,6 +16,10 @@ pub struct Cli {
 pub enum Command {
     /// Evaluate policies over a density sweep with the paper's protocol and metrics.
     Eval(EvalArgs),
+    /// Record evaluation episodes as Rerun recordings (.rrd), replayed exactly as the sweep ran them.
+    Record(RecordArgs),
+    /// Run the evaluation sweep and record every failure episode (collision, timeout, freezing).
+    Inspect(InspectArgs),
     /// Measure throughput (env-steps/s).
     Bench(BenchArgs),
 }
@@ -50,6 +54,103 @@ pub struct EvalArgs {
     /// Output folder (default: results/<policy names>).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
+    /// Also record the failure episodes as .rrd files with an index (see `throng inspect`).
+    #[arg(long)]
+    pub record_failures: bool,
+    /// Failure selection and output (with --record-failures).
+    #[command(flatten)]
+    pub triage: TriageArgs,
+}
+
+/// Which failures to record, and where (`throng inspect`, `throng eval --record-failures`).
+#[derive(Args, Debug)]
+pub struct TriageArgs {
+    /// Most failure recordings per density and policy.
+    #[arg(long, default_value_t = crate::viz::triage::DEFAULT_MAX_PER_DENSITY)]
+    pub max_failures: usize,
+    /// Freezing counts as a failure above this fraction of an episode's steps.
+    #[arg(long, default_value_t = crate::viz::triage::DEFAULT_FREEZING_THRESHOLD)]
+    pub freezing_threshold: f64,
+    /// Recordings folder: files and index go to <recordings>/<policy>/.
+    #[arg(long, default_value = "recordings")]
+    pub recordings: std::path::PathBuf,
+}
+
+/// `throng record`.
+#[derive(Args, Debug)]
+pub struct RecordArgs {
+    /// Policy: `orca`, `sfm`.
+    #[arg(long)]
+    pub policy: String,
+    /// Pedestrians N (1..=24).
+    #[arg(long, default_value_t = 21)]
+    pub density: usize,
+    /// Layout seed of the evaluation cell.
+    #[arg(long, default_value_t = 42)]
+    pub seed: u64,
+    /// Episode index within the (density, seed) cell, from 0 (default 0).
+    #[arg(long, conflicts_with = "episodes", allow_hyphen_values = true, value_parser = parse_index)]
+    pub episode: Option<usize>,
+    /// Record episodes 0..n of the cell instead of one.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_count)]
+    pub episodes: Option<usize>,
+    /// Scenario: random, circle, corridor, intersection.
+    #[arg(long, default_value = "random")]
+    pub scenario: String,
+    /// Filled observation slots (as in `throng eval`).
+    #[arg(long, default_value_t = 16)]
+    pub k_cap: usize,
+    /// Fill slots in spawn order instead of by distance (as in `throng eval`).
+    #[arg(long)]
+    pub no_sort: bool,
+    /// Output: a `.rrd` file (one episode) or a folder (default: recordings/), where files are
+    /// named {policy}_n{N}_s{seed}_e{ep}.rrd.
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+}
+
+fn parse_index(s: &str) -> Result<usize, String> {
+    s.trim()
+        .parse::<usize>()
+        .map_err(|_| format!("'{s}' is not an episode index; pass 0 or a larger whole number"))
+}
+
+fn parse_count(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n > 0 => Ok(n),
+        _ => Err(format!(
+            "'{s}' is not an episode count; pass 1 or a larger whole number"
+        )),
+    }
+}
+
+/// `throng inspect`.
+#[derive(Args, Debug)]
+pub struct InspectArgs {
+    /// Policy to inspect (repeatable): `orca`, `sfm`.
+    #[arg(long = "policy", required = true)]
+    pub policies: Vec<String>,
+    /// Pedestrian counts, comma-separated.
+    #[arg(long, default_value = "11,13,15,17,19,21")]
+    pub densities: String,
+    /// Layout seeds, comma-separated.
+    #[arg(long, default_value = "9,10,42,123,456")]
+    pub seeds: String,
+    /// Episodes per (density, seed).
+    #[arg(long, default_value_t = 100)]
+    pub episodes: usize,
+    /// Scenario: random, circle, corridor, intersection.
+    #[arg(long, default_value = "random")]
+    pub scenario: String,
+    /// Filled observation slots (K-cap ablation: 24 = no cap).
+    #[arg(long, default_value_t = 16)]
+    pub k_cap: usize,
+    /// Fill slots in spawn order instead of by distance (sort ablation).
+    #[arg(long)]
+    pub no_sort: bool,
+    /// Failure selection and output.
+    #[command(flatten)]
+    pub triage: TriageArgs,
 }
 
 /// `throng bench`.
@@ -79,4 +180,6 @@ pub enum BenchTarget {
     Env,
     /// One policy's full paper sweep (6 densities × 5 seeds × 100 episodes) for ORCA and SFM.
     Eval,
+    /// Recording one 100-step ORCA episode at N = 21, against simulating it, and its file size.
+    Record,
 }

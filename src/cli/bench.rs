@@ -1,4 +1,5 @@
-//! `throng bench env`: env-steps/s on one thread and for a VecEnv on all cores.
+//! `throng bench env`: env-steps/s on one thread and for a VecEnv on all cores; `bench eval`:
+//! one policy's paper sweep; `bench record`: recording an episode against simulating it.
 
 use super::args::{BenchArgs, BenchTarget};
 use crate::env::{CrowdEnv, EnvConfig, VecEnv};
@@ -15,6 +16,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
     match args.target {
         BenchTarget::Env => bench_env(&args),
         BenchTarget::Eval => bench_eval(&args),
+        BenchTarget::Record => bench_record(&args),
     }
 }
 
@@ -161,6 +163,119 @@ fn bench_eval(args: &BenchArgs) -> anyhow::Result<()> {
                 REFERENCE_SWEEP_S / secs
             );
         }
+    }
+    Ok(())
+}
+
+/// Density and length of the `bench record` episode.
+const RECORD_DENSITY: usize = 21;
+const RECORD_STEPS: u32 = 100;
+
+/// Mean seconds per call of `f` over about `seconds` (at least 5 calls, after one warm-up).
+fn mean_secs(seconds: f64, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
+    f()?;
+    let start = Instant::now();
+    let mut n = 0u32;
+    while n < 5 || start.elapsed().as_secs_f64() < seconds {
+        f()?;
+        n += 1;
+    }
+    Ok(start.elapsed().as_secs_f64() / f64::from(n))
+}
+
+fn bench_record(args: &BenchArgs) -> anyhow::Result<()> {
+    use crate::eval::sweep::{StepObserver, SweepConfig, run_episodes};
+    use crate::eval::{Baseline, BaselineSpec};
+    use crate::viz::record_episode::{EpisodeMeta, RecordingLog, RecordingObserver};
+    if args.seconds <= 0.0 || !args.seconds.is_finite() {
+        bail!(
+            "--seconds must be a positive number of seconds, got {}",
+            args.seconds
+        );
+    }
+    let spec = BaselineSpec::new(Baseline::Orca);
+    let sweep = SweepConfig::default();
+    let env_cfg = sweep.env_config(RECORD_DENSITY);
+    // The first seed whose episode 0 runs the full 100 steps (ORCA times out).
+    let seed = (0..1000u64)
+        .find(|&seed| {
+            CrowdEnv::new(env_cfg.clone(), seed).is_ok_and(|mut env| {
+                run_episodes(&spec, &mut env, 1, |_| None, &|| {})
+                    .first()
+                    .is_some_and(|r| r.steps == RECORD_STEPS)
+            })
+        })
+        .context("no seed below 1000 gives a 100-step ORCA episode at N = 21")?;
+    let meta = EpisodeMeta {
+        policy: Baseline::Orca.key().to_string(),
+        agent: spec.name.clone(),
+        scenario: sweep.scenario,
+        obs: sweep.obs,
+        density: RECORD_DENSITY,
+        seed,
+        episode: 0,
+    };
+    let path = std::env::temp_dir().join(format!(
+        "throng-bench-{}-{}",
+        std::process::id(),
+        meta.file_name()
+    ));
+    let simulate = mean_secs(args.seconds, || {
+        let mut env = CrowdEnv::new(env_cfg.clone(), seed)?;
+        run_episodes(&spec, &mut env, 1, |_| None, &|| {});
+        Ok(())
+    })?;
+    let log: RecordingLog = Default::default();
+    let record = mean_secs(args.seconds, || {
+        let mut env = CrowdEnv::new(env_cfg.clone(), seed)?;
+        run_episodes(
+            &spec,
+            &mut env,
+            1,
+            |_| {
+                Some(Box::new(RecordingObserver::new(
+                    meta.clone(),
+                    path.clone(),
+                    log.clone(),
+                )) as Box<dyn StepObserver>)
+            },
+            &|| {},
+        );
+        Ok(())
+    })?;
+    let results = std::mem::take(
+        &mut *log
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner),
+    );
+    let _ = std::fs::remove_file(&path);
+    let mut bytes = 0;
+    for r in results {
+        bytes = r.context("recording failed")?.bytes;
+    }
+    let ratio = record / simulate;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({ "record": {
+                "density": RECORD_DENSITY, "seed": seed, "steps": RECORD_STEPS,
+                "simulate_ms": simulate * 1e3, "record_ms": record * 1e3,
+                "ratio": ratio, "bytes": bytes,
+            }})
+        );
+    } else {
+        println!(
+            "one {RECORD_STEPS}-step ORCA episode at N = {RECORD_DENSITY} (seed {seed}, episode 0):"
+        );
+        println!("  simulate          {:8.3} ms", simulate * 1e3);
+        println!(
+            "  simulate + record {:8.3} ms  ({ratio:.2}× simulating; goal ≤ 2×)",
+            record * 1e3
+        );
+        println!(
+            "  file              {:8.1} KiB (goal ≤ 1 MB)",
+            bytes as f64 / 1024.0
+        );
     }
     Ok(())
 }

@@ -95,6 +95,10 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         },
     };
     cfg.validate()?;
+    if args.record_failures {
+        super::inspect::triage_config(&args.triage)?;
+        prepare_output(&args.triage.recordings)?;
+    }
     let out: PathBuf = args.out.clone().unwrap_or_else(|| {
         let names: Vec<&str> = specs.iter().map(|s| s.name()).collect();
         PathBuf::from("results").join(names.join("_"))
@@ -139,6 +143,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         })
     })?;
     write_plots(&out, &cells).context("writing plots")?;
+    if args.record_failures {
+        super::inspect::record_failures(&args.policies, &specs, &cfg, &cells, &args.triage)?;
+    }
 
     // The headline table on stdout.
     let table = summary.split("\n## ").nth(1).unwrap_or_default();

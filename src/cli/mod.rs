@@ -3,6 +3,8 @@
 pub mod args;
 pub mod bench;
 pub mod eval;
+pub mod inspect;
+pub mod record;
 
 use clap::Parser;
 use clap::error::ErrorKind;
@@ -40,6 +42,8 @@ pub fn run() -> anyhow::Result<()> {
     };
     match cli.command {
         args::Command::Eval(e) => eval::run(e),
+        args::Command::Record(r) => record::run(r),
+        args::Command::Inspect(i) => inspect::run(i),
         args::Command::Bench(b) => bench::run(b),
     }
 }

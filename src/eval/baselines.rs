@@ -20,6 +20,8 @@ pub const ORACLE_IGNORE_RADIUS: f32 = 500.0;
 pub struct OrcaPolicy {
     /// Solver settings.
     pub params: OrcaParams,
+    /// v_orca of the latest action (for recordings).
+    last_velocity: Option<Vec2>,
 }
 
 impl Policy for OrcaPolicy {
@@ -59,9 +61,18 @@ impl Policy for OrcaPolicy {
         } else {
             orca_velocity(0, &agents, &self.params)
         };
+        self.last_velocity = Some(v_orca);
         let n = velocity_to_native_action(v_orca, s.robot_vel, self.params.force_gain);
         // REFERENCE: 2n − 1 in f64, sent as an f32 array (the CSV rows match only this way).
         n.map(|x| (2.0 * x - 1.0) as f32)
+    }
+
+    fn reset(&mut self) {
+        self.last_velocity = None;
+    }
+
+    fn chosen_velocity(&self) -> Option<Vec2> {
+        self.last_velocity
     }
 }
 
@@ -118,6 +129,14 @@ impl Baseline {
             "orca" => Some(Self::Orca),
             "sfm" => Some(Self::Sfm),
             _ => None,
+        }
+    }
+
+    /// The `--policy` value that names this baseline (`orca`, `sfm`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Orca => "orca",
+            Self::Sfm => "sfm",
         }
     }
 }

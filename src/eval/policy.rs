@@ -12,6 +12,11 @@ pub trait Policy: Send {
     /// The action in [−1, 1]⁵ (f32, as the reference sends) for the current state. `obs` is the
     /// raw observation; `env` gives oracle policies the world state.
     fn act(&mut self, env: &CrowdEnv, obs: &Observation) -> [f32; 5];
+    /// The velocity the policy aimed for with its latest action (m/s, world frame), for
+    /// policies that plan in velocity space (ORCA); `None` for the others.
+    fn chosen_velocity(&self) -> Option<glam::Vec2> {
+        None
+    }
 }
 
 /// How to build a policy for each sweep cell.

@@ -4,7 +4,7 @@
 
 use super::error::EvalError;
 use super::metrics::{CellMetrics, EpisodeRecord, EpisodeRecorder};
-use super::policy::PolicySpec;
+use super::policy::{Policy, PolicySpec};
 use crate::env::{CrowdEnv, EnvConfig, Step};
 use crate::obs::ObsConfig;
 use crate::sim::scenarios::Scenario;
@@ -90,9 +90,17 @@ pub struct CellResult {
 }
 
 /// Observes every step of an episode (for recordings); `episode` is the index in its cell.
+/// Per episode the calls come in this order: `on_reset`, then (`on_action`, `on_step`) per step,
+/// then `on_end`. Observers only read: an observed episode is the same as an unobserved one.
 pub trait StepObserver {
+    /// Called once after the reset, with the env in its initial state (step 0).
+    fn on_reset(&mut self, _env: &CrowdEnv) {}
+    /// Called after the policy chose `action` in the env's current state, before the env steps.
+    fn on_action(&mut self, _env: &CrowdEnv, _policy: &dyn Policy, _action: &[f32; 5]) {}
     /// Called after each step with the env in its post-step state.
     fn on_step(&mut self, env: &CrowdEnv, action: &[f32; 5], step: &Step);
+    /// Called once after the last step, with the episode's metrics.
+    fn on_end(&mut self, _env: &CrowdEnv, _record: &EpisodeRecord) {}
 }
 
 /// Runs `episodes` consecutive episodes of `spec` in `env` (already seeded), calling
@@ -110,10 +118,16 @@ pub fn run_episodes(
         let mut obs = env.reset(None);
         policy.reset();
         let mut watch = observer(e);
+        if let Some(w) = watch.as_mut() {
+            w.on_reset(env);
+        }
         let s = env.snapshot();
         let mut rec = EpisodeRecorder::new(e, s.robot_pos, s.goal);
         loop {
             let action = policy.act(env, &obs);
+            if let Some(w) = watch.as_mut() {
+                w.on_action(env, policy.as_ref(), &action);
+            }
             let step = env.step(&action);
             let robot = env.snapshot().robot_pos;
             rec.record(&action, &step, robot);
@@ -125,7 +139,11 @@ pub fn run_episodes(
                 break;
             }
         }
-        out.push(rec.finish());
+        let record = rec.finish();
+        if let Some(w) = watch.as_mut() {
+            w.on_end(env, &record);
+        }
+        out.push(record);
         progress();
     }
     out
