@@ -180,3 +180,107 @@ fn eval_writes_the_authors_schema_and_the_reports() {
             .starts_with(".tmp"))
     );
 }
+
+#[test]
+fn record_rejects_bad_input_with_one_line_and_no_file() {
+    let tmp = std::env::temp_dir().join(format!("throng-record-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let out = tmp.join("x.rrd");
+    let out_s = out.to_str().unwrap();
+    let cases: [(&[&str], &str); 9] = [
+        (
+            &["record", "--policy", "dwa"],
+            "unknown policy 'dwa'; use orca or sfm",
+        ),
+        (
+            &["record", "--policy", "orca", "--density", "25"],
+            "25 pedestrians exceed the observation's 24 slots",
+        ),
+        (
+            &["record", "--policy", "orca", "--episode", "-1"],
+            "'-1' is not an episode index",
+        ),
+        (
+            &["record", "--policy", "orca", "--episode", "seven"],
+            "'seven' is not an episode index",
+        ),
+        (
+            &["record", "--policy", "orca", "--episodes", "0"],
+            "'0' is not an episode count",
+        ),
+        (
+            &["record", "--policy", "orca", "--seed", "-3"],
+            "'-3' is not a seed",
+        ),
+        (
+            &[
+                "record",
+                "--policy",
+                "orca",
+                "--episode",
+                "1",
+                "--episodes",
+                "2",
+            ],
+            "cannot be used with",
+        ),
+        (
+            &[
+                "record",
+                "--policy",
+                "orca",
+                "--episodes",
+                "3",
+                "--out",
+                out_s,
+            ],
+            "names one file but 3 episodes were asked for",
+        ),
+        (
+            &[
+                "record",
+                "--policy",
+                "orca",
+                "--scenario",
+                "moon",
+                "--out",
+                out_s,
+            ],
+            "unknown scenario 'moon'",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut full = args.to_vec();
+        if !full.contains(&"--out") {
+            full.extend(["--out", out_s]);
+        }
+        assert_one_line_error(&full, needle);
+    }
+    assert!(!out.exists(), "no file for rejected input");
+    // An --out below a regular file cannot be written: one line, and nothing left behind.
+    let file = tmp.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let under_file = file.join("e.rrd");
+    assert_one_line_error(
+        &[
+            "record",
+            "--policy",
+            "orca",
+            "--density",
+            "11",
+            "--out",
+            under_file.to_str().unwrap(),
+        ],
+        "choose another --out",
+    );
+    let left: Vec<String> = std::fs::read_dir(&tmp)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["a-file"], "no partial or temporary file");
+    assert_one_line_error(
+        &["inspect", "--policy", "orca", "--freezing-threshold", "-1"],
+        "--freezing-threshold must be a fraction",
+    );
+    let _ = std::fs::remove_dir_all(&tmp);
+}

@@ -69,7 +69,7 @@ pub struct TriageArgs {
     #[arg(long, default_value_t = crate::viz::triage::DEFAULT_MAX_PER_DENSITY)]
     pub max_failures: usize,
     /// Freezing counts as a failure above this fraction of an episode's steps.
-    #[arg(long, default_value_t = crate::viz::triage::DEFAULT_FREEZING_THRESHOLD)]
+    #[arg(long, default_value_t = crate::viz::triage::DEFAULT_FREEZING_THRESHOLD, allow_hyphen_values = true)]
     pub freezing_threshold: f64,
     /// Recordings folder: files and index go to <recordings>/<policy>/.
     #[arg(long, default_value = "recordings")]
@@ -83,10 +83,10 @@ pub struct RecordArgs {
     #[arg(long)]
     pub policy: String,
     /// Pedestrians N (1..=24).
-    #[arg(long, default_value_t = 21)]
+    #[arg(long, default_value_t = 21, allow_hyphen_values = true, value_parser = parse_density)]
     pub density: usize,
     /// Layout seed of the evaluation cell.
-    #[arg(long, default_value_t = 42)]
+    #[arg(long, default_value_t = 42, allow_hyphen_values = true, value_parser = parse_seed)]
     pub seed: u64,
     /// Episode index within the (density, seed) cell, from 0 (default 0).
     #[arg(long, conflicts_with = "episodes", allow_hyphen_values = true, value_parser = parse_index)]
@@ -107,6 +107,18 @@ pub struct RecordArgs {
     /// named {policy}_n{N}_s{seed}_e{ep}.rrd.
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
+}
+
+fn parse_density(s: &str) -> Result<usize, String> {
+    s.trim()
+        .parse::<usize>()
+        .map_err(|_| format!("'{s}' is not a pedestrian count; pass a whole number from 1 to 24"))
+}
+
+fn parse_seed(s: &str) -> Result<u64, String> {
+    s.trim()
+        .parse::<u64>()
+        .map_err(|_| format!("'{s}' is not a seed; pass a whole number, 0 or larger"))
 }
 
 fn parse_index(s: &str) -> Result<usize, String> {

@@ -97,7 +97,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     cfg.validate()?;
     if args.record_failures {
         super::inspect::triage_config(&args.triage)?;
-        prepare_output(&args.triage.recordings)?;
+        prepare_output(&args.triage.recordings).map_err(|e| anyhow::anyhow!("{e}"))?;
     }
     let out: PathBuf = args.out.clone().unwrap_or_else(|| {
         let names: Vec<&str> = specs.iter().map(|s| s.name()).collect();

@@ -81,7 +81,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
         args.no_sort,
     )?;
     triage_config(&args.triage)?;
-    prepare_output(&args.triage.recordings)?;
+    prepare_output(&args.triage.recordings).map_err(|e| anyhow::anyhow!("{e}"))?;
     let start = Instant::now();
     let cells = run_sweep(&specs, &cfg, &|| {})?;
     println!(

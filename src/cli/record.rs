@@ -55,7 +55,8 @@ pub fn sweep_config(
             },
         },
     };
-    cfg.validate()?;
+    // NOTE: the message already names the cause; stringified here so it prints once.
+    cfg.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
     Ok(cfg)
 }
 
@@ -98,7 +99,7 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
         Target::Folder(d) => d.clone(),
     };
-    prepare_output(&folder)?;
+    prepare_output(&folder).map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Target::File(p) = &target
         && p.is_dir()
     {

@@ -22,7 +22,7 @@ pub enum RecordingError {
     #[error("Rerun could not encode the .rrd: {0}; please report this as a throng bug")]
     Encode(#[from] EncodeError),
     /// The output file or folder cannot be written.
-    #[error("cannot write {}: {source}; choose another --out", .path.display())]
+    #[error("cannot write {}; choose another --out", .path.display())]
     Write {
         /// The file or folder.
         path: PathBuf,
@@ -30,7 +30,7 @@ pub enum RecordingError {
         source: std::io::Error,
     },
     /// The environment of the episode could not be built.
-    #[error("density {density}: {source}")]
+    #[error("density {density} cannot be simulated")]
     Env {
         /// The density.
         density: usize,

@@ -219,8 +219,8 @@ impl EpisodeRecording {
              Scenario {}, K-cap {}, {} slots.\n\n\
              **Colours:** red = contact (d < {:.2} m), orange = intimate (d < d_I = {:.2} m), \
              yellow = personal (d < d_P = {:.2} m), blue = robot, grey = pedestrian.\n\n\
-             **Circles** around the robot: d_I, d_P and r_s = {:.2} m (n_t counts pedestrians \
-             inside it).\n\n\
+             **Circles** around the robot: orange d_I, yellow d_P, cyan r_s = {:.2} m (n_t \
+             counts pedestrians inside it).\n\n\
              **Arrows:** green = velocity × {VELOCITY_SCALE} s, magenta = action force × \
              {ACTION_FORCE_SCALE}, cyan = ORCA's chosen velocity × {VELOCITY_SCALE} s, orange = \
              social force on a pedestrian × {SFM_FORCE_SCALE}. Purple lines: the observation \

@@ -1,6 +1,8 @@
 //! Shared test helpers: the one place that finds reference data.
 #![allow(dead_code)] // each test file uses a different subset
 
+pub mod rrd;
+
 use std::path::PathBuf;
 
 /// A file copied into `tests/data/` (measurements and published numbers, shipped with the repo).
