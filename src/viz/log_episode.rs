@@ -49,6 +49,9 @@ fn scale(v: [f32; 2], k: f32) -> [f32; 2] {
     [v[0] * k, v[1] * k]
 }
 
+/// Reads one of the robot's decisions (an arrow) off a frame.
+type Decision = fn(&Frame) -> Option<[f32; 2]>;
+
 /// One group of time series: its path, the display name and colour of each instance, and how
 /// to read the values off a step.
 struct SeriesGroup {
@@ -410,7 +413,7 @@ impl EpisodeRecording {
                 .with_radii(splat(0.012, f.len()))
                 .columns(unit())?,
         )?;
-        let decisions: [(&str, fn(&Frame) -> Option<[f32; 2]>, f32, Color); 2] = [
+        let decisions: [(&str, Decision, f32, Color); 2] = [
             (
                 paths::ROBOT_ACTION_FORCE,
                 |fr| fr.action_force,

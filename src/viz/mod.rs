@@ -2,13 +2,13 @@
 //! ran it (through the sweep's [`crate::eval::sweep::StepObserver`] hook), and failure triage
 //! over a whole sweep.
 //!
-//! - [`entity_paths`]: every timeline and entity path (the data model);
-//! - [`record_episode`]: collecting an episode while the sweep runs it, writing the file;
-//! - [`log_episode`]: its frames as Rerun chunks (static data, columns, events);
-//! - [`chunk_sink`]: the chunks encoded as one `.rrd` stream, with the blueprint;
-//! - [`blueprint`]: the viewer layout;
-//! - [`triage`]: picking the failure episodes of a sweep, recording them, and their index;
-//! - [`error`]: [`RecordingError`].
+//! - [`entity_paths`] names every timeline and entity path (the data model);
+//! - [`record_episode`] collects an episode while the sweep runs it and writes the file;
+//! - [`log_episode`] turns its frames into Rerun chunks (static data, columns, events);
+//! - [`chunk_sink`] encodes the chunks as one `.rrd` stream, with the blueprint;
+//! - [`blueprint`] lays out the viewer;
+//! - [`triage`] picks the failure episodes of a sweep, records them and indexes them;
+//! - [`error`] says why a recording failed ([`RecordingError`]).
 
 pub mod blueprint;
 pub mod chunk_sink;
