@@ -15,9 +15,10 @@ use throng::obs::layout::slot;
 use throng::viz::entity_paths as paths;
 use throng::viz::{EpisodeMeta, RecordRequest, record_cell};
 
-const DENSITY: usize = 13;
+// An episode with contacts (Σ C_t = 11) and more pedestrians than the K-cap.
+const DENSITY: usize = 21;
 const SEED: u64 = 42;
-const EPISODE: usize = 2;
+const EPISODE: usize = 12;
 
 /// What the simulation did at each step of the episode, from a run without any recorder.
 struct Truth {
@@ -241,6 +242,31 @@ fn recording_read_back_matches_the_simulated_episode() {
     );
     let events = rrd.texts(paths::EVENTS, rerun::TextLog::descriptor_text().component);
     assert!(events[0].contains("replay: throng record"), "{events:?}");
+    // Contact events: one "begins" per pedestrian entering contact, with its id.
+    let mut begins = Vec::new();
+    let mut prev: &[usize] = &[];
+    for step in &truth.steps {
+        begins.extend(
+            step.info
+                .touching
+                .iter()
+                .filter(|j| !prev.contains(j))
+                .map(|j| format!("p{j}")),
+        );
+        prev = &step.info.touching;
+    }
+    assert!(!begins.is_empty(), "the chosen episode has contacts");
+    let logged: Vec<String> = events
+        .iter()
+        .filter_map(|e| e.strip_prefix("contact begins with pedestrian "))
+        .map(|e| e.split(' ').next().unwrap_or_default().to_string())
+        .collect();
+    assert_eq!(logged, begins);
+    assert!(
+        events
+            .iter()
+            .any(|e| e.starts_with("contact ends with pedestrian p"))
+    );
     let last = events.last().expect("events");
     assert!(
         last.contains("goal reached") || last.contains("timeout"),

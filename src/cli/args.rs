@@ -192,6 +192,7 @@ pub enum BenchTarget {
     Env,
     /// One policy's full paper sweep (6 densities × 5 seeds × 100 episodes) for ORCA and SFM.
     Eval,
-    /// Recording one 100-step ORCA episode at N = 21, against simulating it, and its file size.
+    /// Recording one 100-step ORCA episode at N = 21 against simulating it, its file size, and
+    /// ORCA's paper sweep with its failures recorded (`inspect`) against the sweep alone.
     Record,
 }

@@ -185,8 +185,9 @@ fn mean_secs(seconds: f64, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow:
 
 fn bench_record(args: &BenchArgs) -> anyhow::Result<()> {
     use crate::eval::sweep::{StepObserver, SweepConfig, run_episodes};
-    use crate::eval::{Baseline, BaselineSpec};
+    use crate::eval::{Baseline, BaselineSpec, PolicySpec, run_sweep};
     use crate::viz::record_episode::{EpisodeMeta, RecordingLog, RecordingObserver};
+    use crate::viz::triage::{TriageConfig, triage};
     if args.seconds <= 0.0 || !args.seconds.is_finite() {
         bail!(
             "--seconds must be a positive number of seconds, got {}",
@@ -254,6 +255,27 @@ fn bench_record(args: &BenchArgs) -> anyhow::Result<()> {
         bytes = r.context("recording failed")?.bytes;
     }
     let ratio = record / simulate;
+
+    // The paper's sweep for ORCA, then its failures recorded (what `throng inspect` does).
+    let specs: Vec<Box<dyn PolicySpec>> = vec![Box::new(spec.clone())];
+    let start = Instant::now();
+    let cells = run_sweep(&specs, &sweep, &|| {})?;
+    let sweep_s = start.elapsed().as_secs_f64();
+    let dir = std::env::temp_dir().join(format!("throng-bench-triage-{}", std::process::id()));
+    let start = Instant::now();
+    let report = triage(
+        &spec,
+        Baseline::Orca.key(),
+        &sweep,
+        &cells,
+        &TriageConfig::default(),
+        &dir,
+    );
+    let triage_s = start.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    let report = report?;
+    let triage_bytes: usize = report.recorded.iter().map(|(_, w)| w.bytes).sum();
+    let recorded = report.recorded.len();
     if args.json {
         println!(
             "{}",
@@ -261,6 +283,9 @@ fn bench_record(args: &BenchArgs) -> anyhow::Result<()> {
                 "density": RECORD_DENSITY, "seed": seed, "steps": RECORD_STEPS,
                 "simulate_ms": simulate * 1e3, "record_ms": record * 1e3,
                 "ratio": ratio, "bytes": bytes,
+            }, "inspect": {
+                "sweep_s": sweep_s, "record_failures_s": triage_s, "recordings": recorded,
+                "bytes": triage_bytes, "ratio": (sweep_s + triage_s) / sweep_s,
             }})
         );
     } else {
@@ -275,6 +300,12 @@ fn bench_record(args: &BenchArgs) -> anyhow::Result<()> {
         println!(
             "  file              {:8.1} KiB (goal ≤ 1 MB)",
             bytes as f64 / 1024.0
+        );
+        println!(
+            "ORCA's paper sweep {sweep_s:.2} s; recording its {recorded} capped failures {triage_s:.2} s \
+             ({:.1} MiB): inspect = {:.2}× eval's sweep",
+            triage_bytes as f64 / (1024.0 * 1024.0),
+            (sweep_s + triage_s) / sweep_s
         );
     }
     Ok(())

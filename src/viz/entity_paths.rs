@@ -7,7 +7,7 @@
 //!   arena                     static boxes: spawn box ±1.1, soft SFM wall ±1.5, hard clamp ±2
 //!   goal                      the robot's goal (static)
 //!   robot/{body, trail/{00..}, velocity, action_force, orca_velocity}
-//!   robot/zones               d_I, d_P and r_s: three circles around the robot, labelled
+//!   robot/zones               d_I, d_P and r_s: three circles around the robot
 //!   pedestrians/{bodies, trails/{00..}, velocity, sfm_force, goals}   one instance per pedestrian
 //! obs/slots                   robot → the K-cap encoded neighbours, labelled k0…k15
 //! reward/env                  r_env and its terms   (one series each: see REWARD_ENV_SERIES)

@@ -371,21 +371,14 @@ impl EpisodeRecording {
                 .with_labels(splat("robot", f.len()))
                 .columns(unit())?,
         )?;
+        // NOTE: no labels on the circles: the viewer would draw them over other agents; the
+        // summary's legend names them (orange d_I, yellow d_P, cyan r_s).
         let zones = [
-            (
-                s.intimate,
-                Color::from_unmultiplied_rgba(245, 135, 30, 210),
-                "d_I",
-            ),
-            (
-                s.personal,
-                Color::from_unmultiplied_rgba(240, 205, 40, 180),
-                "d_P",
-            ),
+            (s.intimate, Color::from_unmultiplied_rgba(245, 135, 30, 210)),
+            (s.personal, Color::from_unmultiplied_rgba(240, 205, 40, 180)),
             (
                 s.density_radius,
                 Color::from_unmultiplied_rgba(90, 200, 230, 140),
-                "r_s",
             ),
         ];
         let z = zones.len();
@@ -394,12 +387,8 @@ impl EpisodeRecording {
             all(),
             Ellipses2D::update_fields()
                 .with_centers(robot().flat_map(|p| splat(p, z)))
-                .with_half_sizes(
-                    f.iter()
-                        .flat_map(|_| zones.iter().map(|(r, _, _)| (*r, *r))),
-                )
-                .with_colors(f.iter().flat_map(|_| zones.iter().map(|(_, c, _)| *c)))
-                .with_labels(f.iter().flat_map(|_| zones.iter().map(|(_, _, l)| *l)))
+                .with_half_sizes(f.iter().flat_map(|_| zones.iter().map(|(r, _)| (*r, *r))))
+                .with_colors(f.iter().flat_map(|_| zones.iter().map(|(_, c)| *c)))
                 .with_line_radii(splat(0.005, z * f.len()))
                 .columns(splat(z, f.len()))?,
         )?;
