@@ -1,12 +1,13 @@
 //! The logging stage of [`EpisodeRecording`]: its frames become Rerun chunks, in order:
 //! 1. static data: properties, the markdown summary, the y-up flips, the arena, goals, the
-//!    labels and radii of the pedestrians, the style of each series;
+//!    labels and radii of the pedestrians, the style of the slot lines;
 //! 2. temporal columns, one chunk per entity on the `step` and `sim_time` timelines: bodies,
-//!    zones, arrows, observation slots, trails (in blocks), time series;
+//!    zones, arrows, observation slots, trails (in blocks), time series with their names;
 //! 3. the events (text log).
 //!
-//! Everything that never changes is logged once; per-row styling is kept to a few bytes per
-//! instance, which compress to almost nothing, instead of extra chunks.
+//! Each chunk costs more to encode than a few hundred values, so the layout minimises chunks:
+//! what never changes is logged once, and the styling of temporal entities (colours, radii,
+//! series names) rides in their own chunk, a few bytes per row that compress away.
 
 use super::chunk_sink::ChunkSink;
 use super::entity_paths as paths;

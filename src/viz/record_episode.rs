@@ -1,13 +1,14 @@
-//! One episode as a Rerun recording.
+//! One episode as a Rerun recording: collecting it while the sweep runs it, and writing it.
 //!
-//! [`EpisodeRecording`] collects the frames of an episode while the sweep runs it
-//! ([`RecordingObserver`] is its [`StepObserver`] hook), then [`EpisodeRecording::encode`] turns
-//! them into one `.rrd` in three parts:
-//! 1. static data, logged once: the y-up flip, the arena, goals, radii, labels, colours of the
-//!    series, the episode's metadata (properties and a markdown summary) and the blueprint;
-//! 2. temporal data as columns, one chunk per entity (`send_columns` on the `step` and
-//!    `sim_time` timelines): bodies, trails, arrows, zones, observation slots, time series;
-//! 3. the events (text log): contacts, freezing, goal, timeout.
+//! 1. [`RecordingObserver`] is the sweep's [`StepObserver`] hook: at reset, after each action
+//!    and after each step it adds to an [`EpisodeRecording`], which keeps one `Frame` per
+//!    step (positions, velocities, proxemic states, observation slots, social forces, the
+//!    decision and the step's rewards);
+//! 2. at the episode's end, [`EpisodeRecording::encode`] (in [`super::log_episode`]) turns the
+//!    frames into chunks and `.rrd` bytes, and [`write_rrd`] writes them through a temporary
+//!    file;
+//! 3. [`record_cell`] replays a (density, seed) cell of the sweep with observers on the
+//!    requested episodes.
 //!
 //! Frame t holds the state after step t (0 = after reset), the reward and facts of step t, and
 //! the decisions taken *in* that state (the action force, ORCA's v_orca, the pedestrians' social
@@ -141,7 +142,7 @@ pub(super) struct StepSample {
     pub(super) end: Option<Outcome>,
 }
 
-/// One frame: the state after a step and the decisions taken in it.
+/// One frame: the state after a step and the decisions taken in it (see the module docs).
 #[derive(Clone, Debug, Default)]
 pub(super) struct Frame {
     pub(super) robot_pos: [f32; 2],
