@@ -65,13 +65,15 @@ pub struct EvalArgs {
 /// Which failures to record, and where (`throng inspect`, `throng eval --record-failures`).
 #[derive(Args, Debug)]
 pub struct TriageArgs {
-    /// Most failure recordings per density and policy.
+    /// Most failure recordings per density and policy (inspect, eval --record-failures).
     #[arg(long, default_value_t = crate::viz::triage::DEFAULT_MAX_PER_DENSITY)]
     pub max_failures: usize,
-    /// Freezing counts as a failure above this fraction of an episode's steps.
+    /// Freezing counts as a failure above this fraction of an episode's steps (inspect, eval
+    /// --record-failures).
     #[arg(long, default_value_t = crate::viz::triage::DEFAULT_FREEZING_THRESHOLD, allow_hyphen_values = true)]
     pub freezing_threshold: f64,
-    /// Recordings folder: files and index go to <recordings>/<policy>/.
+    /// Recordings folder: files and index go to <recordings>/<policy>/ (inspect, eval
+    /// --record-failures).
     #[arg(long, default_value = "recordings")]
     pub recordings: std::path::PathBuf,
 }

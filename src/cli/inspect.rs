@@ -49,7 +49,7 @@ pub fn record_failures(
             .with_context(|| format!("recording the failures of {}", spec.name()))?;
         let bytes: usize = report.recorded.iter().map(|(_, w)| w.bytes).sum();
         println!(
-            "{}: {} failures, {} recorded ({:.1} MiB) in {:.1} s; index: {}",
+            "{}: {} failures, {} recorded ({:.1} MiB) in {:.2} s; index: {}",
             spec.name(),
             report.found,
             report.recorded.len(),
