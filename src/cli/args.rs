@@ -21,6 +21,10 @@ pub enum Command {
     ImportSb3(ImportSb3Args),
     /// Train a policy with PPO (headless), as the paper's protocol.
     Train(TrainArgs),
+    /// Record evaluation episodes as Rerun recordings (.rrd), replayed exactly as the sweep ran them.
+    Record(RecordArgs),
+    /// Run the evaluation sweep and record every failure episode (collision, timeout, freezing).
+    Inspect(InspectArgs),
     /// Measure throughput (env-steps/s).
     Bench(BenchArgs),
 }
@@ -101,6 +105,117 @@ pub struct EvalArgs {
     /// burn device for learned policies: flex or ndarray.
     #[arg(long, default_value = "flex")]
     pub device: String,
+    /// Also record the failure episodes as .rrd files with an index (see `throng inspect`).
+    #[arg(long)]
+    pub record_failures: bool,
+    /// Failure selection and output (with --record-failures).
+    #[command(flatten)]
+    pub triage: TriageArgs,
+}
+
+/// Which failures to record, and where (`throng inspect`, `throng eval --record-failures`).
+#[derive(Args, Debug)]
+pub struct TriageArgs {
+    /// Most failure recordings per density and policy (inspect, eval --record-failures).
+    #[arg(long, default_value_t = crate::viz::triage::DEFAULT_MAX_PER_DENSITY)]
+    pub max_failures: usize,
+    /// Freezing counts as a failure above this fraction of an episode's steps (inspect, eval
+    /// --record-failures).
+    #[arg(long, default_value_t = crate::viz::triage::DEFAULT_FREEZING_THRESHOLD, allow_hyphen_values = true)]
+    pub freezing_threshold: f64,
+    /// Recordings folder: files and index go to <recordings>/<policy>/ (inspect, eval
+    /// --record-failures).
+    #[arg(long, default_value = "recordings")]
+    pub recordings: std::path::PathBuf,
+}
+
+/// `throng record`.
+#[derive(Args, Debug)]
+pub struct RecordArgs {
+    /// Policy: `orca`, `sfm`, a throng checkpoint folder or an SB3 `best_model.zip`.
+    #[arg(long)]
+    pub policy: String,
+    /// Pedestrians N (1..=24).
+    #[arg(long, default_value_t = 21, allow_hyphen_values = true, value_parser = parse_density)]
+    pub density: usize,
+    /// Layout seed of the evaluation cell.
+    #[arg(long, default_value_t = 42, allow_hyphen_values = true, value_parser = parse_seed)]
+    pub seed: u64,
+    /// Episode index within the (density, seed) cell, from 0 (default 0).
+    #[arg(long, conflicts_with = "episodes", allow_hyphen_values = true, value_parser = parse_index)]
+    pub episode: Option<usize>,
+    /// Record episodes 0..n of the cell instead of one.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_count)]
+    pub episodes: Option<usize>,
+    /// Scenario: random, circle, corridor, intersection.
+    #[arg(long, default_value = "random")]
+    pub scenario: String,
+    /// Filled observation slots (as in `throng eval`).
+    #[arg(long, default_value_t = 16)]
+    pub k_cap: usize,
+    /// Fill slots in spawn order instead of by distance (as in `throng eval`).
+    #[arg(long)]
+    pub no_sort: bool,
+    /// Output: a `.rrd` file (one episode) or a folder (default: recordings/), where files are
+    /// named {policy}_n{N}_s{seed}_e{ep}.rrd.
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+}
+
+fn parse_density(s: &str) -> Result<usize, String> {
+    s.trim()
+        .parse::<usize>()
+        .map_err(|_| format!("'{s}' is not a pedestrian count; pass a whole number from 1 to 24"))
+}
+
+fn parse_seed(s: &str) -> Result<u64, String> {
+    s.trim()
+        .parse::<u64>()
+        .map_err(|_| format!("'{s}' is not a seed; pass a whole number, 0 or larger"))
+}
+
+fn parse_index(s: &str) -> Result<usize, String> {
+    s.trim()
+        .parse::<usize>()
+        .map_err(|_| format!("'{s}' is not an episode index; pass 0 or a larger whole number"))
+}
+
+fn parse_count(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n > 0 => Ok(n),
+        _ => Err(format!(
+            "'{s}' is not an episode count; pass 1 or a larger whole number"
+        )),
+    }
+}
+
+/// `throng inspect`.
+#[derive(Args, Debug)]
+pub struct InspectArgs {
+    /// Policy to inspect (repeatable): `orca`, `sfm`, a checkpoint folder or an SB3 zip.
+    #[arg(long = "policy", required = true)]
+    pub policies: Vec<String>,
+    /// Pedestrian counts, comma-separated.
+    #[arg(long, default_value = "11,13,15,17,19,21")]
+    pub densities: String,
+    /// Layout seeds, comma-separated.
+    #[arg(long, default_value = "9,10,42,123,456")]
+    pub seeds: String,
+    /// Episodes per (density, seed).
+    #[arg(long, default_value_t = 100)]
+    pub episodes: usize,
+    /// Scenario: random, circle, corridor, intersection.
+    #[arg(long, default_value = "random")]
+    pub scenario: String,
+    /// Filled observation slots (K-cap ablation: 24 = no cap).
+    #[arg(long, default_value_t = 16)]
+    pub k_cap: usize,
+    /// Fill slots in spawn order instead of by distance (sort ablation).
+    #[arg(long)]
+    pub no_sort: bool,
+    /// Failure selection and output.
+    #[command(flatten)]
+    pub triage: TriageArgs,
 }
 
 /// `throng bench`.
@@ -138,4 +253,7 @@ pub enum BenchTarget {
     Eval,
     /// End-to-end PPO training with the paper's settings for a few updates.
     Train,
+    /// Recording one 100-step ORCA episode at N = 21 against simulating it, its file size, and
+    /// ORCA's paper sweep with its failures recorded (`inspect`) against the sweep alone.
+    Record,
 }

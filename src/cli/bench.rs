@@ -1,4 +1,5 @@
-//! `throng bench env`: env-steps/s on one thread and for a VecEnv on all cores.
+//! `throng bench env`: env-steps/s on one thread and for a VecEnv on all cores; `bench eval`:
+//! one policy's paper sweep; `bench record`: recording an episode against simulating it.
 
 use super::args::{BenchArgs, BenchTarget};
 use crate::env::{CrowdEnv, EnvConfig, VecEnv};
@@ -16,6 +17,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         BenchTarget::Env => bench_env(&args),
         BenchTarget::Eval => bench_eval(&args),
         BenchTarget::Train => bench_train(&args),
+        BenchTarget::Record => bench_record(&args),
     }
 }
 
@@ -230,6 +232,150 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
             1e3 * s.update_s / minibatches.max(1) as f64
         );
         println!("  12M steps at this rate: {:.1} min", 12e6 / sps / 60.0);
+    }
+    Ok(())
+}
+
+/// Density and length of the `bench record` episode.
+const RECORD_DENSITY: usize = 21;
+const RECORD_STEPS: u32 = 100;
+
+/// Mean seconds per call of `f` over about `seconds` (at least 5 calls, after one warm-up).
+fn mean_secs(seconds: f64, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
+    f()?;
+    let start = Instant::now();
+    let mut n = 0u32;
+    while n < 5 || start.elapsed().as_secs_f64() < seconds {
+        f()?;
+        n += 1;
+    }
+    Ok(start.elapsed().as_secs_f64() / f64::from(n))
+}
+
+fn bench_record(args: &BenchArgs) -> anyhow::Result<()> {
+    use crate::eval::sweep::{StepObserver, SweepConfig, run_episodes};
+    use crate::eval::{Baseline, BaselineSpec, PolicySpec, run_sweep};
+    use crate::viz::record_episode::{EpisodeMeta, RecordingLog, RecordingObserver};
+    use crate::viz::triage::{TriageConfig, triage};
+    if args.seconds <= 0.0 || !args.seconds.is_finite() {
+        bail!(
+            "--seconds must be a positive number of seconds, got {}",
+            args.seconds
+        );
+    }
+    let spec = BaselineSpec::new(Baseline::Orca);
+    let sweep = SweepConfig::default();
+    let env_cfg = sweep.env_config(RECORD_DENSITY);
+    // The first seed whose episode 0 runs the full 100 steps (ORCA times out).
+    let seed = (0..1000u64)
+        .find(|&seed| {
+            CrowdEnv::new(env_cfg.clone(), seed).is_ok_and(|mut env| {
+                run_episodes(&spec, &mut env, 1, |_| None, &|| {})
+                    .first()
+                    .is_some_and(|r| r.steps == RECORD_STEPS)
+            })
+        })
+        .context("no seed below 1000 gives a 100-step ORCA episode at N = 21")?;
+    let meta = EpisodeMeta {
+        policy: Baseline::Orca.key().to_string(),
+        agent: spec.name.clone(),
+        scenario: sweep.scenario,
+        obs: sweep.obs,
+        density: RECORD_DENSITY,
+        seed,
+        episode: 0,
+    };
+    let path = std::env::temp_dir().join(format!(
+        "throng-bench-{}-{}",
+        std::process::id(),
+        meta.file_name()
+    ));
+    let simulate = mean_secs(args.seconds, || {
+        let mut env = CrowdEnv::new(env_cfg.clone(), seed)?;
+        run_episodes(&spec, &mut env, 1, |_| None, &|| {});
+        Ok(())
+    })?;
+    let log: RecordingLog = Default::default();
+    let record = mean_secs(args.seconds, || {
+        let mut env = CrowdEnv::new(env_cfg.clone(), seed)?;
+        run_episodes(
+            &spec,
+            &mut env,
+            1,
+            |_| {
+                Some(Box::new(RecordingObserver::new(
+                    meta.clone(),
+                    path.clone(),
+                    log.clone(),
+                )) as Box<dyn StepObserver>)
+            },
+            &|| {},
+        );
+        Ok(())
+    })?;
+    let results = std::mem::take(
+        &mut *log
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner),
+    );
+    let _ = std::fs::remove_file(&path);
+    let mut bytes = 0;
+    for r in results {
+        bytes = r.context("recording failed")?.bytes;
+    }
+    let ratio = record / simulate;
+
+    // The paper's sweep for ORCA, then its failures recorded (what `throng inspect` does).
+    let specs: Vec<Box<dyn PolicySpec>> = vec![Box::new(spec.clone())];
+    let start = Instant::now();
+    let cells = run_sweep(&specs, &sweep, &|| {})?;
+    let sweep_s = start.elapsed().as_secs_f64();
+    let dir = std::env::temp_dir().join(format!("throng-bench-triage-{}", std::process::id()));
+    let start = Instant::now();
+    let report = triage(
+        &spec,
+        Baseline::Orca.key(),
+        &sweep,
+        &cells,
+        &TriageConfig::default(),
+        &dir,
+    );
+    let triage_s = start.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    let report = report?;
+    let triage_bytes: usize = report.recorded.iter().map(|(_, w)| w.bytes).sum();
+    let recorded = report.recorded.len();
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({ "record": {
+                "density": RECORD_DENSITY, "seed": seed, "steps": RECORD_STEPS,
+                "simulate_ms": simulate * 1e3, "record_ms": record * 1e3,
+                "ratio": ratio, "bytes": bytes,
+            }, "inspect": {
+                "sweep_s": sweep_s, "record_failures_s": triage_s, "recordings": recorded,
+                "bytes": triage_bytes, "ratio": (sweep_s + triage_s) / sweep_s,
+            }})
+        );
+    } else {
+        println!(
+            "one {RECORD_STEPS}-step ORCA episode at N = {RECORD_DENSITY} (seed {seed}, episode 0):"
+        );
+        println!("  simulate          {:8.3} ms", simulate * 1e3);
+        println!(
+            "  simulate + record {:8.3} ms  ({ratio:.2}× simulating; goal ≤ 2×)",
+            record * 1e3
+        );
+        println!(
+            "  file              {:8.1} KiB (goal ≤ 1 MB)",
+            bytes as f64 / 1024.0
+        );
+        println!(
+            "ORCA's paper sweep {sweep_s:.2} s; recording its {recorded} capped failures {triage_s:.2} s \
+             ({:.1} MiB): inspect = {:.2}× eval's sweep",
+            triage_bytes as f64 / (1024.0 * 1024.0),
+            (sweep_s + triage_s) / sweep_s
+        );
     }
     Ok(())
 }

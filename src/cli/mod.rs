@@ -4,7 +4,9 @@ pub mod args;
 pub mod bench;
 pub mod eval;
 pub mod import_sb3;
+pub mod inspect;
 pub mod policies;
+pub mod record;
 pub mod train;
 
 use clap::Parser;
@@ -45,6 +47,8 @@ pub fn run() -> anyhow::Result<()> {
         args::Command::Eval(e) => eval::run(e),
         args::Command::ImportSb3(a) => import_sb3::run(a),
         args::Command::Train(t) => train::run(t),
+        args::Command::Record(r) => record::run(r),
+        args::Command::Inspect(i) => inspect::run(i),
         args::Command::Bench(b) => bench::run(b),
     }
 }
