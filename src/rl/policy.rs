@@ -21,6 +21,29 @@ pub const HIDDEN: usize = 64;
 /// Name of this architecture in checkpoint metadata.
 pub const ARCH: &str = "sb3_mlp_115_64x64_tanh";
 
+/// How the hidden activations compute tanh.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tanh {
+    /// The backend's `tanh` (libm `tanhf` on CPU backends): used for inference and evaluation.
+    Exact,
+    /// `tanh(x) = 2·σ(2x) − 1` through the backend's sigmoid, whose forward uses `expf` and whose
+    /// backward is native: the same function to a few f32 ulps, about 3× cheaper on CPU, where
+    /// `tanhf` took 58 % of a PPO update (perf). Used for the PPO update.
+    ViaSigmoid,
+}
+
+impl Tanh {
+    /// Applies the activation.
+    pub fn apply<const D: usize>(self, x: Tensor<D>) -> Tensor<D> {
+        match self {
+            Tanh::Exact => x.tanh(),
+            Tanh::ViaSigmoid => burn::tensor::activation::sigmoid(x.mul_scalar(2.0))
+                .mul_scalar(2.0)
+                .sub_scalar(1.0),
+        }
+    }
+}
+
 /// Separate policy and value trunks with their heads and the free log-std.
 #[derive(Module, Debug)]
 pub struct ActorCritic {
@@ -58,11 +81,16 @@ impl ActorCritic {
 
     /// Action mean μ `[B, 5]` and value V `[B, 1]` of normalised observations `[B, 115]`.
     pub fn forward(&self, obs_n: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
-        let pi = self
-            .pi2
-            .forward(self.pi1.forward(obs_n.clone()).tanh())
-            .tanh(); // [B, 64]
-        let vf = self.vf2.forward(self.vf1.forward(obs_n).tanh()).tanh(); // [B, 64]
+        self.forward_with(obs_n, Tanh::Exact)
+    }
+
+    /// [`ActorCritic::forward`] with a choice of tanh implementation.
+    pub fn forward_with(&self, obs_n: Tensor<2>, tanh: Tanh) -> (Tensor<2>, Tensor<2>) {
+        let pi = tanh.apply(
+            self.pi2
+                .forward(tanh.apply(self.pi1.forward(obs_n.clone()))),
+        ); // [B, 64]
+        let vf = tanh.apply(self.vf2.forward(tanh.apply(self.vf1.forward(obs_n)))); // [B, 64]
         (self.action.forward(pi), self.value.forward(vf))
     }
 

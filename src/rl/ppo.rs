@@ -13,7 +13,7 @@
 
 use super::gaussian::HALF_LN_2PI;
 use super::init::orthogonal;
-use super::policy::{ACTION_DIM, ActorCritic, HIDDEN};
+use super::policy::{ACTION_DIM, ActorCritic, HIDDEN, Tanh};
 use super::ppo_config::PpoConfig;
 use super::rollout::Rollout;
 use super::state_dict::{NamedTensor, StateDict};
@@ -310,7 +310,7 @@ pub fn ppo_losses(
     ret: Tensor<1>,
     cfg: &PpoConfig,
 ) -> Losses {
-    let (mu, v) = model.forward(obs); // [b, 5], [b, 1]
+    let (mu, v) = model.forward_with(obs, Tanh::ViaSigmoid); // [b, 5], [b, 1]
     let log_std = model.log_std.val(); // [5]
     let ls = log_std.clone().unsqueeze::<2>(); // [1, 5]
     let diff = act - mu; // [b, 5]
@@ -339,11 +339,13 @@ pub fn ppo_losses(
     }
 }
 
-/// Means and values of a batch of normalised observations on an inference model.
+/// Means and values of a batch of normalised observations on an inference model (training's
+/// rollouts; evaluation uses [`ActorCritic::forward`]).
 pub fn policy_outputs(model: &ActorCritic, obs_n: &[f32], device: &Device) -> (Vec<f32>, Vec<f32>) {
     let b = obs_n.len() / OBS_DIM;
     let x = Tensor::<2>::from_data(TensorData::new(obs_n.to_vec(), [b, OBS_DIM]), device);
-    let (mu, v) = model.forward(x);
+    // NOTE: the same tanh as the update, so the first minibatch's ratios are exactly 1.
+    let (mu, v) = model.forward_with(x, Tanh::ViaSigmoid);
     (
         mu.into_data().try_to_vec::<f32>().unwrap_or_default(),
         v.into_data().try_to_vec::<f32>().unwrap_or_default(),
