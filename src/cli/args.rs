@@ -70,17 +70,9 @@ pub struct ImportSb3Args {
     pub name: Option<String>,
 }
 
-/// `throng eval`.
+/// The evaluation protocol's flags, shared by `eval` and `inspect`.
 #[derive(Args, Debug)]
-pub struct EvalArgs {
-    /// Policy to evaluate (repeatable): `orca`, `sfm`, a throng checkpoint folder, or an SB3
-    /// `best_model.zip` (its `best_vecnorm.pkl` beside it). Default: the shipped PSS_Social
-    /// policy, `assets/policies/pss_social`.
-    #[arg(long = "policy")]
-    pub policies: Vec<String>,
-    /// CSV agent name for the policy at the same position (repeatable; defaults: ORCA, SFM, …).
-    #[arg(long = "name")]
-    pub names: Vec<String>,
+pub struct SweepArgs {
     /// Pedestrian counts, comma-separated.
     #[arg(long, default_value = "11,13,15,17,19,21")]
     pub densities: String,
@@ -99,6 +91,22 @@ pub struct EvalArgs {
     /// Fill slots in spawn order instead of by distance (sort ablation).
     #[arg(long)]
     pub no_sort: bool,
+}
+
+/// `throng eval`.
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// Policy to evaluate (repeatable): `orca`, `sfm`, a throng checkpoint folder, or an SB3
+    /// `best_model.zip` (its `best_vecnorm.pkl` beside it). Default: the shipped PSS_Social
+    /// policy, `assets/policies/pss_social`.
+    #[arg(long = "policy")]
+    pub policies: Vec<String>,
+    /// CSV agent name for the policy at the same position (repeatable; defaults: ORCA, SFM, …).
+    #[arg(long = "name")]
+    pub names: Vec<String>,
+    /// The sweep: densities, seeds, episodes, scenario, observation ablations.
+    #[command(flatten)]
+    pub sweep: SweepArgs,
     /// Output folder (default: results/<policy names>).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
@@ -195,24 +203,9 @@ pub struct InspectArgs {
     /// Policy to inspect (repeatable): `orca`, `sfm`, a checkpoint folder or an SB3 zip.
     #[arg(long = "policy", required = true)]
     pub policies: Vec<String>,
-    /// Pedestrian counts, comma-separated.
-    #[arg(long, default_value = "11,13,15,17,19,21")]
-    pub densities: String,
-    /// Layout seeds, comma-separated.
-    #[arg(long, default_value = "9,10,42,123,456")]
-    pub seeds: String,
-    /// Episodes per (density, seed).
-    #[arg(long, default_value_t = 100)]
-    pub episodes: usize,
-    /// Scenario: random, circle, corridor, intersection.
-    #[arg(long, default_value = "random")]
-    pub scenario: String,
-    /// Filled observation slots (K-cap ablation: 24 = no cap).
-    #[arg(long, default_value_t = 16)]
-    pub k_cap: usize,
-    /// Fill slots in spawn order instead of by distance (sort ablation).
-    #[arg(long)]
-    pub no_sort: bool,
+    /// The sweep: densities, seeds, episodes, scenario, observation ablations.
+    #[command(flatten)]
+    pub sweep: SweepArgs,
     /// Failure selection and output.
     #[command(flatten)]
     pub triage: TriageArgs,

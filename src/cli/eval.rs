@@ -77,7 +77,7 @@ pub fn parse_list<T: std::str::FromStr>(flag: &str, text: &str) -> anyhow::Resul
 /// # Errors
 /// Bad arguments (one line each, before any work), or an output that cannot be written.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
-    let scenario: Scenario = args.scenario.parse().map_err(anyhow::Error::msg)?;
+    let scenario: Scenario = args.sweep.scenario.parse().map_err(anyhow::Error::msg)?;
     let device: DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
     let policies = if args.policies.is_empty() {
         vec![default_policy()]
@@ -86,14 +86,14 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     };
     let specs = policy_specs(&policies, &args.names, device)?;
     let cfg = SweepConfig {
-        densities: parse_list("--densities", &args.densities)?,
-        seeds: parse_list("--seeds", &args.seeds)?,
-        episodes: args.episodes,
+        densities: parse_list("--densities", &args.sweep.densities)?,
+        seeds: parse_list("--seeds", &args.sweep.seeds)?,
+        episodes: args.sweep.episodes,
         scenario,
         obs: ObsConfig {
             slots: KnnSlots {
-                k_cap: args.k_cap,
-                sort_by_distance: !args.no_sort,
+                k_cap: args.sweep.k_cap,
+                sort_by_distance: !args.sweep.no_sort,
             },
         },
     };
@@ -129,8 +129,8 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         cfg.densities,
         cfg.seeds,
         cfg.episodes,
-        args.k_cap,
-        if args.no_sort {
+        args.sweep.k_cap,
+        if args.sweep.no_sort {
             "index-ordered slots"
         } else {
             "distance-sorted slots"

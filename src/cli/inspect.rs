@@ -71,14 +71,14 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
     for p in &args.policies {
         policy_key(p)?;
     }
-    let (densities, seeds) = lists(&args.densities, &args.seeds)?;
+    let (densities, seeds) = lists(&args.sweep.densities, &args.sweep.seeds)?;
     let cfg = sweep_config(
-        &args.scenario,
+        &args.sweep.scenario,
         densities,
         seeds,
-        args.episodes,
-        args.k_cap,
-        args.no_sort,
+        args.sweep.episodes,
+        args.sweep.k_cap,
+        args.sweep.no_sort,
     )?;
     triage_config(&args.triage)?;
     prepare_output(&args.triage.recordings).map_err(|e| anyhow::anyhow!("{e}"))?;
