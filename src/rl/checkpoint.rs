@@ -68,6 +68,19 @@ impl Checkpoint {
     /// # Errors
     /// The folder cannot be written.
     pub fn save(&self, dir: &Path) -> Result<(), CheckpointError> {
+        self.save_with(dir, |_| Ok(()))
+    }
+
+    /// [`Checkpoint::save`], letting `extra` write more files into the folder before it is
+    /// renamed into place (training adds its optimiser and counters), so all of it lands at once.
+    ///
+    /// # Errors
+    /// The folder cannot be written, or `extra` fails.
+    pub fn save_with(
+        &self,
+        dir: &Path,
+        extra: impl FnOnce(&Path) -> Result<(), CheckpointError>,
+    ) -> Result<(), CheckpointError> {
         let name = dir
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -98,6 +111,7 @@ impl Checkpoint {
             cause: std::io::Error::other(e),
         })?;
         std::fs::write(tmp.join("checkpoint.toml"), toml).map_err(io_err(&tmp))?;
+        extra(&tmp)?;
         if dir.exists() {
             std::fs::remove_dir_all(dir).map_err(io_err(dir))?;
         }

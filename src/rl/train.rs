@@ -572,20 +572,25 @@ impl Trainer<'_> {
             return Ok(());
         }
         let dir = self.opts.out.join("periodic");
-        self.checkpoint(&self.ppo.inference_model(), "throng train (periodic)")
-            .save(&dir)?;
-        let path = dir.join("optimizer.bpk");
-        self.ppo
-            .save_optimizer(&path)
-            .map_err(|reason| TrainError::Optimizer { path, reason })?;
         self.state.recent = self.recent.iter().copied().collect();
         self.state.envs = self.venv.save_state().0;
         self.state.ep_returns.clone_from(&self.ep_returns);
         let text = toml::to_string(&self.state).map_err(|e| TrainError::Config(e.to_string()))?;
-        let path = dir.join("trainer.toml");
-        let tmp = dir.join(".trainer.toml.tmp");
-        std::fs::write(&tmp, text).map_err(io(&tmp))?;
-        std::fs::rename(&tmp, &path).map_err(io(&path))
+        let ppo = &self.ppo;
+        // NOTE: the optimiser and counters go into the folder before it is renamed into place,
+        // so a crash never leaves a periodic/ whose parts disagree.
+        self.checkpoint(&ppo.inference_model(), "throng train (periodic)")
+            .save_with(&dir, |tmp| {
+                let path = tmp.join("optimizer.bpk");
+                ppo.save_optimizer(&path)
+                    .map_err(|reason| CheckpointError::Store {
+                        path: path.clone(),
+                        reason,
+                    })?;
+                let path = tmp.join("trainer.toml");
+                std::fs::write(&path, &text).map_err(|cause| CheckpointError::Io { path, cause })
+            })?;
+        Ok(())
     }
 
     fn progress(&self, total: u64) -> Progress {
