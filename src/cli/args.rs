@@ -82,6 +82,14 @@ pub struct SweepArgs {
     /// Episodes per (density, seed).
     #[arg(long, default_value_t = 100)]
     pub episodes: usize,
+    /// Scenario and observation ablations.
+    #[command(flatten)]
+    pub env: EnvArgs,
+}
+
+/// The scenario and the observation ablations of an evaluation env (`eval`, `inspect`, `record`).
+#[derive(Args, Debug)]
+pub struct EnvArgs {
     /// Scenario: random, circle, corridor, intersection.
     #[arg(long, default_value = "random")]
     pub scenario: String,
@@ -155,15 +163,9 @@ pub struct RecordArgs {
     /// Record episodes 0..n of the cell instead of one.
     #[arg(long, allow_hyphen_values = true, value_parser = parse_count)]
     pub episodes: Option<usize>,
-    /// Scenario: random, circle, corridor, intersection.
-    #[arg(long, default_value = "random")]
-    pub scenario: String,
-    /// Filled observation slots (as in `throng eval`).
-    #[arg(long, default_value_t = 16)]
-    pub k_cap: usize,
-    /// Fill slots in spawn order instead of by distance (as in `throng eval`).
-    #[arg(long)]
-    pub no_sort: bool,
+    /// Scenario and observation ablations (as in `throng eval`).
+    #[command(flatten)]
+    pub env: EnvArgs,
     /// Output: a `.rrd` file (one episode) or a folder (default: recordings/), where files are
     /// named {policy}_n{N}_s{seed}_e{ep}.rrd.
     #[arg(long)]

@@ -77,7 +77,12 @@ pub fn parse_list<T: std::str::FromStr>(flag: &str, text: &str) -> anyhow::Resul
 /// # Errors
 /// Bad arguments (one line each, before any work), or an output that cannot be written.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
-    let scenario: Scenario = args.sweep.scenario.parse().map_err(anyhow::Error::msg)?;
+    let scenario: Scenario = args
+        .sweep
+        .env
+        .scenario
+        .parse()
+        .map_err(anyhow::Error::msg)?;
     let device: DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
     let policies = if args.policies.is_empty() {
         vec![default_policy()]
@@ -92,8 +97,8 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         scenario,
         obs: ObsConfig {
             slots: KnnSlots {
-                k_cap: args.sweep.k_cap,
-                sort_by_distance: !args.sweep.no_sort,
+                k_cap: args.sweep.env.k_cap,
+                sort_by_distance: !args.sweep.env.no_sort,
             },
         },
     };
@@ -129,8 +134,8 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         cfg.densities,
         cfg.seeds,
         cfg.episodes,
-        args.sweep.k_cap,
-        if args.sweep.no_sort {
+        args.sweep.env.k_cap,
+        if args.sweep.env.no_sort {
             "index-ordered slots"
         } else {
             "distance-sorted slots"

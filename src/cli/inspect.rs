@@ -73,12 +73,12 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
     }
     let (densities, seeds) = lists(&args.sweep.densities, &args.sweep.seeds)?;
     let cfg = sweep_config(
-        &args.sweep.scenario,
+        &args.sweep.env.scenario,
         densities,
         seeds,
         args.sweep.episodes,
-        args.sweep.k_cap,
-        args.sweep.no_sort,
+        args.sweep.env.k_cap,
+        args.sweep.env.no_sort,
     )?;
     triage_config(&args.triage)?;
     prepare_output(&args.triage.recordings).map_err(|e| anyhow::anyhow!("{e}"))?;

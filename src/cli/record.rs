@@ -87,12 +87,12 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
     };
     let last = episodes.iter().copied().max().unwrap_or(0);
     let cfg = sweep_config(
-        &args.scenario,
+        &args.env.scenario,
         vec![args.density],
         vec![args.seed],
         last + 1,
-        args.k_cap,
-        args.no_sort,
+        args.env.k_cap,
+        args.env.no_sort,
     )?;
     let target = target(args.out.as_deref(), episodes.len())?;
     let folder = match &target {

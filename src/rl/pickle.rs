@@ -368,7 +368,11 @@ impl Reader<'_> {
                     let items = self.pop_mark()?;
                     self.stack.push(PickleValue::List(items));
                 } // FROZENSET
-                b'R' | 0x81 => {
+                // REDUCE, NEWOBJ, NEWOBJ_EX (whose keyword arguments are dropped)
+                b'R' | 0x81 | 0x92 => {
+                    if op == 0x92 {
+                        self.pop()?;
+                    }
                     let args = self.pop()?;
                     let f = self.pop()?;
                     let args = match args {
@@ -377,16 +381,6 @@ impl Reader<'_> {
                     };
                     self.stack.push(PickleValue::Call(Box::new(f), args));
                 }
-                0x92 => {
-                    let _kwargs = self.pop()?;
-                    let args = self.pop()?;
-                    let f = self.pop()?;
-                    let args = match args {
-                        PickleValue::Tuple(a) => a,
-                        other => vec![other],
-                    };
-                    self.stack.push(PickleValue::Call(Box::new(f), args));
-                } // NEWOBJ_EX
                 b'b' => {
                     let state = self.pop()?;
                     let obj = self.pop()?;

@@ -246,13 +246,17 @@ pub const INDEX_COLUMNS: [&str; 15] = [
     "replay",
 ];
 
-fn index_row(report: &TriageReport, f: &Failure, w: &WrittenRecording) -> Vec<String> {
-    let r = &f.record;
-    let file = w
-        .path
+/// The recording's file name (the index links it relative to its folder).
+fn file_label(w: &WrittenRecording) -> String {
+    w.path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+        .unwrap_or_default()
+}
+
+fn index_row(report: &TriageReport, f: &Failure, w: &WrittenRecording) -> Vec<String> {
+    let r = &f.record;
+    let file = file_label(w);
     vec![
         report.policy.clone(),
         report.agent.clone(),
@@ -321,11 +325,7 @@ pub fn index_markdown(report: &TriageReport) -> String {
     );
     for (f, w) in &report.recorded {
         let r = &f.record;
-        let file = w
-            .path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let file = file_label(w);
         md.push_str(&format!(
             "| {} | {} | {} | {} | {} | {} | {} | {} | {:.3} | [{file}]({file}) | `{}` |\n",
             f.density,
