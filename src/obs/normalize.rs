@@ -46,6 +46,13 @@ impl ObsNormalizer {
             .collect()
     }
 
+    /// Normalises a batch of observations into one row-major `[B, dim]` buffer.
+    pub fn normalize_batch(&self, raw: &[impl AsRef<[f32]>]) -> Vec<f32> {
+        raw.iter()
+            .flat_map(|o| self.normalize(o.as_ref()))
+            .collect()
+    }
+
     /// Chan's parallel update with a batch's mean and population variance (SB3
     /// `RunningMeanStd.update_from_moments`):
     /// ```text

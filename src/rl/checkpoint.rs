@@ -178,11 +178,8 @@ impl Checkpoint {
         raw: &[crate::obs::Observation],
         device: &Device,
     ) -> Vec<[f32; ACTION_DIM]> {
-        let flat: Vec<f32> = raw
-            .iter()
-            .flat_map(|o| self.normalizer.normalize(o))
-            .collect();
-        self.net.deterministic_actions(&flat, device)
+        self.net
+            .deterministic_actions(&self.normalizer.normalize_batch(raw), device)
     }
 }
 

@@ -20,7 +20,7 @@ use super::ppo::{Ppo, UpdateStats, initial_state_dict, log_std, policy_outputs};
 use super::rollout::{Rollout, explained_variance, gae_advantages};
 use super::run_config::RunConfig;
 use crate::env::{EnvConfig, EnvError, VecEnv, scenario_mix};
-use crate::obs::{OBS_DIM, ObsNormalizer, Observation};
+use crate::obs::{OBS_DIM, ObsNormalizer};
 use crate::reward::beta3;
 use crate::sim::rng::RngMode;
 use rand::SeedableRng;
@@ -375,10 +375,7 @@ impl Trainer<'_> {
             self.normalizer.update(&raw);
             (raw, vec![true; n_envs])
         };
-        let mut obs_n: Vec<f32> = raw
-            .iter()
-            .flat_map(|o| self.normalizer.normalize(o))
-            .collect();
+        let mut obs_n = self.normalizer.normalize_batch(&raw);
         let mut summary = TrainSummary::default();
         let mut rollout = Rollout {
             n_envs,
@@ -412,11 +409,7 @@ impl Trainer<'_> {
                 let step = self.venv.step(&clipped);
                 self.state.timesteps += n_envs as u64;
                 self.normalizer.update(&step.obs);
-                let new_obs_n: Vec<f32> = step
-                    .obs
-                    .iter()
-                    .flat_map(|o| self.normalizer.normalize(o))
-                    .collect();
+                let new_obs_n = self.normalizer.normalize_batch(&step.obs);
                 let mut rewards: Vec<f32> = step.rewards.iter().map(|r| *r as f32).collect();
                 // truncation bootstrap from the (normalised) terminal observation
                 let truncated: Vec<usize> = (0..n_envs)
@@ -637,9 +630,4 @@ impl Trainer<'_> {
             best_safe_success: self.state.best_score,
         }
     }
-}
-
-/// Raw observations → normalised, row-major (helper for tests and tools).
-pub fn normalize_batch(n: &ObsNormalizer, raw: &[Observation]) -> Vec<f32> {
-    raw.iter().flat_map(|o| n.normalize(o)).collect()
 }
