@@ -260,7 +260,7 @@ fn train_writes_checkpoints_metrics_and_the_rerun_curves() {
         "final/checkpoint.toml",
         "final/model.bpk",
         "periodic/trainer.toml",
-        "periodic/optimizer.bpk",
+        "periodic/adam.bin",
     ] {
         assert!(out.join(f).exists(), "{f}");
     }

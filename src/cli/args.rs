@@ -237,6 +237,15 @@ pub struct BenchArgs {
     /// burn device for `bench train`: flex or ndarray.
     #[arg(long, default_value = "flex")]
     pub device: String,
+    /// Training configuration for `bench train`.
+    #[arg(long, default_value = "assets/configs/pss_social.toml")]
+    pub config: std::path::PathBuf,
+    /// `bench train`: override the config's gradient implementation (fused or burn).
+    #[arg(long)]
+    pub learner: Option<String>,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 /// Benchmarks.

@@ -59,9 +59,7 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
     if args.n_envs == 0 {
         bail!("--n-envs must be at least 1");
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .build()
-        .context("cannot start the thread pool")?;
+    let pool = pool(args.threads)?;
     let mut single = BTreeMap::new();
     let mut vec = BTreeMap::new();
     for &n in &args.densities {
@@ -172,15 +170,22 @@ fn bench_eval(args: &BenchArgs) -> anyhow::Result<()> {
 const REFERENCE_TRAIN_SPS: f64 = 98.0;
 
 fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
+    use crate::rl::fused_mlp::TRAIN_FLOPS;
+    use crate::rl::ppo_config::Learner;
     use crate::rl::run_config::RunConfig;
     use crate::rl::train::{TrainOptions, train};
     let device: crate::rl::DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
     if args.updates == 0 {
         bail!("--updates must be at least 1");
     }
-    let cfg = RunConfig::load(std::path::Path::new("assets/configs/pss_social.toml"))
-        .or_else(|_| toml::from_str::<RunConfig>("name = \"PSS_Social\""))
-        .context("loading the PSS_Social configuration")?;
+    let mut cfg = RunConfig::load(&args.config)?;
+    if let Some(l) = &args.learner {
+        cfg.ppo.learner = match l.as_str() {
+            "fused" => Learner::Fused,
+            "burn" => Learner::Burn,
+            other => bail!("unknown learner '{other}'; use fused or burn"),
+        };
+    }
     let opts = TrainOptions {
         seed: 42,
         out: std::env::temp_dir().join("throng-bench-train"),
@@ -190,31 +195,42 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
         write: false,
         stop: Default::default(),
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .build()
-        .context("cannot start the thread pool")?;
+    let pool = pool(args.threads)?;
     let start = Instant::now();
     let s = pool.install(|| train(&cfg, &opts, &mut |_| {}))?;
     let wall = start.elapsed().as_secs_f64();
     let sps = s.timesteps as f64 / wall;
-    let minibatches = (cfg.ppo.n_envs * cfg.ppo.n_steps).div_ceil(cfg.ppo.batch_size)
-        * cfg.ppo.n_epochs
-        * s.updates;
+    let p = &cfg.ppo;
+    let samples = p.n_envs * p.n_steps;
+    let minibatches = samples.div_ceil(p.batch_size) * p.n_epochs * s.updates;
+    let ms_per_minibatch = 1e3 * s.update_s / minibatches.max(1) as f64;
+    let gflops = (TRAIN_FLOPS * samples * p.n_epochs * s.updates) as f64 / s.update_s / 1e9;
+    let learner = format!("{:?}", p.learner).to_lowercase();
     if args.json {
         println!(
             "{}",
             serde_json::json!({
+                "config": args.config.display().to_string(), "agent": cfg.name,
                 "env_steps_per_s": sps, "rollout_s": s.rollout_s, "update_s": s.update_s,
                 "updates": s.updates, "timesteps": s.timesteps,
-                "update_ms_per_minibatch": 1e3 * s.update_s / minibatches.max(1) as f64,
+                "update_ms_per_minibatch": ms_per_minibatch, "update_gflop_per_s": gflops,
+                "train_flop_per_sample": TRAIN_FLOPS, "learner": learner,
+                "update_shards": p.update_shards,
                 "device": args.device, "threads": pool.current_num_threads(),
             })
         );
     } else {
         println!(
-            "PPO, paper settings (64 envs × 2048 steps, 5 epochs × 512 minibatches of 256), {} updates, {} device, {} threads",
+            "PPO {} ({}): {} envs × {} steps, {} epochs × {} minibatches of {}, {} updates, {learner} learner ({} shards), {} threads",
+            cfg.name,
+            args.config.display(),
+            p.n_envs,
+            p.n_steps,
+            p.n_epochs,
+            samples.div_ceil(p.batch_size),
+            p.batch_size,
             s.updates,
-            args.device,
+            p.update_shards,
             pool.current_num_threads()
         );
         println!(
@@ -227,13 +243,28 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
             s.timesteps as f64 / s.rollout_s
         );
         println!(
-            "  update       {:>9.2} s ({:.2} ms per 256-sample minibatch)",
+            "  update       {:>9.2} s ({ms_per_minibatch:.3} ms per {}-sample minibatch, {gflops:.1} GFLOP/s at {} kFLOP per sample)",
             s.update_s,
-            1e3 * s.update_s / minibatches.max(1) as f64
+            p.batch_size,
+            TRAIN_FLOPS / 1000
         );
-        println!("  12M steps at this rate: {:.1} min", 12e6 / sps / 60.0);
+        println!(
+            "  {:.1} M steps at this rate: {:.1} min",
+            cfg.train.total_timesteps as f64 / 1e6,
+            cfg.train.total_timesteps as f64 / sps / 60.0
+        );
     }
     Ok(())
+}
+
+fn pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+    if threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .context("cannot start the thread pool")
 }
 
 /// Density and length of the `bench record` episode.

@@ -1,10 +1,15 @@
 //! Learning: the actor-critic network (burn), checkpoints (throng's format and the authors'
 //! Stable-Baselines3 files), and — with training — PPO.
 
+pub mod adam;
+pub mod burn_grad;
 pub mod checkpoint;
+pub mod data_parallel;
 pub mod error;
+pub mod fused_mlp;
 pub mod gaussian;
 pub mod init;
+pub mod kernels;
 pub mod pickle;
 pub mod policy;
 pub mod ppo;

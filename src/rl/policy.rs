@@ -8,7 +8,7 @@
 //! log_std [5], state-independent;  π(a|s) = N(μ, diag(exp(log_std)²))
 //! ```
 
-use super::state_dict::{StateDict, StateDictError, take};
+use super::state_dict::{NamedTensor, StateDict, StateDictError, take};
 use crate::obs::OBS_DIM;
 use burn::module::{Module, Param};
 use burn::nn::{Linear, LinearConfig};
@@ -104,6 +104,53 @@ impl ActorCritic {
         flat.chunks_exact(ACTION_DIM)
             .map(|c| std::array::from_fn(|k| c[k].clamp(-1.0, 1.0)))
             .collect()
+    }
+
+    /// The layers with their SB3 names (`<name>.weight`, `<name>.bias`).
+    pub fn linears(&self) -> [(&'static str, &Linear); 6] {
+        [
+            ("mlp_extractor.policy_net.0", &self.pi1),
+            ("mlp_extractor.policy_net.2", &self.pi2),
+            ("action_net", &self.action),
+            ("mlp_extractor.value_net.0", &self.vf1),
+            ("mlp_extractor.value_net.2", &self.vf2),
+            ("value_net", &self.value),
+        ]
+    }
+
+    /// The SB3 `MlpPolicy` state dict of this network (PyTorch layout), the inverse of
+    /// [`ActorCritic::from_sb3_state_dict`].
+    pub fn to_sb3_state_dict(&self) -> StateDict {
+        let host = |t: Tensor<2>| t.into_data().try_to_vec::<f32>().unwrap_or_default();
+        let host1 = |t: Tensor<1>| t.into_data().try_to_vec::<f32>().unwrap_or_default();
+        let mut sd = StateDict::new();
+        for (name, lin) in self.linears() {
+            let [i, o] = lin.weight.val().dims();
+            sd.insert(
+                format!("{name}.weight"),
+                NamedTensor {
+                    shape: vec![o, i],
+                    values: host(lin.weight.val().transpose()),
+                },
+            );
+            if let Some(b) = &lin.bias {
+                sd.insert(
+                    format!("{name}.bias"),
+                    NamedTensor {
+                        shape: vec![o],
+                        values: host1(b.val()),
+                    },
+                );
+            }
+        }
+        sd.insert(
+            "log_std".into(),
+            NamedTensor {
+                shape: vec![ACTION_DIM],
+                values: host1(self.log_std.val()),
+            },
+        );
+        sd
     }
 
     /// Builds the network from an SB3 `MlpPolicy` state dict (PyTorch layout, SPEC §13).

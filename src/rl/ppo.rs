@@ -10,17 +10,23 @@
 //! 7. entropy bonus of the diagonal Gaussian;
 //! 8. global gradient-norm clipping at 0.5 (`clip_grad_norm_`: coef = max/(norm + 1e-6));
 //! 9. log-probs of the *unclipped* sampled actions (the env sees them clipped).
+//!
+//! Each minibatch's gradient is computed data-parallel over `update_shards` shards
+//! ([`super::data_parallel`]); the default learner is the fused MLP ([`super::fused_mlp`]),
+//! `learner = "burn"` runs the same loss through burn's autodiff.
 
+use super::adam::{Adam, AdamFileError, clip_global_norm};
+use super::burn_grad::BurnMlpGrad;
+use super::data_parallel::{LossCoefs, Minibatch, ShardGrad, Worker, minibatch_grad};
+use super::fused_mlp::{self, FusedMlpGrad};
 use super::gaussian::HALF_LN_2PI;
 use super::init::orthogonal;
 use super::policy::{ACTION_DIM, ActorCritic, HIDDEN, Tanh};
-use super::ppo_config::PpoConfig;
+use super::ppo_config::{Learner, PpoConfig};
 use super::rollout::Rollout;
 use super::state_dict::{NamedTensor, StateDict};
 use crate::obs::OBS_DIM;
-use burn::module::{Module, ParamId};
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Device, Tensor};
 use rand::seq::SliceRandom;
 
 /// Diagnostics of one update (SB3's `train/*` names).
@@ -40,11 +46,14 @@ pub struct UpdateStats {
     pub gradient_steps: usize,
 }
 
-/// The learner: an actor-critic on an autodiff device and its optimiser.
+/// The learner: the network's flat parameters, Adam, and one worker per shard.
 pub struct Ppo {
-    /// The network being trained.
-    pub model: ActorCritic,
-    optim: ModuleOptimizer,
+    /// Flat parameters ([`fused_mlp`] layout).
+    pub params: Vec<f32>,
+    adam: Adam,
+    workers: Vec<Worker>,
+    grad: Vec<f32>,
+    adv: Vec<f32>,
     device: Device,
     /// Hyper-parameters.
     pub cfg: PpoConfig,
@@ -95,55 +104,59 @@ pub fn initial_state_dict(cfg: &PpoConfig, rng: &mut impl rand::Rng) -> StateDic
     sd
 }
 
-fn param_ids(m: &ActorCritic) -> Vec<(ParamId, usize)> {
-    let mut ids = Vec::new();
-    for l in [&m.pi1, &m.pi2, &m.action, &m.vf1, &m.vf2, &m.value] {
-        ids.push((l.weight.id, 2));
-        if let Some(b) = &l.bias {
-            ids.push((b.id, 1));
-        }
-    }
-    ids.push((m.log_std.id, 1));
-    ids
-}
-
 impl Ppo {
-    /// A learner for `model` (moved onto the autodiff version of `device`) [PPO-2].
-    pub fn new(model: ActorCritic, cfg: PpoConfig, device: &Device) -> Self {
-        let device = device.clone().autodiff();
-        let model = model.to_device(&device).train();
-        let optim = AdamConfig::new().with_epsilon(cfg.adam_eps as f32).init();
+    /// A learner starting from `model`; `device` runs the burn learner and holds the
+    /// inference copies [PPO-2].
+    pub fn new(model: &ActorCritic, cfg: PpoConfig, device: &Device) -> Self {
+        let params = fused_mlp::flat_from_state_dict(&model.to_sb3_state_dict())
+            .expect("ActorCritic is the SB3 MLP");
+        let workers = (0..cfg.update_shards.max(1))
+            .map(|_| {
+                Worker::new(match cfg.learner {
+                    Learner::Fused => Box::new(FusedMlpGrad::default()) as Box<dyn ShardGrad>,
+                    Learner::Burn => Box::new(BurnMlpGrad::new(device)),
+                })
+            })
+            .collect();
         Self {
-            model,
-            optim,
-            device,
+            adam: Adam::new(params.len(), cfg.learning_rate as f32, cfg.adam_eps as f32),
+            grad: vec![0.0; params.len()],
+            params,
+            workers,
+            adv: Vec::new(),
+            device: device.clone(),
             cfg,
         }
     }
 
-    /// A copy of the network without autodiff, for rollouts and checkpoints.
+    /// The network as a burn module, for checkpoints and evaluation.
     pub fn inference_model(&self) -> ActorCritic {
-        self.model.valid()
+        ActorCritic::from_sb3_state_dict(
+            &fused_mlp::state_dict_from_flat(&self.params),
+            &self.device,
+        )
+        .expect("the flat layout is the SB3 MLP")
+    }
+
+    /// The state-independent log σ.
+    pub fn log_std(&self) -> &[f32] {
+        &self.params[fused_mlp::LOG_STD..]
     }
 
     /// Saves the optimiser state (for `--resume`).
     ///
     /// # Errors
     /// The file cannot be written.
-    pub fn save_optimizer(&self, path: &std::path::Path) -> Result<(), String> {
-        self.optim.save(path).map_err(|e| e.to_string())
+    pub fn save_optimizer(&self, path: &std::path::Path) -> Result<(), AdamFileError> {
+        self.adam.save(path)
     }
 
     /// Restores the optimiser state.
     ///
     /// # Errors
     /// The file cannot be read or does not fit.
-    pub fn load_optimizer(&mut self, path: &std::path::Path) -> Result<(), String> {
-        let optim = AdamConfig::new()
-            .with_epsilon(self.cfg.adam_eps as f32)
-            .init();
-        self.optim = optim.load(path).map_err(|e| e.to_string())?;
-        Ok(())
+    pub fn load_optimizer(&mut self, path: &std::path::Path) -> Result<(), AdamFileError> {
+        self.adam.load(path)
     }
 
     /// One PPO update over `rollout` with its advantages and returns.
@@ -158,16 +171,51 @@ impl Ppo {
         let bs = self.cfg.batch_size.min(n).max(1);
         let mut idx: Vec<usize> = (0..n).collect();
         let mut stats = UpdateStats::default();
+        let coefs = LossCoefs {
+            clip_range: self.cfg.clip_range as f32,
+            vf_coef: self.cfg.vf_coef as f32,
+            ent_coef: self.cfg.ent_coef as f32,
+        };
+        // H is the same for every sample and every minibatch of an update: its mean is itself.
+        let entropy = self
+            .log_std()
+            .iter()
+            .map(|ls| 0.5 + HALF_LN_2PI + f64::from(*ls))
+            .sum::<f64>();
         let mut batches = 0usize;
         for _ in 0..self.cfg.n_epochs {
             idx.shuffle(rng); // [PPO-3]
             for chunk in idx.chunks(bs) {
-                let s = self.minibatch_step(rollout, advantages, returns, chunk);
-                stats.policy_loss += s.policy_loss;
-                stats.value_loss += s.value_loss;
-                stats.entropy += s.entropy;
-                stats.approx_kl += s.approx_kl;
-                stats.clip_fraction += s.clip_fraction;
+                let b = chunk.len();
+                self.adv.clear();
+                self.adv.extend(chunk.iter().map(|&i| advantages[i]));
+                if self.cfg.normalize_advantage && b > 1 {
+                    // [PPO-4] sample std (ddof = 1), as torch's `Tensor.std()`
+                    let m = self.adv.iter().map(|a| f64::from(*a)).sum::<f64>() / b as f64;
+                    let sd = (self
+                        .adv
+                        .iter()
+                        .map(|a| (f64::from(*a) - m).powi(2))
+                        .sum::<f64>()
+                        / (b - 1) as f64)
+                        .sqrt();
+                    self.adv
+                        .iter_mut()
+                        .for_each(|a| *a = ((f64::from(*a) - m) / (sd + 1e-8)) as f32);
+                }
+                let mb = Minibatch {
+                    rollout,
+                    idx: chunk,
+                    advantages: &self.adv,
+                    returns,
+                };
+                let s = minibatch_grad(&mut self.workers, &self.params, &mb, coefs, &mut self.grad);
+                clip_global_norm(&mut self.grad, self.cfg.max_grad_norm); // [PPO-8]
+                self.adam.step(&mut self.params, &self.grad);
+                stats.policy_loss += s.policy_loss / b as f64;
+                stats.value_loss += s.value_loss / b as f64;
+                stats.approx_kl += s.approx_kl / b as f64;
+                stats.clip_fraction += s.clipped as f64 / b as f64;
                 batches += 1;
             }
         }
@@ -175,114 +223,10 @@ impl Ppo {
         UpdateStats {
             policy_loss: stats.policy_loss / k,
             value_loss: stats.value_loss / k,
-            entropy: stats.entropy / k,
+            entropy,
             approx_kl: stats.approx_kl / k,
             clip_fraction: stats.clip_fraction / k,
             gradient_steps: batches,
-        }
-    }
-
-    fn minibatch_step(
-        &mut self,
-        r: &Rollout,
-        advantages: &[f32],
-        returns: &[f32],
-        idx: &[usize],
-    ) -> UpdateStats {
-        let b = idx.len();
-        let dev = &self.device;
-        let mut obs = Vec::with_capacity(b * OBS_DIM);
-        let mut act = Vec::with_capacity(b * ACTION_DIM);
-        for &i in idx {
-            obs.extend_from_slice(&r.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
-            act.extend_from_slice(&r.actions[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
-        }
-        let old_lp: Vec<f32> = idx.iter().map(|&i| r.log_probs[i]).collect();
-        let mut adv: Vec<f32> = idx.iter().map(|&i| advantages[i]).collect();
-        if self.cfg.normalize_advantage && b > 1 {
-            // [PPO-4] sample std (ddof = 1), as torch's `Tensor.std()`
-            let m = adv.iter().map(|a| *a as f64).sum::<f64>() / b as f64;
-            let sd =
-                (adv.iter().map(|a| (*a as f64 - m).powi(2)).sum::<f64>() / (b - 1) as f64).sqrt();
-            adv.iter_mut()
-                .for_each(|a| *a = ((*a as f64 - m) / (sd + 1e-8)) as f32);
-        }
-        let ret: Vec<f32> = idx.iter().map(|&i| returns[i]).collect();
-
-        let obs = Tensor::<2>::from_data(TensorData::new(obs, [b, OBS_DIM]), dev); // [b, 115]
-        let act = Tensor::<2>::from_data(TensorData::new(act, [b, ACTION_DIM]), dev); // [b, 5]
-        let old_lp_t = Tensor::<1>::from_data(TensorData::new(old_lp.clone(), [b]), dev); // [b]
-        let adv = Tensor::<1>::from_data(TensorData::new(adv, [b]), dev); // [b]
-        let ret = Tensor::<1>::from_data(TensorData::new(ret, [b]), dev); // [b]
-
-        let l = ppo_losses(&self.model, obs, act, old_lp_t, adv, ret, &self.cfg);
-        let (policy_loss, value_loss, entropy, log_ratio) =
-            (l.policy, l.value, l.entropy, l.log_ratio);
-        let eps = self.cfg.clip_range;
-        let loss = policy_loss.clone() - entropy.clone().mul_scalar(self.cfg.ent_coef)
-            + value_loss.clone().mul_scalar(self.cfg.vf_coef);
-
-        let grads = loss.backward();
-        let mut gp = GradientsParams::from_grads(grads, &self.model);
-        self.clip_global_grad_norm(&mut gp); // [PPO-8]
-        let lr = self.cfg.learning_rate;
-        self.model = self.optim.step(lr, self.model.clone(), gp);
-
-        let lr_host: Vec<f32> = log_ratio
-            .inner()
-            .into_data()
-            .try_to_vec::<f32>()
-            .unwrap_or_default();
-        let approx_kl = lr_host
-            .iter()
-            .map(|l| ((*l as f64).exp() - 1.0) - *l as f64)
-            .sum::<f64>()
-            / b as f64;
-        let clip_fraction = lr_host
-            .iter()
-            .filter(|l| ((**l as f64).exp() - 1.0).abs() > eps)
-            .count() as f64
-            / b as f64;
-        UpdateStats {
-            policy_loss: policy_loss.inner().into_scalar::<f32>() as f64,
-            value_loss: value_loss.inner().into_scalar::<f32>() as f64,
-            entropy: entropy.inner().into_scalar::<f32>() as f64,
-            approx_kl,
-            clip_fraction,
-            gradient_steps: 1,
-        }
-    }
-
-    fn clip_global_grad_norm(&self, gp: &mut GradientsParams) {
-        let ids = param_ids(&self.model);
-        let mut sq = 0.0f64;
-        for &(id, rank) in &ids {
-            sq += match rank {
-                2 => gp
-                    .get::<2>(id)
-                    .map_or(0.0, |g| (g.clone() * g).sum().into_scalar::<f32>() as f64),
-                _ => gp
-                    .get::<1>(id)
-                    .map_or(0.0, |g| (g.clone() * g).sum().into_scalar::<f32>() as f64),
-            };
-        }
-        let coef = self.cfg.max_grad_norm / (sq.sqrt() + 1e-6);
-        if coef >= 1.0 {
-            return;
-        }
-        for &(id, rank) in &ids {
-            match rank {
-                2 => {
-                    if let Some(g) = gp.remove::<2>(id) {
-                        gp.register(id, g.mul_scalar(coef));
-                    }
-                }
-                _ => {
-                    if let Some(g) = gp.remove::<1>(id) {
-                        gp.register(id, g.mul_scalar(coef));
-                    }
-                }
-            }
         }
     }
 }
@@ -299,21 +243,26 @@ pub struct Losses {
     pub log_ratio: Tensor<1>,
 }
 
-/// PPO's loss terms for normalised observations `[b, 115]`, raw actions `[b, 5]`, old
-/// log-probs, (already normalised) advantages and returns `[b]`.
-pub fn ppo_losses(
-    model: &ActorCritic,
-    obs: Tensor<2>,
-    act: Tensor<2>,
-    old_lp: Tensor<1>,
-    adv: Tensor<1>,
-    ret: Tensor<1>,
-    cfg: &PpoConfig,
-) -> Losses {
-    let (mu, v) = model.forward_with(obs, Tanh::ViaSigmoid); // [b, 5], [b, 1]
+/// A minibatch as tensors.
+pub struct LossInputs {
+    /// Normalised observations `[b, 115]`.
+    pub obs: Tensor<2>,
+    /// Raw sampled actions `[b, 5]`.
+    pub actions: Tensor<2>,
+    /// log π_old `[b]`.
+    pub old_log_probs: Tensor<1>,
+    /// Advantages (already normalised) `[b]`.
+    pub advantages: Tensor<1>,
+    /// Returns `[b]`.
+    pub returns: Tensor<1>,
+}
+
+/// PPO's loss terms on a burn [`ActorCritic`] (the autodiff learner and the tests).
+pub fn ppo_losses(model: &ActorCritic, x: LossInputs, clip_range: f64) -> Losses {
+    let (mu, v) = model.forward_with(x.obs, Tanh::ViaSigmoid); // [b, 5], [b, 1]
     let log_std = model.log_std.val(); // [5]
     let ls = log_std.clone().unsqueeze::<2>(); // [1, 5]
-    let diff = act - mu; // [b, 5]
+    let diff = x.actions - mu; // [b, 5]
     let inv_var = ls.clone().mul_scalar(-2.0).exp(); // [1, 5]
     // [PPO-9] log π(a) of the stored raw action
     let lp = (diff.clone() * diff * inv_var).mul_scalar(-0.5) - ls;
@@ -321,13 +270,13 @@ pub fn ppo_losses(
         .sum_dim(1)
         .squeeze_dim::<1>(1)
         .sub_scalar(HALF_LN_2PI * ACTION_DIM as f64); // [b]
-    let log_ratio = lp - old_lp;
+    let log_ratio = lp - x.old_log_probs;
     let ratio = log_ratio.clone().exp(); // [b]
-    let eps = cfg.clip_range;
-    let pg_loss1 = adv.clone() * ratio.clone();
-    let pg_loss2 = adv * ratio.clamp(1.0 - eps, 1.0 + eps);
+    let eps = clip_range;
+    let pg_loss1 = x.advantages.clone() * ratio.clone();
+    let pg_loss2 = x.advantages * ratio.clamp(1.0 - eps, 1.0 + eps);
     let policy = pg_loss1.min_pair(pg_loss2).mean().neg();
-    let v_err = ret - v.squeeze_dim::<1>(1);
+    let v_err = x.returns - v.squeeze_dim::<1>(1);
     let value = (v_err.clone() * v_err).mean();
     // H = Σ (½ + ½ ln 2π + log σ), identical for every sample
     let entropy = log_std.add_scalar(0.5 + HALF_LN_2PI).sum();
@@ -339,48 +288,46 @@ pub fn ppo_losses(
     }
 }
 
-/// Means and values of a batch of normalised observations on an inference model (training's
-/// rollouts; evaluation uses [`ActorCritic::forward`]).
-pub fn policy_outputs(model: &ActorCritic, obs_n: &[f32], device: &Device) -> (Vec<f32>, Vec<f32>) {
-    let b = obs_n.len() / OBS_DIM;
-    let x = Tensor::<2>::from_data(TensorData::new(obs_n.to_vec(), [b, OBS_DIM]), device);
-    // NOTE: the same tanh as the update, so the first minibatch's ratios are exactly 1.
-    let (mu, v) = model.forward_with(x, Tanh::ViaSigmoid);
-    (
-        mu.into_data().try_to_vec::<f32>().unwrap_or_default(),
-        v.into_data().try_to_vec::<f32>().unwrap_or_default(),
-    )
-}
-
-/// The log σ of a model.
-pub fn log_std(model: &ActorCritic) -> Vec<f32> {
-    model
-        .log_std
-        .val()
-        .into_data()
-        .try_to_vec::<f32>()
-        .unwrap_or_default()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rl::data_parallel::{Shard, ShardStats};
+    use crate::rl::fused_mlp::{N_PARAMS, Workspace};
     use crate::rl::gaussian;
-    use rand::SeedableRng;
+    use burn::tensor::TensorData;
+    use rand::{RngExt, SeedableRng};
+
+    fn net(seed: u64) -> (ActorCritic, Vec<f32>) {
+        let cfg = PpoConfig::default();
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let sd = initial_state_dict(&cfg, &mut rng);
+        let mut flat = fused_mlp::flat_from_state_dict(&sd).unwrap();
+        // non-trivial heads and log σ, so every gradient term is exercised
+        for (k, p) in flat.iter_mut().enumerate() {
+            if k >= fused_mlp::WACT {
+                *p += rng.random_range(-0.3..0.3);
+            }
+        }
+        let model = ActorCritic::from_sb3_state_dict(
+            &fused_mlp::state_dict_from_flat(&flat),
+            &Device::flex(),
+        )
+        .unwrap();
+        (model, flat)
+    }
 
     #[test]
     fn clipped_objective_on_a_toy_batch_matches_hand_computation() {
-        let cfg = PpoConfig::default();
+        let (model, flat) = net(9);
         let dev = Device::flex();
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
-        let model =
-            ActorCritic::from_sb3_state_dict(&initial_state_dict(&cfg, &mut rng), &dev).unwrap();
         let obs: Vec<f32> = (0..3 * OBS_DIM)
             .map(|k| ((k % 13) as f32 - 6.0) / 6.0)
             .collect();
-        let (mu, v) = policy_outputs(&model, &obs, &dev);
-        let ls = log_std(&model);
-        // actions one σ (=1) off the mean; old log-probs chosen to give ratios e^0.5, 1, e^−0.5
+        let mut ws = Workspace::default();
+        fused_mlp::forward(&flat, &obs, &mut ws);
+        let (mu, v) = (ws.mu[..15].to_vec(), ws.v[..3].to_vec());
+        let ls = flat[fused_mlp::LOG_STD..].to_vec();
+        // actions one unit off the mean; old log-probs chosen to give ratios e^0.5, 1, e^−0.5
         let act: Vec<f32> = mu.iter().map(|m| m + 1.0).collect();
         let lp: Vec<f64> = (0..3)
             .map(|i| gaussian::log_prob(&act[i * 5..i * 5 + 5], &mu[i * 5..i * 5 + 5], &ls))
@@ -389,27 +336,184 @@ mod tests {
         let old: Vec<f32> = lp.iter().zip(shifts).map(|(l, s)| (l - s) as f32).collect();
         let adv = [1.0f32, -2.0, -1.0];
         let ret = [0.5f32, 0.0, -1.0];
-        let t1 = |x: &[f32]| Tensor::<1>::from_data(TensorData::new(x.to_vec(), [x.len()]), &dev);
-        let l = ppo_losses(
-            &model,
-            Tensor::<2>::from_data(TensorData::new(obs, [3, OBS_DIM]), &dev),
-            Tensor::<2>::from_data(TensorData::new(act, [3, 5]), &dev),
-            t1(&old),
-            t1(&adv),
-            t1(&ret),
-            &cfg,
-        );
         // min(r·A, clip(r)·A): e^.5·1 → clipped 1.2; 1·(−2) = −2; e^−.5·(−1) vs 0.8·(−1) → −0.8
         let want_pg = -(1.2 + -2.0 + -0.8) / 3.0;
-        let got_pg = l.policy.into_scalar::<f32>() as f64;
-        assert!((got_pg - want_pg).abs() < 1e-5, "{got_pg} vs {want_pg}");
         let want_v: f64 = ret
             .iter()
             .zip(&v)
             .map(|(r, v)| (*r as f64 - *v as f64).powi(2))
             .sum::<f64>()
             / 3.0;
+        // burn's loss terms
+        let t1 = |x: &[f32]| Tensor::<1>::from_data(TensorData::new(x.to_vec(), [x.len()]), &dev);
+        let l = ppo_losses(
+            &model,
+            LossInputs {
+                obs: Tensor::from_data(TensorData::new(obs.clone(), [3, OBS_DIM]), &dev),
+                actions: Tensor::from_data(TensorData::new(act.clone(), [3, 5]), &dev),
+                old_log_probs: t1(&old),
+                advantages: t1(&adv),
+                returns: t1(&ret),
+            },
+            0.2,
+        );
+        let got_pg = l.policy.into_scalar::<f32>() as f64;
+        assert!((got_pg - want_pg).abs() < 1e-5, "{got_pg} vs {want_pg}");
         assert!((l.value.into_scalar::<f32>() as f64 - want_v).abs() < 1e-5);
         assert!((l.entropy.into_scalar::<f32>() as f64 - gaussian::entropy(&ls)).abs() < 1e-5);
+        // the fused learner's sums
+        let shard = Shard {
+            obs: &obs,
+            actions: &act,
+            old_log_probs: &old,
+            advantages: &adv,
+            returns: &ret,
+            weight: 1.0 / 3.0,
+            entropy: true,
+        };
+        let coefs = LossCoefs {
+            clip_range: 0.2,
+            vf_coef: 0.5,
+            ent_coef: 0.01,
+        };
+        let mut g = vec![0.0; N_PARAMS];
+        let st: ShardStats = fused_mlp::loss_grad(&flat, &shard, coefs, &mut ws, &mut g);
+        assert!((st.policy_loss / 3.0 - want_pg).abs() < 1e-5, "{st:?}");
+        assert!((st.value_loss / 3.0 - want_v).abs() < 1e-5, "{st:?}");
+        assert_eq!(st.clipped, 2);
+    }
+
+    fn random_batch(b: usize, seed: u64) -> [Vec<f32>; 5] {
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut v =
+            |n: usize, r: f32| -> Vec<f32> { (0..n).map(|_| rng.random_range(-r..r)).collect() };
+        // log-ratios within ±0.4, so clipped and unclipped samples of both signs occur
+        [
+            v(b * OBS_DIM, 3.0),
+            v(b * 5, 1.5),
+            v(b, 0.4),
+            v(b, 2.0),
+            v(b, 1.0),
+        ]
+    }
+
+    #[test]
+    fn fused_gradient_equals_burn_autodiff() {
+        let (_, flat) = net(3);
+        let b = 37;
+        let [obs, act, shift, adv, ret] = random_batch(b, 5);
+        let mut ws = Workspace::default();
+        fused_mlp::forward(&flat, &obs, &mut ws);
+        let ls = &flat[fused_mlp::LOG_STD..];
+        let old: Vec<f32> = (0..b)
+            .map(|i| {
+                (gaussian::log_prob(&act[i * 5..i * 5 + 5], &ws.mu[i * 5..i * 5 + 5], ls)
+                    - f64::from(shift[i])) as f32
+            })
+            .collect();
+        let shard = Shard {
+            obs: &obs,
+            actions: &act,
+            old_log_probs: &old,
+            advantages: &adv,
+            returns: &ret,
+            weight: 1.0 / b as f32,
+            entropy: true,
+        };
+        let coefs = LossCoefs {
+            clip_range: 0.2,
+            vf_coef: 0.5,
+            ent_coef: 0.01,
+        };
+        let mut fused = vec![0.0; N_PARAMS];
+        let sf = fused_mlp::loss_grad(&flat, &shard, coefs, &mut ws, &mut fused);
+        let mut burn = vec![0.0; N_PARAMS];
+        let sb = BurnMlpGrad::new(&Device::flex()).loss_grad(&flat, &shard, coefs, &mut burn);
+        assert!(
+            sf.clipped > 3 && sf.clipped < b - 3,
+            "clipped {}",
+            sf.clipped
+        );
+        assert_eq!(sf.clipped, sb.clipped);
+        assert!((sf.policy_loss - sb.policy_loss).abs() < 1e-4 * b as f64);
+        assert!((sf.value_loss - sb.value_loss).abs() < 1e-4 * b as f64);
+        // every tensor's gradient, relative to its own scale
+        let segments = [
+            ("W1", fused_mlp::W1, fused_mlp::B1),
+            ("b1", fused_mlp::B1, fused_mlp::W2PI),
+            ("W2", fused_mlp::W2PI, fused_mlp::B2),
+            ("b2", fused_mlp::B2, fused_mlp::WACT),
+            ("action_net", fused_mlp::WACT, fused_mlp::WV),
+            ("value_net", fused_mlp::WV, fused_mlp::LOG_STD),
+            ("log_std", fused_mlp::LOG_STD, N_PARAMS),
+        ];
+        for (name, a, z) in segments {
+            let scale = burn[a..z].iter().map(|g| g.abs()).fold(0.0f32, f32::max);
+            assert!(scale > 0.0, "{name}: zero gradient");
+            let worst = fused[a..z]
+                .iter()
+                .zip(&burn[a..z])
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst <= 2e-4 * scale, "{name}: {worst} vs scale {scale}");
+        }
+    }
+
+    #[test]
+    fn shards_sum_to_the_minibatch_gradient_whatever_the_thread_count() {
+        let (model, _) = net(4);
+        let b = 64;
+        let [obs, act, shift, adv, ret] = random_batch(b, 6);
+        let rollout = Rollout {
+            n_envs: 1,
+            obs,
+            actions: act,
+            log_probs: shift,
+            values: vec![0.0; b],
+            rewards: vec![0.0; b],
+            episode_starts: vec![false; b],
+        };
+        let idx: Vec<usize> = (0..b).rev().collect();
+        let advs: Vec<f32> = idx.iter().map(|&i| adv[i]).collect();
+        let grad_with = |shards: usize, threads: usize| {
+            let cfg = PpoConfig {
+                update_shards: shards,
+                ..PpoConfig::default()
+            };
+            let mut ppo = Ppo::new(&model, cfg, &Device::flex());
+            let mb = Minibatch {
+                rollout: &rollout,
+                idx: &idx,
+                advantages: &advs,
+                returns: &ret,
+            };
+            let coefs = LossCoefs {
+                clip_range: 0.2,
+                vf_coef: 0.5,
+                ent_coef: 0.01,
+            };
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut g = vec![0.0; N_PARAMS];
+            pool.install(|| minibatch_grad(&mut ppo.workers, &ppo.params, &mb, coefs, &mut g));
+            g
+        };
+        let one = grad_with(1, 1);
+        let two = grad_with(2, 2);
+        assert_eq!(two, grad_with(2, 1), "2 shards: 1 thread vs 2 threads");
+        assert_eq!(grad_with(3, 2), grad_with(3, 1));
+        let scale = one.iter().map(|g| g.abs()).fold(0.0f32, f32::max);
+        let worst = one
+            .iter()
+            .zip(&two)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max);
+        assert!(
+            worst <= 1e-5 * scale,
+            "1 vs 2 shards: {worst} (scale {scale})"
+        );
+        assert_ne!(one, vec![0.0; N_PARAMS]);
     }
 }

@@ -37,6 +37,22 @@ pub struct PpoConfig {
     pub log_std_init: f64,
     /// Orthogonal initialisation (gains √2 hidden, 0.01 actor head, 1 value head).
     pub ortho_init: bool,
+    /// Shards each minibatch is cut into for the data-parallel gradient (throng's, not SB3's):
+    /// fixed by the config so results do not depend on the thread count; 2 uses both cores.
+    pub update_shards: usize,
+    /// Which implementation computes the gradients.
+    pub learner: Learner,
+}
+
+/// The gradient implementation of the PPO update (the same loss either way).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Learner {
+    /// The MLP's hand-written forward and backward pass ([`super::fused_mlp`]).
+    #[default]
+    Fused,
+    /// burn's autodiff on the [`super::policy::ActorCritic`] module.
+    Burn,
 }
 
 impl Default for PpoConfig {
@@ -57,6 +73,8 @@ impl Default for PpoConfig {
             normalize_advantage: true,
             log_std_init: 0.0,
             ortho_init: true,
+            update_shards: 2,
+            learner: Learner::Fused,
         }
     }
 }

@@ -14,9 +14,10 @@
 use super::DeviceKind;
 use super::checkpoint::{Checkpoint, CheckpointMeta, FORMAT_VERSION, OBS_LAYOUT};
 use super::error::CheckpointError;
+use super::fused_mlp::{self, Workspace};
 use super::gaussian;
 use super::policy::{ACTION_DIM, ARCH, ActorCritic};
-use super::ppo::{Ppo, UpdateStats, initial_state_dict, log_std, policy_outputs};
+use super::ppo::{Ppo, UpdateStats, initial_state_dict};
 use super::rollout::{Rollout, explained_variance, gae_advantages};
 use super::run_config::RunConfig;
 use crate::env::{EnvConfig, EnvError, VecEnv, scenario_mix};
@@ -247,13 +248,15 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
     Ok(configs)
 }
 
+/// The optimiser state inside `periodic/`.
+const OPTIMIZER_FILE: &str = "adam.bin";
+
 struct Trainer<'a> {
     cfg: &'a RunConfig,
     opts: &'a TrainOptions,
     venv: VecEnv,
     ppo: Ppo,
     normalizer: ObsNormalizer,
-    device: burn::tensor::Device,
     state: TrainerState,
     recent: VecDeque<EpisodeSummary>,
     ep_returns: Vec<f64>,
@@ -297,11 +300,14 @@ pub fn train(
         ActorCritic::from_sb3_state_dict(&initial_state_dict(p, &mut rng), &device)
             .map_err(CheckpointError::from)?
     };
-    let mut ppo = Ppo::new(model, p.clone(), &device);
+    let mut ppo = Ppo::new(&model, p.clone(), &device);
     if opts.resume {
-        let path = periodic.join("optimizer.bpk");
+        let path = periodic.join(OPTIMIZER_FILE);
         ppo.load_optimizer(&path)
-            .map_err(|reason| TrainError::Optimizer { path, reason })?;
+            .map_err(|e| TrainError::Optimizer {
+                path: path.clone(),
+                reason: e.to_string(),
+            })?;
     }
     let mut venv = VecEnv::new(configs, opts.seed).map_err(|cause| TrainError::Env { cause })?;
     if opts.resume && state.envs.len() != p.n_envs {
@@ -324,7 +330,6 @@ pub fn train(
         venv,
         ppo,
         normalizer,
-        device,
         state,
         recent,
         ep_returns: if opts.resume {
@@ -390,12 +395,17 @@ impl Trainer<'_> {
             let update = self.state.updates + 1;
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(self.opts.seed, 2 * update as u64));
             let started = Instant::now();
-            let model = self.ppo.inference_model();
-            let ls = log_std(&model);
+            // NOTE: the rollout's network is the learner's own fused forward pass (the same
+            // function the update differentiates); checkpoints get a burn copy.
+            let params = self.ppo.params.clone();
+            let ls = self.ppo.log_std().to_vec();
+            let mut ws = Workspace::default();
+            let mut tv_ws = Workspace::default();
             rollout.clear();
             let mut last_dones = vec![false; n_envs];
             for _ in 0..p.n_steps {
-                let (mu, values) = policy_outputs(&model, &obs_n, &self.device);
+                fused_mlp::forward(&params, &obs_n, &mut ws);
+                let (mu, values) = (&ws.mu[..n_envs * ACTION_DIM], &ws.v[..n_envs]);
                 let mut actions = Vec::with_capacity(n_envs * ACTION_DIM);
                 let mut clipped: Vec<[f32; 5]> = Vec::with_capacity(n_envs);
                 let mut log_probs = Vec::with_capacity(n_envs);
@@ -423,9 +433,9 @@ impl Trainer<'_> {
                                 .normalize(step.terminal_obs[e].as_ref().unwrap_or(&step.obs[e]))
                         })
                         .collect();
-                    let (_, tv) = policy_outputs(&model, &term, &self.device);
+                    fused_mlp::forward(&params, &term, &mut tv_ws);
                     for (k, &e) in truncated.iter().enumerate() {
-                        rewards[e] += (p.gamma * tv[k] as f64) as f32;
+                        rewards[e] += (p.gamma * tv_ws.v[k] as f64) as f32;
                     }
                 }
                 for (e, last_done) in last_dones.iter_mut().enumerate() {
@@ -450,14 +460,15 @@ impl Trainer<'_> {
                 rollout.obs.extend_from_slice(&obs_n);
                 rollout.actions.extend_from_slice(&actions);
                 rollout.log_probs.extend_from_slice(&log_probs);
-                rollout.values.extend_from_slice(&values);
+                rollout.values.extend_from_slice(values);
                 rollout.rewards.extend_from_slice(&rewards);
                 rollout.episode_starts.extend_from_slice(&episode_starts);
                 obs_n = new_obs_n;
                 episode_starts.clone_from(&last_dones);
-                self.best_rule(&model)?;
+                self.best_rule()?;
             }
-            let (_, last_values) = policy_outputs(&model, &obs_n, &self.device);
+            fused_mlp::forward(&params, &obs_n, &mut ws);
+            let last_values = ws.v[..n_envs].to_vec();
             let (adv, ret) =
                 gae_advantages(&rollout, &last_values, &last_dones, p.gamma, p.gae_lambda);
             let rollout_s = started.elapsed().as_secs_f64();
@@ -518,7 +529,7 @@ impl Trainer<'_> {
 
     /// The reference's best rule (SPEC §10.5): every ≥ 1000 transitions, the mean safe success
     /// of the last 100 training episodes; strictly better and ≥ 20 episodes → save `best/`.
-    fn best_rule(&mut self, model: &ActorCritic) -> Result<(), TrainError> {
+    fn best_rule(&mut self) -> Result<(), TrainError> {
         if self.state.timesteps - self.state.last_check < self.cfg.train.best_check_every {
             return Ok(());
         }
@@ -535,7 +546,7 @@ impl Trainer<'_> {
                     "throng train (best: rolling safe success {score:.3} at {} steps)",
                     self.state.timesteps
                 );
-                self.checkpoint(model, &src)
+                self.checkpoint(&self.ppo.inference_model(), &src)
                     .save(&self.opts.out.join("best"))?;
             }
         }
@@ -574,11 +585,11 @@ impl Trainer<'_> {
         // so a crash never leaves a periodic/ whose parts disagree.
         self.checkpoint(&ppo.inference_model(), "throng train (periodic)")
             .save_with(&dir, |tmp| {
-                let path = tmp.join("optimizer.bpk");
+                let path = tmp.join(OPTIMIZER_FILE);
                 ppo.save_optimizer(&path)
-                    .map_err(|reason| CheckpointError::Store {
+                    .map_err(|e| CheckpointError::Store {
                         path: path.clone(),
-                        reason,
+                        reason: e.to_string(),
                     })?;
                 let path = tmp.join("trainer.toml");
                 std::fs::write(&path, &text).map_err(|cause| CheckpointError::Io { path, cause })
