@@ -212,7 +212,7 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
             serde_json::json!({
                 "config": args.config.display().to_string(), "agent": cfg.name,
                 "env_steps_per_s": sps, "rollout_s": s.rollout_s, "update_s": s.update_s,
-                "updates": s.updates, "timesteps": s.timesteps,
+                "rollout_env_s": s.env_s, "updates": s.updates, "timesteps": s.timesteps,
                 "update_ms_per_minibatch": ms_per_minibatch, "update_gflop_per_s": gflops,
                 "train_flop_per_sample": TRAIN_FLOPS, "learner": learner,
                 "update_shards": p.update_shards,
@@ -238,9 +238,10 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
             sps / REFERENCE_TRAIN_SPS
         );
         println!(
-            "  rollout      {:>9.2} s ({:.0} env-steps/s incl. policy inference)",
+            "  rollout      {:>9.2} s ({:.0} env-steps/s incl. policy inference; {:.2} s stepping the envs)",
             s.rollout_s,
-            s.timesteps as f64 / s.rollout_s
+            s.timesteps as f64 / s.rollout_s,
+            s.env_s
         );
         println!(
             "  update       {:>9.2} s ({ms_per_minibatch:.3} ms per {}-sample minibatch, {gflops:.1} GFLOP/s at {} kFLOP per sample)",

@@ -38,19 +38,28 @@ impl ObsNormalizer {
     /// o_n = clip((o − μ) / sqrt(σ² + ε), −c, c)
     /// ```
     pub fn normalize(&self, obs: &[f32]) -> Vec<f32> {
-        obs.iter()
-            .zip(self.mean.iter().zip(&self.var))
-            .map(|(o, (m, v))| {
-                ((*o as f64 - m) / (v + self.epsilon).sqrt()).clamp(-self.clip, self.clip) as f32
-            })
-            .collect()
+        self.normalize_batch(&[obs])
     }
 
     /// Normalises a batch of observations into one row-major `[B, dim]` buffer.
     pub fn normalize_batch(&self, raw: &[impl AsRef<[f32]>]) -> Vec<f32> {
-        raw.iter()
-            .flat_map(|o| self.normalize(o.as_ref()))
-            .collect()
+        let mut out = Vec::with_capacity(raw.len() * self.mean.len());
+        self.normalize_into(raw, &mut out);
+        out
+    }
+
+    /// [`ObsNormalizer::normalize_batch`] appended to `out` (no allocation once `out` has room).
+    pub fn normalize_into(&self, raw: &[impl AsRef<[f32]>], out: &mut Vec<f32>) {
+        // NOTE: √(σ² + ε) once per dimension per batch: the same values as per element.
+        let std: Vec<f64> = self.var.iter().map(|v| (v + self.epsilon).sqrt()).collect();
+        for o in raw {
+            out.extend(
+                o.as_ref()
+                    .iter()
+                    .zip(self.mean.iter().zip(&std))
+                    .map(|(o, (m, s))| ((*o as f64 - m) / s).clamp(-self.clip, self.clip) as f32),
+            );
+        }
     }
 
     /// Chan's parallel update with a batch's mean and population variance (SB3

@@ -199,6 +199,9 @@ pub struct TrainSummary {
     pub rollout_s: f64,
     /// Seconds in updates.
     pub update_s: f64,
+    /// Seconds of the rollouts spent stepping the envs (the rest: the policy, sampling,
+    /// normalisation and bookkeeping).
+    pub env_s: f64,
     /// Best rolling safe success.
     pub best_score: f64,
     /// Timesteps at which `best/` was last written.
@@ -403,12 +406,14 @@ impl Trainer<'_> {
             let mut tv_ws = Workspace::default();
             rollout.clear();
             let mut last_dones = vec![false; n_envs];
+            let (mut actions, mut clipped, mut log_probs) = (Vec::new(), Vec::new(), Vec::new());
+            let (mut next_obs_n, mut term) = (Vec::new(), Vec::new());
             for _ in 0..p.n_steps {
                 fused_mlp::forward(&params, &obs_n, &mut ws);
                 let (mu, values) = (&ws.mu[..n_envs * ACTION_DIM], &ws.v[..n_envs]);
-                let mut actions = Vec::with_capacity(n_envs * ACTION_DIM);
-                let mut clipped: Vec<[f32; 5]> = Vec::with_capacity(n_envs);
-                let mut log_probs = Vec::with_capacity(n_envs);
+                actions.clear();
+                clipped.clear();
+                log_probs.clear();
                 for e in 0..n_envs {
                     let m = &mu[e * ACTION_DIM..(e + 1) * ACTION_DIM];
                     let a = gaussian::sample(m, &ls, &mut rng);
@@ -416,23 +421,25 @@ impl Trainer<'_> {
                     clipped.push(std::array::from_fn(|k| a[k].clamp(-1.0, 1.0)));
                     actions.extend_from_slice(&a);
                 }
+                let env_start = Instant::now();
                 let step = self.venv.step(&clipped);
+                summary.env_s += env_start.elapsed().as_secs_f64();
                 self.state.timesteps += n_envs as u64;
                 self.normalizer.update(&step.obs);
-                let new_obs_n = self.normalizer.normalize_batch(&step.obs);
+                next_obs_n.clear();
+                self.normalizer.normalize_into(&step.obs, &mut next_obs_n);
                 let mut rewards: Vec<f32> = step.rewards.iter().map(|r| *r as f32).collect();
                 // truncation bootstrap from the (normalised) terminal observation
                 let truncated: Vec<usize> = (0..n_envs)
                     .filter(|&e| step.truncated[e] && !step.terminated[e])
                     .collect();
                 if !truncated.is_empty() {
-                    let term: Vec<f32> = truncated
+                    let terminal: Vec<&[f32]> = truncated
                         .iter()
-                        .flat_map(|&e| {
-                            self.normalizer
-                                .normalize(step.terminal_obs[e].as_ref().unwrap_or(&step.obs[e]))
-                        })
+                        .map(|&e| &step.terminal_obs[e].as_ref().unwrap_or(&step.obs[e])[..])
                         .collect();
+                    term.clear();
+                    self.normalizer.normalize_into(&terminal, &mut term);
                     fused_mlp::forward(&params, &term, &mut tv_ws);
                     for (k, &e) in truncated.iter().enumerate() {
                         rewards[e] += (p.gamma * tv_ws.v[k] as f64) as f32;
@@ -463,7 +470,7 @@ impl Trainer<'_> {
                 rollout.values.extend_from_slice(values);
                 rollout.rewards.extend_from_slice(&rewards);
                 rollout.episode_starts.extend_from_slice(&episode_starts);
-                obs_n = new_obs_n;
+                std::mem::swap(&mut obs_n, &mut next_obs_n);
                 episode_starts.clone_from(&last_dones);
                 self.best_rule()?;
             }
