@@ -2,6 +2,7 @@
 //! with the global gradient-norm clipping of `torch.nn.utils.clip_grad_norm_` [PPO-2, PPO-8].
 //! One pass over contiguous memory instead of a few tensor ops per parameter.
 
+use super::kernels::multiversion;
 use std::path::Path;
 
 /// Adam's first and second moments and step count.
@@ -67,18 +68,13 @@ impl Adam {
         let bc1 = 1.0 - f64::from(b1).powi(t);
         let bc2_sqrt = (1.0 - f64::from(b2).powi(t)).sqrt() as f32;
         let step_size = (f64::from(self.lr) / bc1) as f32;
-        let eps = self.eps;
-        for (((p, g), m), v) in params
-            .iter_mut()
-            .zip(grads)
-            .zip(self.m.iter_mut())
-            .zip(self.v.iter_mut())
-        {
-            *m += (*g - *m) * (1.0 - b1);
-            *v = *v * b2 + *g * *g * (1.0 - b2);
-            let denom = v.sqrt() / bc2_sqrt + eps;
-            *p -= step_size * *m / denom;
-        }
+        adam_update(
+            params,
+            grads,
+            &mut self.m,
+            &mut self.v,
+            [b1, b2, step_size, bc2_sqrt, self.eps],
+        );
     }
 
     /// Saves the moments and step count (little-endian binary).
@@ -147,6 +143,19 @@ impl Adam {
         self.m.copy_from_slice(m);
         self.v.copy_from_slice(v);
         Ok(())
+    }
+}
+
+multiversion! {
+    /// The element-wise part of [`Adam::step`]; `k` = [β1, β2, lr/(1 − β1ᵗ), √(1 − β2ᵗ), ε].
+    fn adam_update(p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], k: [f32; 5]) {
+        let [b1, b2, step_size, bc2_sqrt, eps] = k;
+        for (((p, g), m), v) in p.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+            *m += (*g - *m) * (1.0 - b1);
+            *v = *v * b2 + *g * *g * (1.0 - b2);
+            let denom = v.sqrt() / bc2_sqrt + eps;
+            *p -= step_size * *m / denom;
+        }
     }
 }
 

@@ -130,7 +130,8 @@ pub fn tanh(x: f32) -> f32 {
     }
 }
 
-/// Runs `$body` with AVX2 enabled where the CPU has it (the same arithmetic either way).
+/// Runs `$body` with AVX-512 or AVX2 enabled where the CPU has them (the same arithmetic
+/// either way: no FMA contraction, IEEE-exact lanes).
 macro_rules! multiversion {
     ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),*) $body:block) => {
         $(#[$m])*
@@ -139,6 +140,12 @@ macro_rules! multiversion {
             fn imp($($arg: $ty),*) $body
             #[cfg(target_arch = "x86_64")]
             {
+                #[target_feature(enable = "avx512f")]
+                fn avx512($($arg: $ty),*) { imp($($arg),*) }
+                if std::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU has AVX-512F (checked just above).
+                    return unsafe { avx512($($arg),*) };
+                }
                 #[target_feature(enable = "avx2")]
                 fn avx2($($arg: $ty),*) { imp($($arg),*) }
                 if std::is_x86_feature_detected!("avx2") {
@@ -150,6 +157,8 @@ macro_rules! multiversion {
         }
     };
 }
+
+pub(crate) use multiversion;
 
 multiversion! {
     /// `z ← tanh(z + bias)` for each row of a row-major `[·, bias.len()]` block with row stride `ld`.
