@@ -105,3 +105,36 @@ fn inspect_records_each_failure_with_its_index_and_replay_command() {
     );
     let _ = std::fs::remove_dir_all(&tmp);
 }
+
+#[test]
+fn eval_record_failures_without_policy_records_the_default_policy() {
+    let tmp = std::env::temp_dir().join(format!("throng-triage-default-{}", std::process::id()));
+    let rec = tmp.join("recordings");
+    let stdout = throng(&[
+        "eval",
+        "--densities",
+        "23",
+        "--seeds",
+        "42",
+        "--episodes",
+        "30",
+        "--out",
+        tmp.join("results").to_str().unwrap(),
+        "--record-failures",
+        "--max-failures",
+        "1",
+        "--recordings",
+        rec.to_str().unwrap(),
+    ]);
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("PSS_Social: "))
+        .unwrap_or_else(|| panic!("no triage line for the shipped policy in: {stdout}"));
+    // the shipped policy fails some of 30 episodes at N = 23 (safe success about 83 %)
+    assert!(line.contains(", 1 recorded"), "{line}");
+    let rows = index(&rec.join("pss_social"));
+    assert_eq!(rows.len(), 1);
+    let file = &rows[0][12];
+    assert!(file.ends_with(".rrd") && rec.join("pss_social").join(file).exists());
+    let _ = std::fs::remove_dir_all(&tmp);
+}

@@ -67,6 +67,10 @@ fn check(kind: Baseline) {
         }
     }
     eprintln!("{kind:?}: {exact}/{} rows match", cells.len());
+    // Every one of the agent's rows in the authors' CSV came back (35 each: 70 with SFM/ORCA).
+    let theirs = want.keys().filter(|k| k.0 == specs[0].name()).count();
+    assert_eq!((cells.len(), theirs), (35, 35), "cells compared");
+    assert_eq!(exact, 35, "rows that match");
     assert!(
         mismatches.is_empty(),
         "{} rows differ:\n{}",

@@ -249,10 +249,20 @@ fn eval_reproduces_the_authors_seed_42_rows() {
             && m.freezing_rate == f(10)
             && (m.avg_jerk - f(8)).abs() < 1e-4
             && (m.avg_min_dist - f(9)).abs() < 1e-4;
+        assert!(
+            (m.avg_episode_length - f(7)).abs() <= 1.0,
+            "N={}: mean length {} vs {}",
+            c.density,
+            m.avg_episode_length,
+            f(7)
+        );
         exact += usize::from(same);
     }
     eprintln!(
         "PSS_Social seed 42: {exact}/{} rows match exactly",
         cells.len()
     );
+    // README: 6 of 7 rows exactly; N = 23 has one episode 5 steps longer.
+    assert_eq!(cells.len(), 7);
+    assert_eq!(exact, 6, "rows that match the authors' exactly");
 }

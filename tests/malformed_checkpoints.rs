@@ -1,0 +1,241 @@
+//! One hand-made file for each way a malformed checkpoint used to crash throng (issue 13): each
+//! must now give one clear error line, quickly and in bounded memory, never a panic.
+
+mod common;
+
+use rand::SeedableRng;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+use throng::rl::checkpoint::{FORMAT_VERSION, OBS_LAYOUT};
+use throng::rl::pickle::{PickleValue, parse_pickle};
+use throng::rl::policy::{ACTION_DIM, ARCH};
+use throng::rl::ppo::initial_state_dict;
+use throng::rl::ppo_config::PpoConfig;
+use throng::rl::sb3_import::{read_sb3_zip, read_vecnormalize};
+use throng::rl::{ActorCritic, Checkpoint, CheckpointMeta, DeviceKind};
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("throng-malformed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// A one-line error message that names `needle`.
+fn one_line(err: impl std::fmt::Display, needle: &str) -> String {
+    let msg = err.to_string();
+    assert_eq!(msg.lines().count(), 1, "one line expected: {msg}");
+    assert!(msg.len() < 400, "short message expected: {msg}");
+    assert!(msg.contains(needle), "'{needle}' not in: {msg}");
+    msg
+}
+
+#[test]
+fn a_global_without_its_newline_is_an_error() {
+    // `c` (GLOBAL) reads two newline-terminated lines; a 4-byte file used to slice past its end.
+    one_line(parse_pickle(b"cabc").unwrap_err(), "newline");
+    let p = tmp("cabc.pkl");
+    std::fs::write(&p, b"cabc").unwrap();
+    one_line(read_vecnormalize(&p).unwrap_err(), "cabc.pkl");
+}
+
+#[test]
+fn a_64_bit_length_that_wraps_the_position_is_an_error() {
+    for op in [0x8du8, 0x8e] {
+        // BINUNICODE8 / BINBYTES8 with length u64::MAX: `pos + n` wrapped below the end.
+        let mut data = vec![0x80, 4, op];
+        data.extend_from_slice(&u64::MAX.to_le_bytes());
+        data.extend_from_slice(b"xy.");
+        one_line(parse_pickle(&data).unwrap_err(), "truncated");
+    }
+}
+
+/// `[]` memoised, then `n` rounds of `l = [memo[i], memo[i]]; memo[i+1] = l`: a copying memo
+/// holds 2^n nodes after n rounds; a few hundred bytes.
+fn memo_bomb(rounds: u8) -> Vec<u8> {
+    let mut data = vec![0x80, 4, b']', b'q', 0];
+    for i in 0..rounds {
+        data.extend_from_slice(&[b'(', b'h', i, b'h', i, b'l', b'q', i + 1]);
+    }
+    data.push(b'.');
+    data
+}
+
+#[test]
+fn memo_references_are_shared_not_copied() {
+    let data = memo_bomb(60);
+    assert!(data.len() < 500);
+    let start = Instant::now();
+    let v = parse_pickle(&data).unwrap();
+    assert!(start.elapsed() < Duration::from_secs(1), "{:?}", start.elapsed());
+    assert!(matches!(&v, PickleValue::List(items) if items.len() == 2));
+    // as a VecNormalize pickle it is rejected at once
+    let p = tmp("memo_bomb.pkl");
+    std::fs::write(&p, &data).unwrap();
+    one_line(read_vecnormalize(&p).unwrap_err(), "not a pickled object");
+    assert!(start.elapsed() < Duration::from_secs(1));
+}
+
+#[test]
+fn deep_nesting_is_an_error_not_a_stack_overflow() {
+    // None wrapped in a million 1-tuples (TUPLE1), and a million nested lists (MARK … LIST).
+    let mut tuples = vec![0x80, 4, b'N'];
+    tuples.extend(std::iter::repeat_n(0x85u8, 1_000_000));
+    tuples.push(b'.');
+    let mut lists = vec![0x80, 4];
+    lists.extend(std::iter::repeat_n(b'(', 1_000_000));
+    lists.extend(std::iter::repeat_n(b'l', 1_000_000));
+    lists.push(b'.');
+    for data in [tuples, lists] {
+        one_line(parse_pickle(&data).unwrap_err(), "nested deeper than");
+    }
+}
+
+#[test]
+fn an_oversized_zip_member_is_refused_before_it_is_read() {
+    // A 32 MiB `data` member that deflates to a few KiB.
+    let p = tmp("zip_bomb.zip");
+    let mut z = zip::ZipWriter::new(std::fs::File::create(&p).unwrap());
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    z.start_file("data", opts).unwrap();
+    let chunk = vec![b' '; 1 << 20];
+    for _ in 0..32 {
+        z.write_all(&chunk).unwrap();
+    }
+    z.finish().unwrap();
+    assert!(std::fs::metadata(&p).unwrap().len() < 1 << 20);
+    let start = Instant::now();
+    one_line(read_sb3_zip(&p).unwrap_err(), "'data'");
+    let msg = read_sb3_zip(&p).unwrap_err().to_string();
+    assert!(msg.contains("MiB limit"), "{msg}");
+    assert!(start.elapsed() < Duration::from_secs(1));
+}
+
+#[test]
+fn a_tensor_shorter_than_its_shape_is_an_error() {
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(1);
+    let mut sd = initial_state_dict(&PpoConfig::default(), &mut rng);
+    let device = DeviceKind::Flex.device();
+    assert!(ActorCritic::from_sb3_state_dict(&sd, &device).is_ok());
+    let t = sd.get_mut("mlp_extractor.value_net.2.weight").unwrap();
+    t.values.truncate(100);
+    one_line(
+        ActorCritic::from_sb3_state_dict(&sd, &device).unwrap_err(),
+        "'mlp_extractor.value_net.2.weight' holds 100 values",
+    );
+}
+
+fn saved_checkpoint(name: &str, edit: impl FnOnce(&mut throng::obs::ObsNormalizer)) -> PathBuf {
+    let device = DeviceKind::Flex.device();
+    let mut normalizer = throng::obs::ObsNormalizer::default();
+    edit(&mut normalizer);
+    let ck = Checkpoint {
+        net: ActorCritic::new(&device),
+        normalizer,
+        meta: CheckpointMeta {
+            format_version: FORMAT_VERSION,
+            architecture: ARCH.into(),
+            obs_layout: OBS_LAYOUT.into(),
+            obs_dim: throng::obs::OBS_DIM,
+            action_dim: ACTION_DIM,
+            agent_name: "Malformed".into(),
+            seed: None,
+            num_timesteps: None,
+            source: "test".into(),
+        },
+    };
+    let dir = tmp(name);
+    ck.save(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_normalizer_with_nan_or_negative_statistics_is_an_error() {
+    let device = DeviceKind::Flex.device();
+    assert!(Checkpoint::load(&saved_checkpoint("norm_ok", |_| ()), &device).is_ok());
+    let cases: [(&str, fn(&mut throng::obs::ObsNormalizer), &str); 5] = [
+        ("norm_nan_var", |n| n.var[7] = f64::NAN, "var[7]"),
+        ("norm_neg_var", |n| n.var[3] = -1.0, "var[3]"),
+        ("norm_inf_mean", |n| n.mean[0] = f64::INFINITY, "mean[0]"),
+        // clamp(−NaN, NaN) panicked on the first observation
+        ("norm_nan_clip", |n| n.clip = f64::NAN, "clip"),
+        ("norm_neg_clip", |n| n.clip = -1.0, "clip"),
+    ];
+    for (name, edit, needle) in cases {
+        let dir = saved_checkpoint(name, edit);
+        one_line(Checkpoint::load(&dir, &device).unwrap_err(), needle);
+    }
+}
+
+/// The shared VecNormalize pickle with its first variance (an f8 array) replaced by `value`.
+fn patched_vecnorm(dir: &Path, value: f64) -> Vec<u8> {
+    let path = dir.join("best_vecnorm.pkl");
+    let vn = read_vecnormalize(&path).unwrap();
+    let mut data = std::fs::read(&path).unwrap();
+    let var: Vec<u8> = vn.var.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let at = data
+        .windows(var.len())
+        .position(|w| w == var)
+        .expect("var bytes in the pickle");
+    data[at..at + 8].copy_from_slice(&value.to_le_bytes());
+    data
+}
+
+#[test]
+fn a_vecnormalize_pickle_with_nan_or_negative_variance_is_an_error() {
+    let Some(dir) = common::reference_dir("a_vecnormalize_pickle_with_nan_or_negative_variance")
+    else {
+        return;
+    };
+    let dir = dir.join("checkpoints/pss_social_seed42");
+    for (name, value) in [("vn_nan.pkl", f64::NAN), ("vn_neg.pkl", -0.5)] {
+        let p = tmp(name);
+        std::fs::write(&p, patched_vecnorm(&dir, value)).unwrap();
+        one_line(read_vecnormalize(&p).unwrap_err(), "var[0]");
+    }
+}
+
+#[test]
+fn an_agent_name_that_is_a_path_is_an_error() {
+    // The name becomes `recordings/<name>` and `results/<name>`: it must not leave the folder.
+    let dir = saved_checkpoint("name_escape", |_| ());
+    let meta = dir.join("checkpoint.toml");
+    let text = std::fs::read_to_string(&meta).unwrap();
+    std::fs::write(
+        &meta,
+        text.replace("agent_name = \"Malformed\"", "agent_name = \"../../escape\""),
+    )
+    .unwrap();
+    let device = DeviceKind::Flex.device();
+    one_line(
+        Checkpoint::load(&dir, &device).unwrap_err(),
+        "agent_name '../../escape' is not a plain name",
+    );
+}
+
+#[test]
+fn best_model_never_falls_back_to_the_final_models_statistics() {
+    let Some(dir) = common::reference_dir("best_model_never_falls_back") else {
+        return;
+    };
+    let src = dir.join("checkpoints/pss_social_seed42");
+    // best_model.zip beside only vecnorm.pkl (which would belong to the final model)
+    let d = tmp("fallback");
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::copy(src.join("best_model.zip"), d.join("best_model.zip")).unwrap();
+    std::fs::copy(src.join("best_vecnorm.pkl"), d.join("vecnorm.pkl")).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_throng"))
+        .args(["eval", "--densities", "11", "--seeds", "42", "--episodes", "1"])
+        .arg("--policy")
+        .arg(d.join("best_model.zip"))
+        .arg("--out")
+        .arg(d.join("results"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "evaluated with vecnorm.pkl");
+    one_line(
+        String::from_utf8_lossy(&out.stderr).trim(),
+        "no best_vecnorm.pkl beside",
+    );
+}
