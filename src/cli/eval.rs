@@ -152,7 +152,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     })?;
     write_plots(&out, &cells).context("writing plots")?;
     if args.record_failures {
-        super::inspect::record_failures(&args.policies, &specs, &cfg, &cells, &args.triage)?;
+        super::inspect::record_failures(&policies, &specs, &cfg, &cells, &args.triage)?;
     }
 
     // The headline table on stdout.
