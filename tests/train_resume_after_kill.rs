@@ -117,13 +117,17 @@ fn a_run_killed_between_checkpoints_resumes_with_one_row_per_update() {
         updates, expected,
         "killed after {rows} rows, checkpoint at update {at}"
     );
-    assert_eq!(got, want, "resumed metrics differ from the uninterrupted run's");
+    assert_eq!(
+        got, want,
+        "resumed metrics differ from the uninterrupted run's"
+    );
     // the rewrite went through a temp file, renamed into place
-    assert!(!std::fs::read_dir(killed.join("run")).unwrap().any(|e| e
-        .unwrap()
-        .file_name()
-        .to_string_lossy()
-        .starts_with(".metrics.csv.tmp")));
+    assert!(!std::fs::read_dir(killed.join("run")).unwrap().any(|e| {
+        e.unwrap()
+            .file_name()
+            .to_string_lossy()
+            .starts_with(".metrics.csv.tmp")
+    }));
     let _ = std::fs::remove_dir_all(&whole);
     let _ = std::fs::remove_dir_all(&killed);
 }

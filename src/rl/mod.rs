@@ -5,6 +5,7 @@ pub mod checkpoint;
 pub mod error;
 pub mod gaussian;
 pub mod init;
+pub mod metrics_log;
 pub mod pickle;
 pub mod policy;
 pub mod ppo;

@@ -15,6 +15,7 @@ use super::DeviceKind;
 use super::checkpoint::{Checkpoint, CheckpointMeta, FORMAT_VERSION, OBS_LAYOUT};
 use super::error::CheckpointError;
 use super::gaussian;
+use super::metrics_log::open_metrics;
 use super::policy::{ACTION_DIM, ARCH, ActorCritic};
 use super::ppo::{Ppo, UpdateStats, initial_state_dict, log_std, policy_outputs};
 use super::rollout::{Rollout, explained_variance, gae_advantages};
@@ -175,6 +176,10 @@ pub struct TrainerState {
     pub timesteps: u64,
     /// Best rolling safe success.
     pub best_score: f64,
+    /// Timesteps at which `best/` was last written (0: never). Default for files written
+    /// before it was kept.
+    #[serde(default)]
+    pub best_at: u64,
     /// Timesteps at the last best check.
     pub last_check: u64,
     /// The rolling window.
@@ -257,7 +262,6 @@ struct Trainer<'a> {
     state: TrainerState,
     recent: VecDeque<EpisodeSummary>,
     ep_returns: Vec<f64>,
-    best_at: u64,
 }
 
 /// Trains PPO as configured; see the module docs for the loop.
@@ -332,7 +336,6 @@ pub fn train(
         } else {
             vec![0.0; n_envs]
         },
-        best_at: 0,
     };
     t.run(on_progress)
 }
@@ -344,20 +347,8 @@ impl Trainer<'_> {
         let n_envs = p.n_envs;
         let metrics_path = self.opts.out.join("metrics.csv");
         let mut metrics = if self.opts.write {
-            let exists = metrics_path.exists() && self.opts.resume;
-            let f = std::fs::OpenOptions::new()
-                .create(true)
-                .append(exists)
-                .write(true)
-                .truncate(!exists)
-                .open(&metrics_path)
-                .map_err(io(&metrics_path))?;
-            // The header is written with the first record (not again when resuming).
-            Some(
-                csv::WriterBuilder::new()
-                    .has_headers(!exists)
-                    .from_writer(f),
-            )
+            let resume_after = self.opts.resume.then_some(self.state.updates);
+            Some(open_metrics(&metrics_path, resume_after).map_err(io(&metrics_path))?)
         } else {
             None
         };
@@ -500,7 +491,7 @@ impl Trainer<'_> {
         }
         summary.timesteps = self.state.timesteps;
         summary.best_score = self.state.best_score;
-        summary.best_at = self.best_at;
+        summary.best_at = self.state.best_at;
         Ok(summary)
     }
 
@@ -529,7 +520,7 @@ impl Trainer<'_> {
         let (score, ..) = self.rolling();
         if score > self.state.best_score {
             self.state.best_score = score;
-            self.best_at = self.state.timesteps;
+            self.state.best_at = self.state.timesteps;
             if self.opts.write {
                 let src = format!(
                     "throng train (best: rolling safe success {score:.3} at {} steps)",
