@@ -3,6 +3,7 @@
 
 pub mod rrd;
 
+use std::io::Write;
 use std::path::PathBuf;
 
 /// A file copied into `tests/data/` (measurements and published numbers, shipped with the repo).
@@ -37,8 +38,13 @@ pub fn reference_dir(test: &str) -> Option<PathBuf> {
             dir.display()
         );
     }
-    eprintln!(
-        "SKIPPED {test}: reference data not found at {}",
+    // NOTE: the test harness captures `eprintln!` and shows it only for failing tests, so a
+    // skip would pass unseen; a direct write to the stderr handle is not captured, and lands in
+    // `cargo test`'s output next to the test's `ok`.
+    let _ = writeln!(
+        std::io::stderr(),
+        "SKIPPED {test}: reference data not found at {} (it passes without checking anything; \
+         THRONG_REQUIRE_REFERENCE=1 makes this a failure)",
         dir.display()
     );
     None
