@@ -67,8 +67,16 @@ fn memo_references_are_shared_not_copied() {
     assert!(data.len() < 500);
     let start = Instant::now();
     let v = parse_pickle(&data).unwrap();
-    assert!(start.elapsed() < Duration::from_secs(1), "{:?}", start.elapsed());
-    assert!(matches!(&v, PickleValue::List(items) if items.len() == 2));
+    assert!(
+        start.elapsed() < Duration::from_secs(1),
+        "{:?}",
+        start.elapsed()
+    );
+    // both items of the top list are one shared value, as in Python
+    let PickleValue::List(items) = &v else {
+        panic!("a list expected")
+    };
+    assert!(std::rc::Rc::ptr_eq(&items[0], &items[1]));
     // as a VecNormalize pickle it is rejected at once
     let p = tmp("memo_bomb.pkl");
     std::fs::write(&p, &data).unwrap();
@@ -154,7 +162,8 @@ fn saved_checkpoint(name: &str, edit: impl FnOnce(&mut throng::obs::ObsNormalize
 fn a_normalizer_with_nan_or_negative_statistics_is_an_error() {
     let device = DeviceKind::Flex.device();
     assert!(Checkpoint::load(&saved_checkpoint("norm_ok", |_| ()), &device).is_ok());
-    let cases: [(&str, fn(&mut throng::obs::ObsNormalizer), &str); 5] = [
+    type Edit = fn(&mut throng::obs::ObsNormalizer);
+    let cases: [(&str, Edit, &str); 5] = [
         ("norm_nan_var", |n| n.var[7] = f64::NAN, "var[7]"),
         ("norm_neg_var", |n| n.var[3] = -1.0, "var[3]"),
         ("norm_inf_mean", |n| n.mean[0] = f64::INFINITY, "mean[0]"),
@@ -204,7 +213,10 @@ fn an_agent_name_that_is_a_path_is_an_error() {
     let text = std::fs::read_to_string(&meta).unwrap();
     std::fs::write(
         &meta,
-        text.replace("agent_name = \"Malformed\"", "agent_name = \"../../escape\""),
+        text.replace(
+            "agent_name = \"Malformed\"",
+            "agent_name = \"../../escape\"",
+        ),
     )
     .unwrap();
     let device = DeviceKind::Flex.device();
@@ -226,7 +238,15 @@ fn best_model_never_falls_back_to_the_final_models_statistics() {
     std::fs::copy(src.join("best_model.zip"), d.join("best_model.zip")).unwrap();
     std::fs::copy(src.join("best_vecnorm.pkl"), d.join("vecnorm.pkl")).unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_throng"))
-        .args(["eval", "--densities", "11", "--seeds", "42", "--episodes", "1"])
+        .args([
+            "eval",
+            "--densities",
+            "11",
+            "--seeds",
+            "42",
+            "--episodes",
+            "1",
+        ])
         .arg("--policy")
         .arg(d.join("best_model.zip"))
         .arg("--out")

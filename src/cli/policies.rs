@@ -95,11 +95,7 @@ pub fn resolve_policy(
         return Ok(Box::new(CheckpointSpec::new(ckpt, name, device)));
     }
     if path.is_file() && path.extension().is_some_and(|e| e == "zip") {
-        let Some(vecnorm) = vecnorm_beside(path) else {
-            bail!(
-                "no VecNormalize pickle beside {value} (looked for best_vecnorm.pkl / vecnorm.pkl); import it with 'throng import-sb3 <zip> <pkl>'"
-            );
-        };
+        let vecnorm = vecnorm_beside(path).map_err(anyhow::Error::msg)?;
         let ckpt = import_sb3(path, &vecnorm, None, &device.device())?;
         return Ok(Box::new(CheckpointSpec::new(ckpt, name, device)));
     }

@@ -33,6 +33,50 @@ impl Default for ObsNormalizer {
 }
 
 impl ObsNormalizer {
+    /// Whether these statistics can normalise `dim`-long observations: `dim` finite means,
+    /// `dim` finite variances ≥ 0 with `var + ε > 0`, finite count and ε ≥ 0, clip > 0. Read
+    /// statistics come from files, and one NaN turns every action into NaN.
+    ///
+    /// # Errors
+    /// The first problem, e.g. `var[7] is NaN, expected a finite variance ≥ 0`.
+    pub fn check(&self, dim: usize) -> Result<(), String> {
+        if self.mean.len() != dim || self.var.len() != dim {
+            return Err(format!(
+                "{} means and {} variances, expected {dim} of each",
+                self.mean.len(),
+                self.var.len()
+            ));
+        }
+        if !(self.epsilon.is_finite() && self.epsilon >= 0.0) {
+            return Err(format!(
+                "epsilon is {}, expected a finite ε ≥ 0",
+                self.epsilon
+            ));
+        }
+        if !(self.count.is_finite() && self.count >= 0.0) {
+            return Err(format!(
+                "count is {}, expected a finite count ≥ 0",
+                self.count
+            ));
+        }
+        // NOTE: clamp(−c, c) panics for a NaN or negative c.
+        if self.clip.is_nan() || self.clip <= 0.0 {
+            return Err(format!("clip is {}, expected a clip > 0", self.clip));
+        }
+        if let Some((i, m)) = self.mean.iter().enumerate().find(|(_, m)| !m.is_finite()) {
+            return Err(format!("mean[{i}] is {m}, expected a finite mean"));
+        }
+        for (i, v) in self.var.iter().enumerate() {
+            if !(v.is_finite() && *v >= 0.0) {
+                return Err(format!("var[{i}] is {v}, expected a finite variance ≥ 0"));
+            }
+            if *v + self.epsilon <= 0.0 {
+                return Err(format!("var[{i}] + epsilon is 0: nothing to divide by"));
+            }
+        }
+        Ok(())
+    }
+
     /// Normalises one observation (SPEC §9), in f64 and cast to f32:
     /// ```text
     /// o_n = clip((o − μ) / sqrt(σ² + ε), −c, c)
@@ -109,6 +153,30 @@ mod tests {
         assert!((n.mean[0] - 4.0 / total).abs() < 1e-12);
         assert!((n.var[0] - (1e-4 + 2.0 + 4.0 * 1e-4 * 2.0 / total) / total).abs() < 1e-12);
         assert_eq!(n.count, total);
+    }
+
+    #[test]
+    fn statistics_that_cannot_normalise_are_named() {
+        assert_eq!(ObsNormalizer::default().check(OBS_DIM), Ok(()));
+        let bad = |edit: fn(&mut ObsNormalizer)| {
+            let mut n = ObsNormalizer::default();
+            edit(&mut n);
+            n.check(OBS_DIM).unwrap_err()
+        };
+        assert!(bad(|n| n.var[2] = f64::NAN).starts_with("var[2] is NaN"));
+        assert!(bad(|n| n.var[2] = -1e-3).starts_with("var[2] is -0.001"));
+        assert!(bad(|n| n.mean[9] = f64::NEG_INFINITY).starts_with("mean[9] is -inf"));
+        assert!(bad(|n| n.clip = f64::NAN).starts_with("clip is NaN"));
+        assert!(bad(|n| n.epsilon = -1.0).starts_with("epsilon is -1"));
+        assert!(bad(|n| n.count = f64::NAN).starts_with("count is NaN"));
+        assert!(bad(|n| n.var.pop().map_or((), drop)).starts_with("115 means and 114"));
+        assert!(
+            bad(|n| {
+                n.var[0] = 0.0;
+                n.epsilon = 0.0
+            })
+            .starts_with("var[0] + epsilon is 0")
+        );
     }
 
     #[test]

@@ -7,11 +7,12 @@
 //! Folders are written next to their target and renamed into place, so a reader never sees
 //! half a checkpoint.
 
-use super::error::CheckpointError;
+use super::error::{CheckpointError, one_line};
 use super::policy::{ACTION_DIM, ARCH, ActorCritic};
+use super::sb3_import::read_limited;
 use crate::obs::{OBS_DIM, ObsNormalizer};
 use burn::store::{BurnpackStore, ModuleSnapshot};
-use burn::tensor::Device;
+use burn::tensor::{Bytes, Device};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -121,17 +122,47 @@ impl Checkpoint {
     /// Loads a checkpoint folder onto `device`.
     ///
     /// # Errors
-    /// Missing files, another format version or architecture, or tensors that do not fit.
+    /// Missing or oversized files, another format version or architecture, statistics that
+    /// cannot normalise, or tensors that do not fit.
     pub fn load(dir: &Path, device: &Device) -> Result<Self, CheckpointError> {
+        let read = |name: &str| -> Result<Vec<u8>, CheckpointError> {
+            let path = dir.join(name);
+            let file = std::fs::File::open(&path).map_err(|_| CheckpointError::NotACheckpoint {
+                path: dir.to_path_buf(),
+                reason: format!("no {name}"),
+            })?;
+            let declared = file.metadata().map_err(io_err(&path))?.len();
+            read_limited(file, &path, name, declared)
+        };
+        let meta = read("checkpoint.toml")?;
+        let norm = read("normalizer.toml")?;
+        let model = read("model.bpk")?;
+        Self::from_files(dir, &meta, &norm, model, device)
+    }
+
+    /// [`Checkpoint::load`] of the folder's three files held in memory; `dir` only names the
+    /// folder in errors.
+    ///
+    /// # Errors
+    /// As [`Checkpoint::load`].
+    pub fn from_files(
+        dir: &Path,
+        checkpoint_toml: &[u8],
+        normalizer_toml: &[u8],
+        model_bpk: Vec<u8>,
+        device: &Device,
+    ) -> Result<Self, CheckpointError> {
         let not = |reason: String| CheckpointError::NotACheckpoint {
             path: dir.to_path_buf(),
             reason,
         };
-        let meta_path = dir.join("checkpoint.toml");
-        let text =
-            std::fs::read_to_string(&meta_path).map_err(|_| not("no checkpoint.toml".into()))?;
-        let meta: CheckpointMeta =
-            toml::from_str(&text).map_err(|e| not(format!("checkpoint.toml: {}", e.message())))?;
+        let text = |name: &str, bytes: &[u8]| -> Result<String, CheckpointError> {
+            std::str::from_utf8(bytes)
+                .map(str::to_string)
+                .map_err(|_| not(format!("{name} is not UTF-8 text")))
+        };
+        let meta: CheckpointMeta = toml::from_str(&text("checkpoint.toml", checkpoint_toml)?)
+            .map_err(|e| not(format!("checkpoint.toml: {}", one_line(e.message()))))?;
         if meta.format_version != FORMAT_VERSION {
             return Err(not(format!(
                 "format version {} (this build reads {FORMAT_VERSION})",
@@ -141,30 +172,33 @@ impl Checkpoint {
         if meta.architecture != ARCH || meta.obs_dim != OBS_DIM || meta.action_dim != ACTION_DIM {
             return Err(not(format!(
                 "architecture {} {}→{} is not supported (only {ARCH})",
-                meta.architecture, meta.obs_dim, meta.action_dim
+                one_line(&meta.architecture),
+                meta.obs_dim,
+                meta.action_dim
             )));
         }
-        let norm_path = dir.join("normalizer.toml");
-        let text =
-            std::fs::read_to_string(&norm_path).map_err(|_| not("no normalizer.toml".into()))?;
-        let normalizer: ObsNormalizer =
-            toml::from_str(&text).map_err(|e| not(format!("normalizer.toml: {}", e.message())))?;
-        if normalizer.mean.len() != OBS_DIM || normalizer.var.len() != OBS_DIM {
-            return Err(not(
-                "normalizer.toml does not hold 115 means and variances".into()
-            ));
+        if !is_plain_name(&meta.agent_name) {
+            return Err(not(format!(
+                "agent_name '{}' is not a plain name (letters, digits, '_', '-', '.'; up to 64)",
+                one_line(&meta.agent_name)
+            )));
         }
+        let normalizer: ObsNormalizer = toml::from_str(&text("normalizer.toml", normalizer_toml)?)
+            .map_err(|e| not(format!("normalizer.toml: {}", one_line(e.message()))))?;
+        normalizer
+            .check(OBS_DIM)
+            .map_err(|reason| not(format!("normalizer.toml: {reason}")))?;
         let model = dir.join("model.bpk");
-        if !model.exists() {
-            return Err(not("no model.bpk".into()));
-        }
+        let store_err = |reason: String| CheckpointError::Store {
+            path: model.clone(),
+            reason: one_line(&reason),
+        };
         let mut net = ActorCritic::new(device);
-        let mut store = BurnpackStore::from_file(&model);
+        let mut store = BurnpackStore::from_bytes(Some(Bytes::from_bytes_vec(model_bpk)));
+        // NOTE: the store refuses missing tensors and shape mismatches itself.
         net.load_from(&mut store)
-            .map_err(|e| CheckpointError::Store {
-                path: model.clone(),
-                reason: e.to_string(),
-            })?;
+            .map_err(|e| store_err(e.to_string()))?;
+        check_finite(&net).map_err(store_err)?;
         Ok(Self {
             net,
             normalizer,
@@ -181,6 +215,67 @@ impl Checkpoint {
         self.net
             .deterministic_actions(&self.normalizer.normalize_batch(raw), device)
     }
+}
+
+/// Whether an agent name from a file is safe as a folder name (`recordings/<name>`,
+/// `results/<name>`): no separators, no `..`, no leading dot, not empty.
+pub fn is_plain_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 64
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+}
+
+/// `name` made plain ([`is_plain_name`]): other characters become `_`, at most 64 of them.
+pub fn plain_name(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .take(64)
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let s = s.trim_start_matches('.').to_string();
+    if s.is_empty() { "policy".into() } else { s }
+}
+
+/// Every parameter finite: one NaN weight turns every action into NaN.
+fn check_finite(net: &ActorCritic) -> Result<(), String> {
+    let mut params: Vec<(&str, Vec<f32>)> = Vec::new();
+    for (name, l) in [
+        ("pi1", &net.pi1),
+        ("pi2", &net.pi2),
+        ("action", &net.action),
+        ("vf1", &net.vf1),
+        ("vf2", &net.vf2),
+        ("value", &net.value),
+    ] {
+        let data = |t: burn::tensor::TensorData| t.try_to_vec::<f32>().unwrap_or_default();
+        params.push((name, data(l.weight.val().into_data())));
+        if let Some(b) = &l.bias {
+            params.push((name, data(b.val().into_data())));
+        }
+    }
+    params.push((
+        "log_std",
+        net.log_std
+            .val()
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap_or_default(),
+    ));
+    for (name, values) in params {
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(format!("{name} holds {v}; the file is damaged"));
+        }
+    }
+    Ok(())
 }
 
 /// The folder a `--policy` path names: a checkpoint folder itself.

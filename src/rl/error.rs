@@ -4,6 +4,16 @@ use super::pickle::PickleError;
 use super::state_dict::StateDictError;
 use std::path::PathBuf;
 
+/// The first line of `s`, at most 200 characters: text from a file or a library goes into an
+/// error that must stay one short line.
+pub fn one_line(s: &str) -> String {
+    let line = s.lines().next().unwrap_or_default();
+    match line.char_indices().nth(200) {
+        Some((i, _)) => format!("{}…", &line[..i]),
+        None => line.to_string(),
+    }
+}
+
 /// A checkpoint problem.
 #[non_exhaustive]
 #[derive(Debug, thiserror::Error)]
@@ -41,7 +51,7 @@ pub enum CheckpointError {
         reason: String,
     },
     /// A tensor is not float32.
-    #[error("tensor '{name}' is {dtype}, expected float32; only float32 policies are supported")]
+    #[error("tensor '{}' is {dtype}, expected float32; only float32 policies are supported", one_line(.name))]
     Dtype {
         /// The tensor.
         name: String,
@@ -82,6 +92,17 @@ pub enum CheckpointError {
         path: PathBuf,
         /// What is wrong.
         reason: String,
+    },
+    /// A file or zip member is larger than any real checkpoint's (a zip bomb, or not a
+    /// checkpoint): refused before it is read.
+    #[error("{}: {what} is larger than the {limit_mib} MiB limit (a real checkpoint's parts are under 1 MiB); this is not a checkpoint throng can read", .path.display())]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Which part.
+        what: String,
+        /// The limit, MiB.
+        limit_mib: u64,
     },
     /// burn's store failed.
     #[error("{}: cannot store the network: {reason}", .path.display())]

@@ -73,11 +73,16 @@ pub fn import_sb3(
     let (sd, meta) = sb3_import::read_sb3_zip(model_zip)?;
     let normalizer = sb3_import::read_vecnormalize(vecnorm)?;
     let net = ActorCritic::from_sb3_state_dict(&sd, device)?;
+    // NOTE: meta.json comes with the stranger's zip: read within the size limit; the name
+    // becomes a folder name, so it is made plain below.
     let exp_name = model_zip
         .parent()
         .map(|d| d.join("meta.json"))
-        .and_then(|p| std::fs::read_to_string(p).ok())
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|p| {
+            let f = std::fs::File::open(&p).ok()?;
+            sb3_import::read_limited(f, &p, "meta.json", 0).ok()
+        })
+        .and_then(|t| serde_json::from_slice::<serde_json::Value>(&t).ok())
         .and_then(|v| v["exp_name"].as_str().map(str::to_string));
     let agent_name = name.map(str::to_string).or(exp_name).unwrap_or_else(|| {
         model_zip
@@ -85,6 +90,7 @@ pub fn import_sb3(
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default()
     });
+    let agent_name = checkpoint::plain_name(&agent_name);
     Ok(Checkpoint {
         net,
         normalizer,

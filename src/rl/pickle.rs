@@ -1,12 +1,32 @@
 //! A small, safe pickle reader: it builds a tree of what the pickle describes (globals, calls,
 //! `BUILD` states) without executing anything, so SB3's VecNormalize pickle and serialized
 //! policy classes can be read without Python.
+//!
+//! The input is untrusted (checkpoints come from strangers), so every length is checked
+//! against the data left, nesting is bounded by [`MAX_DEPTH`], and the memo holds shared
+//! references ([`Rc`]), as Python's does: `GET` costs nothing, however often a value recurs.
+//! A memoised container that is changed afterwards is copied once, shallowly (the memo keeps
+//! the value it had when memoised), within the budget [`MAX_COPIED`]. The tree is acyclic.
 
 use std::collections::HashMap;
 use std::fmt;
+use std::rc::Rc;
+
+/// Deepest nesting accepted, counting each container, call and BUILD as a level. The authors'
+/// pickles nest 15 levels at most (the six VecNormalize pickles: 15; the serialized values of
+/// SB3's `data`: 13–15; torch's `data.pkl`: 5–6). Dropping, comparing or printing a tree
+/// recurses once per level, so this also bounds the stack.
+pub const MAX_DEPTH: usize = 100;
+
+/// Values copied, in all, when memoised containers are changed afterwards (a real pickle copies
+/// a few empty containers; a hostile one could copy a long list once per item).
+pub const MAX_COPIED: usize = 1 << 22;
+
+/// A value inside the tree: shared, so memo references are not copies.
+pub type Shared = Rc<PickleValue>;
 
 /// A pickled value. Calls and object builds are kept as data, never run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub enum PickleValue {
     /// `None`.
     None,
@@ -23,19 +43,97 @@ pub enum PickleValue {
     /// bytes.
     Bytes(Vec<u8>),
     /// A list.
-    List(Vec<PickleValue>),
+    List(Vec<Shared>),
     /// A tuple.
-    Tuple(Vec<PickleValue>),
+    Tuple(Vec<Shared>),
     /// A dict, in insertion order.
-    Dict(Vec<(PickleValue, PickleValue)>),
+    Dict(Vec<(Shared, Shared)>),
     /// A global `module.name`.
     Global(String, String),
     /// `callable(*args)` (REDUCE or NEWOBJ).
-    Call(Box<PickleValue>, Vec<PickleValue>),
+    Call(Shared, Vec<Shared>),
     /// `obj.__setstate__(state)` (BUILD).
-    Build(Box<PickleValue>, Box<PickleValue>),
+    Build(Shared, Shared),
     /// A persistent id (torch storages).
-    PersistentId(Box<PickleValue>),
+    PersistentId(Shared),
+}
+
+/// Nodes printed by `{:?}` before it writes `…`: a tree of shared values can describe far more
+/// nodes than its bytes.
+const DEBUG_NODES: usize = 200;
+
+impl fmt::Debug for PickleValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut budget = DEBUG_NODES;
+        debug_bounded(self, f, &mut budget)
+    }
+}
+
+fn debug_bounded(v: &PickleValue, f: &mut fmt::Formatter<'_>, budget: &mut usize) -> fmt::Result {
+    if *budget == 0 {
+        return f.write_str("…");
+    }
+    *budget -= 1;
+    let seq = |f: &mut fmt::Formatter<'_>, items: &[Shared], budget: &mut usize| {
+        for (i, x) in items.iter().enumerate() {
+            if i > 0 {
+                f.write_str(", ")?;
+            }
+            debug_bounded(x, f, budget)?;
+        }
+        Ok(())
+    };
+    match v {
+        PickleValue::None => f.write_str("None"),
+        PickleValue::Bool(b) => write!(f, "{b}"),
+        PickleValue::Int(i) => write!(f, "{i}"),
+        PickleValue::BigInt(b) => write!(f, "BigInt({} bytes)", b.len()),
+        PickleValue::Float(x) => write!(f, "{x:?}"),
+        PickleValue::Str(s) if s.len() > 80 => write!(f, "str({} bytes)", s.len()),
+        PickleValue::Str(s) => write!(f, "{s:?}"),
+        PickleValue::Bytes(b) => write!(f, "bytes({})", b.len()),
+        PickleValue::List(items) => {
+            f.write_str("[")?;
+            seq(f, items, budget)?;
+            f.write_str("]")
+        }
+        PickleValue::Tuple(items) => {
+            f.write_str("(")?;
+            seq(f, items, budget)?;
+            f.write_str(")")
+        }
+        PickleValue::Dict(items) => {
+            f.write_str("{")?;
+            for (i, (k, x)) in items.iter().enumerate() {
+                if i > 0 {
+                    f.write_str(", ")?;
+                }
+                debug_bounded(k, f, budget)?;
+                f.write_str(": ")?;
+                debug_bounded(x, f, budget)?;
+            }
+            f.write_str("}")
+        }
+        PickleValue::Global(m, n) => write!(f, "{m}.{n}"),
+        PickleValue::Call(c, args) => {
+            debug_bounded(c, f, budget)?;
+            f.write_str("(")?;
+            seq(f, args, budget)?;
+            f.write_str(")")
+        }
+        PickleValue::Build(obj, state) => {
+            f.write_str("Build(")?;
+            debug_bounded(obj, f, budget)?;
+            f.write_str(", ")?;
+            debug_bounded(state, f, budget)?;
+            f.write_str(")")
+        }
+        PickleValue::PersistentId(p) => {
+            f.write_str("PersistentId(")?;
+            debug_bounded(p, f, budget)?;
+            f.write_str(")")
+        }
+    }
 }
 
 /// Why a pickle could not be read.
@@ -56,8 +154,8 @@ impl PickleValue {
         match self {
             PickleValue::Dict(items) => items
                 .iter()
-                .find(|(k, _)| matches!(k, PickleValue::Str(s) if s == key))
-                .map(|(_, v)| v),
+                .find(|(k, _)| matches!(k.as_ref(), PickleValue::Str(s) if s == key))
+                .map(|(_, v)| v.as_ref()),
             _ => None,
         }
     }
@@ -65,7 +163,7 @@ impl PickleValue {
     /// The state of an object built with BUILD (`obj.__dict__` for plain classes).
     pub fn state(&self) -> Option<&PickleValue> {
         match self {
-            PickleValue::Build(_, state) => Some(state),
+            PickleValue::Build(_, state) => Some(state.as_ref()),
             _ => None,
         }
     }
@@ -77,6 +175,25 @@ impl PickleValue {
             PickleValue::Call(f, _) => f.class(),
             PickleValue::Global(m, n) => Some((m, n)),
             _ => None,
+        }
+    }
+
+    /// What kind of value this is, for error messages (never the value itself).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            PickleValue::None => "None",
+            PickleValue::Bool(_) => "a bool",
+            PickleValue::Int(_) | PickleValue::BigInt(_) => "an int",
+            PickleValue::Float(_) => "a float",
+            PickleValue::Str(_) => "a str",
+            PickleValue::Bytes(_) => "bytes",
+            PickleValue::List(_) => "a list",
+            PickleValue::Tuple(_) => "a tuple",
+            PickleValue::Dict(_) => "a dict",
+            PickleValue::Global(..) => "a global",
+            PickleValue::Call(..) => "a call",
+            PickleValue::Build(..) => "an object",
+            PickleValue::PersistentId(_) => "a persistent id",
         }
     }
 
@@ -103,162 +220,250 @@ impl PickleValue {
         let PickleValue::Tuple(items) = state.as_ref() else {
             return None;
         };
-        let [
-            _,
-            PickleValue::Tuple(shape),
-            dtype,
-            PickleValue::Bool(false),
-            PickleValue::Bytes(raw),
-        ] = items.as_slice()
+        let [_, shape, dtype, fortran, raw] = items.as_slice() else {
+            return None;
+        };
+        let (PickleValue::Tuple(shape), PickleValue::Bool(false), PickleValue::Bytes(raw)) =
+            (shape.as_ref(), fortran.as_ref(), raw.as_ref())
         else {
             return None;
         };
         let shape: Vec<usize> = shape
             .iter()
-            .map(|d| match d {
+            .map(|d| match d.as_ref() {
                 PickleValue::Int(i) => usize::try_from(*i).ok(),
                 _ => None,
             })
             .collect::<Option<_>>()?;
+        let numel = shape.iter().try_fold(1usize, |n, d| n.checked_mul(*d))?;
         // NOTE: a dtype met again through the memo is the snapshot taken before its BUILD, so
         // both `Build(Call(dtype, ('f8', …)), state)` and the bare `Call` occur.
-        let call = match dtype {
+        let call = match dtype.as_ref() {
             PickleValue::Build(call, _) => call.as_ref(),
             other => other,
         };
         let PickleValue::Call(_, args) = call else {
             return None;
         };
-        let Some(PickleValue::Str(kind)) = args.first() else {
+        let PickleValue::Str(kind) = args.first()?.as_ref() else {
             return None;
         };
         let values: Vec<f64> = match kind.as_str() {
-            "f8" => raw
+            "f8" if raw.len() == numel.checked_mul(8)? => raw
                 .chunks_exact(8)
                 .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
                 .collect(),
-            "f4" => raw
+            "f4" if raw.len() == numel.checked_mul(4)? => raw
                 .chunks_exact(4)
                 .map(|c| f32::from_le_bytes(c.try_into().unwrap_or([0; 4])) as f64)
                 .collect(),
             _ => return None,
         };
-        (values.len() == shape.iter().product::<usize>()).then_some((shape, values))
+        Some((shape, values))
     }
 }
 
 /// Parses a pickle (protocols 0–5 binary opcodes used by SB3 and torch).
 ///
 /// # Errors
-/// Truncated data or an opcode this reader does not know.
+/// Truncated data, an opcode this reader does not know, nesting deeper than [`MAX_DEPTH`], or
+/// a malformed opcode sequence; one line naming the byte offset.
 pub fn parse_pickle(data: &[u8]) -> Result<PickleValue, PickleError> {
-    Reader {
+    let top = Reader {
         data,
         pos: 0,
         stack: Vec::new(),
         marks: Vec::new(),
         memo: HashMap::new(),
+        copied: 0,
     }
-    .run()
+    .run()?;
+    // The whole tree is dropped with the reader's memo otherwise; hand out an owned root.
+    Ok(Rc::unwrap_or_clone(top))
+}
+
+/// A stack or memo entry: a value and how deeply it nests (a leaf is 0).
+#[derive(Clone)]
+struct Item {
+    v: Shared,
+    depth: usize,
+}
+
+impl Item {
+    fn leaf(v: PickleValue) -> Self {
+        Item {
+            v: Rc::new(v),
+            depth: 0,
+        }
+    }
 }
 
 struct Reader<'a> {
     data: &'a [u8],
     pos: usize,
-    stack: Vec<PickleValue>,
+    stack: Vec<Item>,
     marks: Vec<usize>,
-    memo: HashMap<u32, PickleValue>,
+    memo: HashMap<u32, Item>,
+    copied: usize,
 }
 
 fn err<T>(msg: impl Into<String>) -> Result<T, PickleError> {
     Err(PickleError(msg.into()))
 }
 
+/// The depth of a container holding `items`, checked against [`MAX_DEPTH`].
+fn container_depth<'i>(items: impl IntoIterator<Item = &'i Item>) -> Result<usize, PickleError> {
+    let depth = 1 + items.into_iter().map(|i| i.depth).max().unwrap_or(0);
+    if depth > MAX_DEPTH {
+        return err(format!(
+            "values nested deeper than {MAX_DEPTH} levels (SB3 pickles nest at most 15)"
+        ));
+    }
+    Ok(depth)
+}
+
+fn container(items: Vec<Item>, wrap: fn(Vec<Shared>) -> PickleValue) -> Result<Item, PickleError> {
+    let depth = container_depth(&items)?;
+    Ok(Item {
+        v: Rc::new(wrap(items.into_iter().map(|i| i.v).collect())),
+        depth,
+    })
+}
+
 impl Reader<'_> {
     fn take(&mut self, n: usize) -> Result<&[u8], PickleError> {
-        if self.pos + n > self.data.len() {
-            return err(format!("truncated at byte {}", self.pos));
+        let left = self.data.len() - self.pos;
+        if n > left {
+            return err(format!(
+                "truncated at byte {}: {n} bytes needed, {left} left",
+                self.pos
+            ));
         }
         let s = &self.data[self.pos..self.pos + n];
         self.pos += n;
         Ok(s)
     }
+    fn array<const N: usize>(&mut self) -> Result<[u8; N], PickleError> {
+        let mut a = [0u8; N];
+        a.copy_from_slice(self.take(N)?);
+        Ok(a)
+    }
     fn u8(&mut self) -> Result<u8, PickleError> {
         Ok(self.take(1)?[0])
     }
     fn u16(&mut self) -> Result<u16, PickleError> {
-        let b = self.take(2)?;
-        Ok(u16::from_le_bytes([b[0], b[1]]))
+        Ok(u16::from_le_bytes(self.array()?))
     }
     fn u32(&mut self) -> Result<u32, PickleError> {
-        let b = self.take(4)?;
-        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        Ok(u32::from_le_bytes(self.array()?))
     }
     fn u64(&mut self) -> Result<u64, PickleError> {
-        let b = self.take(8)?;
-        let mut a = [0u8; 8];
-        a.copy_from_slice(b);
-        Ok(u64::from_le_bytes(a))
+        Ok(u64::from_le_bytes(self.array()?))
+    }
+    /// A length field: `take` then checks it against the bytes left.
+    fn length(&mut self, bytes: u8) -> Result<usize, PickleError> {
+        let n = match bytes {
+            1 => self.u8()? as u64,
+            4 => self.u32()? as u64,
+            _ => self.u64()?,
+        };
+        usize::try_from(n).or_else(|_| err(format!("length {n} at byte {}", self.pos)))
     }
     fn line(&mut self) -> Result<String, PickleError> {
         let start = self.pos;
-        while self.pos < self.data.len() && self.data[self.pos] != b'\n' {
-            self.pos += 1;
-        }
-        let s = String::from_utf8_lossy(&self.data[start..self.pos]).into_owned();
-        self.pos += 1;
+        let Some(n) = self.data[start..].iter().position(|b| *b == b'\n') else {
+            return err(format!("no newline after the text at byte {start}"));
+        };
+        let s = String::from_utf8_lossy(&self.data[start..start + n]).into_owned();
+        self.pos = start + n + 1;
         Ok(s)
     }
-    fn pop(&mut self) -> Result<PickleValue, PickleError> {
+    fn push(&mut self, v: PickleValue) {
+        self.stack.push(Item::leaf(v));
+    }
+    fn pop(&mut self) -> Result<Item, PickleError> {
         self.stack
             .pop()
-            .ok_or_else(|| PickleError("stack underflow".into()))
+            .ok_or_else(|| PickleError(format!("stack underflow at byte {}", self.pos)))
     }
-    fn pop_mark(&mut self) -> Result<Vec<PickleValue>, PickleError> {
+    fn pop_mark(&mut self) -> Result<Vec<Item>, PickleError> {
         let m = self
             .marks
             .pop()
-            .ok_or_else(|| PickleError("no mark".into()))?;
+            .ok_or_else(|| PickleError(format!("no mark at byte {}", self.pos)))?;
         if m > self.stack.len() {
-            return err("mark beyond stack");
+            return err(format!("mark beyond the stack at byte {}", self.pos));
         }
         Ok(self.stack.split_off(m))
     }
-    fn top(&mut self) -> Result<&mut PickleValue, PickleError> {
+    fn top(&self) -> Result<&Item, PickleError> {
         self.stack
-            .last_mut()
-            .ok_or_else(|| PickleError("stack underflow".into()))
-    }
-    fn string(&mut self, n: usize) -> Result<PickleValue, PickleError> {
-        let b = self.take(n)?;
-        Ok(PickleValue::Str(String::from_utf8_lossy(b).into_owned()))
-    }
-    fn bytes(&mut self, n: usize) -> Result<PickleValue, PickleError> {
-        Ok(PickleValue::Bytes(self.take(n)?.to_vec()))
+            .last()
+            .ok_or_else(|| PickleError(format!("stack underflow at byte {}", self.pos)))
     }
 
-    fn set_items(&mut self, items: Vec<PickleValue>) -> Result<(), PickleError> {
-        let PickleValue::Dict(d) = self.top()? else {
+    /// The top value, made unique to change it: a memoised one is copied (shallowly) first.
+    fn top_mut(&mut self, items_depth: usize) -> Result<&mut PickleValue, PickleError> {
+        let pos = self.pos;
+        let Some(top) = self.stack.last_mut() else {
+            return err(format!("stack underflow at byte {pos}"));
+        };
+        top.depth = top.depth.max(items_depth + 1);
+        if top.depth > MAX_DEPTH {
+            return err(format!(
+                "values nested deeper than {MAX_DEPTH} levels (SB3 pickles nest at most 15)"
+            ));
+        }
+        if Rc::strong_count(&top.v) > 1 {
+            self.copied += match top.v.as_ref() {
+                PickleValue::List(l) => l.len(),
+                PickleValue::Dict(d) => d.len() * 2,
+                PickleValue::Call(_, a) => a.len(),
+                _ => 0,
+            } + 1;
+            if self.copied > MAX_COPIED {
+                return err(format!(
+                    "more than {MAX_COPIED} values copied by changes to memoised containers"
+                ));
+            }
+        }
+        Ok(Rc::make_mut(&mut top.v))
+    }
+
+    fn set_items(&mut self, items: Vec<Item>) -> Result<(), PickleError> {
+        if !items.len().is_multiple_of(2) {
+            return err(format!("odd number of dict items at byte {}", self.pos));
+        }
+        let depth = items.iter().map(|i| i.depth).max().unwrap_or(0);
+        let PickleValue::Dict(d) = self.top_mut(depth)? else {
             return err("SETITEMS on a non-dict");
         };
         let mut it = items.into_iter();
         while let (Some(k), Some(v)) = (it.next(), it.next()) {
-            d.push((k, v));
+            d.push((k.v, v.v));
         }
         Ok(())
     }
 
-    fn append(&mut self, items: Vec<PickleValue>) -> Result<(), PickleError> {
-        match self.top()? {
-            PickleValue::List(l) => l.extend(items),
+    fn append(&mut self, items: Vec<Item>) -> Result<(), PickleError> {
+        let depth = items.iter().map(|i| i.depth).max().unwrap_or(0);
+        let values = items.into_iter().map(|i| i.v);
+        match self.top_mut(depth)? {
+            PickleValue::List(l) => l.extend(values),
             // deque / set-like objects built with APPENDS: keep the items as call args
-            PickleValue::Call(_, args) => args.extend(items),
+            PickleValue::Call(_, args) => args.extend(values),
             _ => return err("APPENDS on a non-list"),
         }
         Ok(())
     }
 
-    fn run(mut self) -> Result<PickleValue, PickleError> {
+    fn memo_put(&mut self, i: u32) -> Result<(), PickleError> {
+        let v = self.top()?.clone();
+        self.memo.insert(i, v);
+        Ok(())
+    }
+
+    fn run(mut self) -> Result<Shared, PickleError> {
         loop {
             let op = self.u8()?;
             match op {
@@ -268,42 +473,40 @@ impl Reader<'_> {
                 0x95 => {
                     self.u64()?;
                 } // FRAME
-                b'.' => return self.pop(), // STOP
+                b'.' => return Ok(self.pop()?.v), // STOP
                 0x8b => {
-                    let n = self.u32()? as usize;
+                    let n = self.length(4)?;
                     let b = self.take(n)?.to_vec();
-                    self.stack.push(PickleValue::BigInt(b));
+                    self.push(PickleValue::BigInt(b));
                 } // LONG4
                 b'(' => self.marks.push(self.stack.len()),
                 b'c' => {
                     let m = self.line()?;
                     let n = self.line()?;
-                    self.stack.push(PickleValue::Global(m, n));
+                    self.push(PickleValue::Global(m, n));
                 }
                 0x93 => {
                     let n = self.pop()?;
                     let m = self.pop()?;
-                    match (m, n) {
+                    match (m.v.as_ref(), n.v.as_ref()) {
                         (PickleValue::Str(m), PickleValue::Str(n)) => {
-                            self.stack.push(PickleValue::Global(m, n))
+                            let g = PickleValue::Global(m.clone(), n.clone());
+                            self.push(g)
                         }
                         _ => return err("STACK_GLOBAL needs two strings"),
                     }
                 }
                 b'q' => {
                     let i = self.u8()? as u32;
-                    let v = self.top()?.clone();
-                    self.memo.insert(i, v);
+                    self.memo_put(i)?;
                 }
                 b'r' => {
                     let i = self.u32()?;
-                    let v = self.top()?.clone();
-                    self.memo.insert(i, v);
+                    self.memo_put(i)?;
                 }
                 0x94 => {
-                    let i = self.memo.len() as u32;
-                    let v = self.top()?.clone();
-                    self.memo.insert(i, v);
+                    let i = u32::try_from(self.memo.len()).or_else(|_| err("memo full"))?;
+                    self.memo_put(i)?;
                 }
                 b'h' | b'j' => {
                     let i = if op == b'h' {
@@ -318,10 +521,10 @@ impl Reader<'_> {
                         .ok_or_else(|| PickleError(format!("memo {i} missing")))?;
                     self.stack.push(v);
                 }
-                b')' => self.stack.push(PickleValue::Tuple(Vec::new())),
+                b')' => self.push(PickleValue::Tuple(Vec::new())),
                 b't' => {
                     let items = self.pop_mark()?;
-                    self.stack.push(PickleValue::Tuple(items));
+                    self.stack.push(container(items, PickleValue::Tuple)?);
                 }
                 0x85..=0x87 => {
                     let n = (op - 0x84) as usize;
@@ -329,12 +532,12 @@ impl Reader<'_> {
                         return err("TUPLEn underflow");
                     }
                     let items = self.stack.split_off(self.stack.len() - n);
-                    self.stack.push(PickleValue::Tuple(items));
+                    self.stack.push(container(items, PickleValue::Tuple)?);
                 }
-                b']' => self.stack.push(PickleValue::List(Vec::new())),
+                b']' => self.push(PickleValue::List(Vec::new())),
                 b'l' => {
                     let items = self.pop_mark()?;
-                    self.stack.push(PickleValue::List(items));
+                    self.stack.push(container(items, PickleValue::List)?);
                 }
                 b'a' => {
                     let v = self.pop()?;
@@ -344,10 +547,10 @@ impl Reader<'_> {
                     let items = self.pop_mark()?;
                     self.append(items)?;
                 }
-                b'}' => self.stack.push(PickleValue::Dict(Vec::new())),
+                b'}' => self.push(PickleValue::Dict(Vec::new())),
                 b'd' => {
                     let items = self.pop_mark()?;
-                    self.stack.push(PickleValue::Dict(Vec::new()));
+                    self.push(PickleValue::Dict(Vec::new()));
                     self.set_items(items)?;
                 }
                 b's' => {
@@ -359,14 +562,14 @@ impl Reader<'_> {
                     let items = self.pop_mark()?;
                     self.set_items(items)?;
                 }
-                0x8f => self.stack.push(PickleValue::List(Vec::new())), // EMPTY_SET as a list
+                0x8f => self.push(PickleValue::List(Vec::new())), // EMPTY_SET as a list
                 0x90 => {
                     let items = self.pop_mark()?;
                     self.append(items)?;
                 } // ADDITEMS
                 0x91 => {
                     let items = self.pop_mark()?;
-                    self.stack.push(PickleValue::List(items));
+                    self.stack.push(container(items, PickleValue::List)?);
                 } // FROZENSET
                 // REDUCE, NEWOBJ, NEWOBJ_EX (whose keyword arguments are dropped)
                 b'R' | 0x81 | 0x92 => {
@@ -375,42 +578,53 @@ impl Reader<'_> {
                     }
                     let args = self.pop()?;
                     let f = self.pop()?;
-                    let args = match args {
-                        PickleValue::Tuple(a) => a,
-                        other => vec![other],
+                    let depth = container_depth([&f, &args])?;
+                    let args = match args.v.as_ref() {
+                        PickleValue::Tuple(a) => a.clone(),
+                        _ => vec![args.v],
                     };
-                    self.stack.push(PickleValue::Call(Box::new(f), args));
+                    self.stack.push(Item {
+                        v: Rc::new(PickleValue::Call(f.v, args)),
+                        depth,
+                    });
                 }
                 b'b' => {
                     let state = self.pop()?;
                     let obj = self.pop()?;
-                    self.stack
-                        .push(PickleValue::Build(Box::new(obj), Box::new(state)));
+                    let depth = container_depth([&obj, &state])?;
+                    self.stack.push(Item {
+                        v: Rc::new(PickleValue::Build(obj.v, state.v)),
+                        depth,
+                    });
                 }
                 b'Q' => {
                     let pid = self.pop()?;
-                    self.stack.push(PickleValue::PersistentId(Box::new(pid)));
+                    let depth = container_depth([&pid])?;
+                    self.stack.push(Item {
+                        v: Rc::new(PickleValue::PersistentId(pid.v)),
+                        depth,
+                    });
                 }
-                b'N' => self.stack.push(PickleValue::None),
-                0x88 => self.stack.push(PickleValue::Bool(true)),
-                0x89 => self.stack.push(PickleValue::Bool(false)),
+                b'N' => self.push(PickleValue::None),
+                0x88 => self.push(PickleValue::Bool(true)),
+                0x89 => self.push(PickleValue::Bool(false)),
                 b'J' => {
                     let v = self.u32()? as i32;
-                    self.stack.push(PickleValue::Int(v as i64));
+                    self.push(PickleValue::Int(v as i64));
                 }
                 b'K' => {
                     let v = self.u8()?;
-                    self.stack.push(PickleValue::Int(v as i64));
+                    self.push(PickleValue::Int(v as i64));
                 }
                 b'M' => {
                     let v = self.u16()?;
-                    self.stack.push(PickleValue::Int(v as i64));
+                    self.push(PickleValue::Int(v as i64));
                 }
                 0x8a => {
-                    let n = self.u8()? as usize;
+                    let n = self.length(1)?;
                     let b = self.take(n)?.to_vec();
                     if n > 8 {
-                        self.stack.push(PickleValue::BigInt(b));
+                        self.push(PickleValue::BigInt(b));
                         continue;
                     }
                     let mut v: i64 = 0;
@@ -420,27 +634,26 @@ impl Reader<'_> {
                     if n > 0 && n < 8 && b[n - 1] & 0x80 != 0 {
                         v -= 1i64 << (8 * n);
                     }
-                    self.stack.push(PickleValue::Int(v));
+                    self.push(PickleValue::Int(v));
                 }
                 b'G' => {
-                    let b = self.take(8)?;
-                    let mut a = [0u8; 8];
-                    a.copy_from_slice(b);
-                    self.stack.push(PickleValue::Float(f64::from_be_bytes(a)));
+                    let v = f64::from_be_bytes(self.array()?);
+                    self.push(PickleValue::Float(v));
                 }
                 // SHORT_BINUNICODE, BINUNICODE, BINUNICODE8, SHORT_BINBYTES, BINBYTES, BINBYTES8
                 0x8c | b'X' | 0x8d | b'C' | b'B' | 0x8e => {
                     let n = match op {
-                        0x8c | b'C' => self.u8()? as usize,
-                        b'X' | b'B' => self.u32()? as usize,
-                        _ => self.u64()? as usize,
+                        0x8c | b'C' => self.length(1)?,
+                        b'X' | b'B' => self.length(4)?,
+                        _ => self.length(8)?,
                     };
+                    let b = self.take(n)?;
                     let v = if matches!(op, 0x8c | b'X' | 0x8d) {
-                        self.string(n)?
+                        PickleValue::Str(String::from_utf8_lossy(b).into_owned())
                     } else {
-                        self.bytes(n)?
+                        PickleValue::Bytes(b.to_vec())
                     };
-                    self.stack.push(v);
+                    self.push(v);
                 }
                 other => {
                     return err(format!(
@@ -466,8 +679,8 @@ mod tests {
         assert_eq!(
             v.get("b"),
             Some(&PickleValue::List(vec![
-                PickleValue::Float(2.5),
-                PickleValue::Str("x".into())
+                Rc::new(PickleValue::Float(2.5)),
+                Rc::new(PickleValue::Str("x".into()))
             ]))
         );
     }

@@ -4,7 +4,7 @@
 //! The readers return a plain [`StateDict`] and an [`ObsNormalizer`]; modules consume the state
 //! dict, so other architectures (SARL, DS-RNN) only need their own module.
 
-use super::error::CheckpointError;
+use super::error::{CheckpointError, one_line};
 use super::pickle::{PickleValue, parse_pickle};
 use super::state_dict::{NamedTensor, StateDict};
 use crate::obs::ObsNormalizer;
@@ -25,6 +25,11 @@ pub struct Sb3Meta {
     pub sb3_version: String,
 }
 
+/// Largest zip member, pickle or tensor data read: 16 MiB. The supported MLP's `policy.pth` is
+/// 99 KB and its `data` 96 KB; the largest member of the authors' checkpoints (DS-RNN's
+/// `policy.optimizer.pth`, not read) is 0.7 MB. Anything bigger is refused before it is read.
+pub const MAX_MEMBER_BYTES: u64 = 16 << 20;
+
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> CheckpointError + '_ {
     move |cause| CheckpointError::Io {
         path: path.to_path_buf(),
@@ -32,29 +37,71 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> CheckpointError + '_ {
     }
 }
 
-fn member(
-    archive: &mut zip::ZipArchive<std::fs::File>,
+/// Reads all of `r`, refusing more than [`MAX_MEMBER_BYTES`] (`what` names it in the error).
+pub(crate) fn read_limited(
+    r: impl Read,
+    path: &Path,
+    what: &str,
+    declared: u64,
+) -> Result<Vec<u8>, CheckpointError> {
+    let too_large = || CheckpointError::TooLarge {
+        path: path.to_path_buf(),
+        what: what.to_string(),
+        limit_mib: MAX_MEMBER_BYTES >> 20,
+    };
+    if declared > MAX_MEMBER_BYTES {
+        return Err(too_large());
+    }
+    let mut buf = Vec::new();
+    r.take(MAX_MEMBER_BYTES + 1)
+        .read_to_end(&mut buf)
+        .map_err(io_err(path))?;
+    if buf.len() as u64 > MAX_MEMBER_BYTES {
+        return Err(too_large());
+    }
+    Ok(buf)
+}
+
+fn member<R: Read + std::io::Seek>(
+    archive: &mut zip::ZipArchive<R>,
     path: &Path,
     name: &'static str,
 ) -> Result<Vec<u8>, CheckpointError> {
-    let mut f = archive
+    let f = archive
         .by_name(name)
         .map_err(|_| CheckpointError::MissingMember {
             path: path.to_path_buf(),
             member: name,
         })?;
-    let mut buf = Vec::new();
-    f.read_to_end(&mut buf).map_err(io_err(path))?;
-    Ok(buf)
+    let declared = f.size();
+    read_limited(f, path, &format!("member '{name}'"), declared)
 }
 
 /// Reads the state dict and metadata of an SB3 zip.
 ///
 /// # Errors
-/// Not a zip, missing members, non-f32 tensors, unreadable pickles.
+/// Not a zip, missing or oversized members, non-f32 tensors, unreadable pickles.
 pub fn read_sb3_zip(path: &Path) -> Result<(StateDict, Sb3Meta), CheckpointError> {
     let file = std::fs::File::open(path).map_err(io_err(path))?;
-    let mut archive = zip::ZipArchive::new(file).map_err(|cause| CheckpointError::Zip {
+    read_sb3_archive(path, file)
+}
+
+/// [`read_sb3_zip`] of a zip held in memory; `path` only names it in errors.
+///
+/// # Errors
+/// As [`read_sb3_zip`].
+pub fn read_sb3_zip_bytes(
+    path: &Path,
+    zip: &[u8],
+) -> Result<(StateDict, Sb3Meta), CheckpointError> {
+    read_sb3_archive(path, std::io::Cursor::new(zip))
+}
+
+fn read_sb3_archive<R: Read + std::io::Seek>(
+    path: &Path,
+    reader: R,
+) -> Result<(StateDict, Sb3Meta), CheckpointError> {
+    let mut archive = zip::ZipArchive::new(reader).map_err(|cause| CheckpointError::Zip {
         path: path.to_path_buf(),
         cause,
     })?;
@@ -67,7 +114,11 @@ pub fn read_sb3_zip(path: &Path) -> Result<(StateDict, Sb3Meta), CheckpointError
     Ok((read_policy_pth(path, &pth)?, meta))
 }
 
-fn parse_data_json(
+/// The metadata in an SB3 zip's `data` member (JSON); `path` names the zip in errors.
+///
+/// # Errors
+/// Not JSON, or no serialized `policy_class` that unpickles to a class.
+pub fn parse_data_json(
     path: &Path,
     data: &[u8],
     sb3_version: String,
@@ -85,7 +136,12 @@ fn parse_data_json(
     let class = parse_pickle(&pickled).map_err(|e| bad(e.to_string()))?;
     let policy_class = match class {
         PickleValue::Global(m, n) => format!("{m}.{n}"),
-        other => return Err(bad(format!("policy_class is {other:?}, not a class"))),
+        other => {
+            return Err(bad(format!(
+                "policy_class is {}, not a class",
+                other.kind()
+            )));
+        }
     };
     Ok(Sb3Meta {
         policy_class,
@@ -121,8 +177,12 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
     Some(out)
 }
 
-/// Reads `policy.pth` (a torch zip-pickle) with burn's PyTorch reader.
-fn read_policy_pth(path: &Path, pth: &[u8]) -> Result<StateDict, CheckpointError> {
+/// Reads `policy.pth` (a torch zip-pickle, in memory) with burn's PyTorch reader; `path` names
+/// the SB3 zip in errors.
+///
+/// # Errors
+/// Not a torch file, non-f32 tensors, or tensors that declare more data than the file holds.
+pub fn read_policy_pth(path: &Path, pth: &[u8]) -> Result<StateDict, CheckpointError> {
     // NOTE: the reader needs a file: torch keeps tensor data outside the pickle.
     let tmp = std::env::temp_dir().join(format!(
         "throng-policy-{}-{}.pth",
@@ -134,9 +194,16 @@ fn read_policy_pth(path: &Path, pth: &[u8]) -> Result<StateDict, CheckpointError
     let _ = std::fs::remove_file(&tmp);
     let reader = result.map_err(|e| CheckpointError::Torch {
         path: path.to_path_buf(),
-        reason: e.to_string(),
+        reason: one_line(&e.to_string()),
     })?;
-    let mut sd = StateDict::new();
+    let torch = |reason: String| CheckpointError::Torch {
+        path: path.to_path_buf(),
+        reason,
+    };
+    // NOTE: a view with zero strides can declare far more values than its storage holds, and
+    // the reader would materialise all of them: tensors of a saved state dict never overlap,
+    // so together they hold at most the file's bytes.
+    let mut declared = 0usize;
     for (name, t) in reader.tensors() {
         if t.dtype() != pytorch_reader::DType::F32 {
             return Err(CheckpointError::Dtype {
@@ -144,10 +211,23 @@ fn read_policy_pth(path: &Path, pth: &[u8]) -> Result<StateDict, CheckpointError
                 dtype: format!("{:?}", t.dtype()),
             });
         }
-        let bytes = t.read().map_err(|e| CheckpointError::Torch {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
-        })?;
+        declared = t
+            .shape()
+            .iter()
+            .try_fold(4usize, |n, d| n.checked_mul(*d))
+            .and_then(|n| declared.checked_add(n))
+            .filter(|n| *n <= pth.len())
+            .ok_or_else(|| {
+                torch(format!(
+                    "tensor '{}' and the tensors before it declare more data than the file's {} bytes",
+                    one_line(name),
+                    pth.len()
+                ))
+            })?;
+    }
+    let mut sd = StateDict::new();
+    for (name, t) in reader.tensors() {
+        let bytes = t.read().map_err(|e| torch(one_line(&e.to_string())))?;
         let values = bytes
             .chunks_exact(4)
             .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
@@ -172,10 +252,21 @@ fn unique() -> u64 {
 /// Reads the observation statistics of a pickled SB3 `VecNormalize` (SPEC §9, §13).
 ///
 /// # Errors
-/// Unreadable pickle, or no `obs_rms` with 115-long `mean` and `var`.
+/// Unreadable or oversized pickle, no `obs_rms` with 115-long `mean` and `var`, or statistics
+/// that cannot normalise (not finite, negative variance).
 pub fn read_vecnormalize(path: &Path) -> Result<ObsNormalizer, CheckpointError> {
-    let data = std::fs::read(path).map_err(io_err(path))?;
-    let root = parse_pickle(&data).map_err(|cause| CheckpointError::Pickle {
+    let file = std::fs::File::open(path).map_err(io_err(path))?;
+    let declared = file.metadata().map_err(io_err(path))?.len();
+    let data = read_limited(file, path, "the pickle", declared)?;
+    parse_vecnormalize(path, &data)
+}
+
+/// [`read_vecnormalize`] of a pickle held in memory; `path` only names it in errors.
+///
+/// # Errors
+/// As [`read_vecnormalize`].
+pub fn parse_vecnormalize(path: &Path, data: &[u8]) -> Result<ObsNormalizer, CheckpointError> {
+    let root = parse_pickle(data).map_err(|cause| CheckpointError::Pickle {
         path: path.to_path_buf(),
         cause,
     })?;
@@ -200,7 +291,7 @@ pub fn read_vecnormalize(path: &Path) -> Result<ObsNormalizer, CheckpointError> 
         }
         Ok(values)
     };
-    Ok(ObsNormalizer {
+    let normalizer = ObsNormalizer {
         mean: array("mean")?,
         var: array("var")?,
         count: rms
@@ -215,30 +306,65 @@ pub fn read_vecnormalize(path: &Path) -> Result<ObsNormalizer, CheckpointError> 
             .get("clip_obs")
             .and_then(PickleValue::as_f64)
             .unwrap_or(10.0),
-    })
+    };
+    normalizer
+        .check(crate::obs::OBS_DIM)
+        .map_err(|reason| bad(&reason))?;
+    Ok(normalizer)
 }
 
-/// The VecNormalize pickle next to a model zip: `best_model.zip` → `best_vecnorm.pkl`,
-/// `final_model.zip` → `vecnorm.pkl` (SPEC §13), else `<stem>_vecnorm.pkl`.
-pub fn vecnorm_beside(model: &Path) -> Option<PathBuf> {
+/// The VecNormalize pickle saved with a model zip, beside it: `best_model.zip` →
+/// `best_vecnorm.pkl`, `final_model.zip` → `vecnorm.pkl` (SPEC §13), `<x>_model.zip` →
+/// `<x>_vecnorm.pkl`, else `<stem>_vecnorm.pkl`. No fallback: another pickle holds another
+/// model's statistics and would quietly change every observation.
+///
+/// # Errors
+/// The paired pickle is absent; the message names it.
+pub fn vecnorm_beside(model: &Path) -> Result<PathBuf, String> {
     let dir = model.parent().unwrap_or(Path::new("."));
-    let stem = model.file_stem()?.to_string_lossy().into_owned();
-    let candidates = [
-        stem.strip_suffix("_model")
-            .map(|s| format!("{s}_vecnorm.pkl")),
-        Some("vecnorm.pkl".to_string()),
-        Some(format!("{stem}_vecnorm.pkl")),
-    ];
-    candidates
-        .into_iter()
-        .flatten()
-        .map(|n| dir.join(n))
-        .find(|p| p.exists())
+    let stem = model
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let name = match stem.strip_suffix("_model") {
+        Some("final") => "vecnorm.pkl".to_string(),
+        Some(prefix) => format!("{prefix}_vecnorm.pkl"),
+        None => format!("{stem}_vecnorm.pkl"),
+    };
+    let p = dir.join(&name);
+    if p.is_file() {
+        return Ok(p);
+    }
+    Err(format!(
+        "no {name} beside {} (the VecNormalize statistics saved with that model; another pickle \
+         belongs to another model); import it with 'throng import-sb3 <zip> <pkl>'",
+        model.display()
+    ))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_vecnormalize_pickle_is_the_one_saved_with_the_model() {
+        let dir = std::env::temp_dir().join(format!("throng-vecnorm-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("vecnorm.pkl"), b"").unwrap();
+        // best_model.zip never falls back to the final model's vecnorm.pkl
+        let err = vecnorm_beside(&dir.join("best_model.zip")).unwrap_err();
+        assert!(err.starts_with("no best_vecnorm.pkl beside"), "{err}");
+        assert_eq!(
+            vecnorm_beside(&dir.join("final_model.zip")).unwrap(),
+            dir.join("vecnorm.pkl")
+        );
+        std::fs::write(dir.join("best_vecnorm.pkl"), b"").unwrap();
+        assert_eq!(
+            vecnorm_beside(&dir.join("best_model.zip")).unwrap(),
+            dir.join("best_vecnorm.pkl")
+        );
+        assert!(vecnorm_beside(&dir.join("policy.zip")).is_err());
+    }
 
     #[test]
     fn base64_round_trips_rfc_vectors() {

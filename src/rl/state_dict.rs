@@ -45,8 +45,32 @@ pub enum StateDictError {
         /// Architecture.
         arch: &'static str,
     },
+    /// A tensor's data does not fill its shape (a truncated or damaged file).
+    #[error(
+        "tensor '{name}' holds {found} values but its shape {shape:?} needs {expected}; the checkpoint is damaged"
+    )]
+    Truncated {
+        /// Tensor name.
+        name: String,
+        /// Values present.
+        found: usize,
+        /// Its shape.
+        shape: Vec<usize>,
+        /// Values the shape needs.
+        expected: usize,
+    },
+    /// A tensor holds NaN or an infinity, which would make every action NaN.
+    #[error("tensor '{name}' holds {value} at index {index}; the checkpoint is damaged")]
+    NotFinite {
+        /// Tensor name.
+        name: String,
+        /// The first such index.
+        index: usize,
+        /// The value.
+        value: f32,
+    },
     /// Tensors the module does not know (another architecture).
-    #[error("unexpected tensors {names:?}: this checkpoint is not the {arch} architecture")]
+    #[error("unexpected tensors {}: this checkpoint is not the {arch} architecture", few(.names))]
     Unexpected {
         /// Their names.
         names: Vec<String>,
@@ -55,10 +79,23 @@ pub enum StateDictError {
     },
 }
 
-/// Takes `name` with shape `expected` out of `sd`.
+/// The first names (a file may hold thousands), each cut short, for a one-line message.
+fn few(names: &[String]) -> String {
+    let shown: Vec<String> = names
+        .iter()
+        .take(5)
+        .map(|n| format!("'{}'", super::error::one_line(n)))
+        .collect();
+    match names.len() {
+        n if n > 5 => format!("{} and {} more", shown.join(", "), n - 5),
+        _ => shown.join(", "),
+    }
+}
+
+/// Takes `name` with shape `expected` out of `sd`, with exactly that many finite values.
 ///
 /// # Errors
-/// Missing, or another shape.
+/// Missing, another shape, too few or too many values, or a value that is not finite.
 pub fn take(
     sd: &mut StateDict,
     name: &str,
@@ -76,6 +113,22 @@ pub fn take(
             found: t.shape,
             expected: expected.to_vec(),
             arch,
+        });
+    }
+    let numel: usize = expected.iter().product();
+    if t.values.len() != numel {
+        return Err(StateDictError::Truncated {
+            name: name.to_string(),
+            found: t.values.len(),
+            shape: t.shape,
+            expected: numel,
+        });
+    }
+    if let Some((index, value)) = t.values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(StateDictError::NotFinite {
+            name: name.to_string(),
+            index,
+            value: *value,
         });
     }
     Ok(t)
