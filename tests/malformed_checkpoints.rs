@@ -259,3 +259,111 @@ fn best_model_never_falls_back_to_the_final_models_statistics() {
         "no best_vecnorm.pkl beside",
     );
 }
+
+/// An SB3 zip whose `policy.pth` holds one tensor `w` of `numel` f32 over a 1-element storage
+/// with stride 0 (a broadcast view): 9 bytes of storage describing `4 · numel` bytes.
+fn zero_stride_sb3_zip(numel: u32) -> Vec<u8> {
+    let s = |t: &str| {
+        let mut b = vec![b'X'];
+        b.extend_from_slice(&(t.len() as u32).to_le_bytes());
+        b.extend_from_slice(t.as_bytes());
+        b
+    };
+    let mut pkl = b"\x80\x02ccollections\nOrderedDict\n)R(".to_vec();
+    pkl.extend(s("w"));
+    pkl.extend_from_slice(b"ctorch._utils\n_rebuild_tensor_v2\n((");
+    pkl.extend(s("storage"));
+    pkl.extend_from_slice(b"ctorch\nFloatStorage\n");
+    pkl.extend(s("0"));
+    pkl.extend(s("cpu"));
+    pkl.extend_from_slice(b"K\x01tQK\x00J");
+    pkl.extend_from_slice(&numel.to_le_bytes());
+    pkl.extend_from_slice(b"\x85K\x00\x85\x89ccollections\nOrderedDict\n)RtRu.");
+    let zip = |members: &[(&str, &[u8])]| {
+        let mut z = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored);
+        for (name, data) in members {
+            z.start_file(*name, opts).unwrap();
+            z.write_all(data).unwrap();
+        }
+        z.finish().unwrap().into_inner()
+    };
+    let pth = zip(&[
+        ("archive/data.pkl", &pkl),
+        ("archive/data/0", &[0, 0, 128, 63]),
+        ("archive/version", b"3\n"),
+        ("archive/byteorder", b"little"),
+    ]);
+    // policy_class: the pickle `cstable_baselines3.common.policies\nActorCriticPolicy\n.`
+    let data = br#"{"policy_class": {":serialized:": "Y3N0YWJsZV9iYXNlbGluZXMzLmNvbW1vbi5wb2xpY2llcwpBY3RvckNyaXRpY1BvbGljeQou"}}"#;
+    zip(&[("data", data), ("policy.pth", &pth)])
+}
+
+#[test]
+fn a_tensor_view_larger_than_its_file_is_refused_before_it_is_read() {
+    // 2^29 values (2 GiB) from a 4-byte storage
+    let p = tmp("zero_stride.zip");
+    std::fs::write(&p, zero_stride_sb3_zip(1 << 29)).unwrap();
+    let start = Instant::now();
+    one_line(read_sb3_zip(&p).unwrap_err(), "declare more data than");
+    assert!(start.elapsed() < Duration::from_secs(1));
+    // the same file with a 3-value view loads (and is then not the MLP)
+    std::fs::write(&p, zero_stride_sb3_zip(3)).unwrap();
+    let (sd, meta) = read_sb3_zip(&p).unwrap();
+    assert_eq!(sd["w"].values, vec![1.0; 3]);
+    assert!(meta.policy_class.ends_with("ActorCriticPolicy"));
+}
+
+#[test]
+fn non_finite_weights_are_an_error() {
+    let device = DeviceKind::Flex.device();
+    // an SB3 state dict
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(2);
+    let mut sd = initial_state_dict(&PpoConfig::default(), &mut rng);
+    sd.get_mut("action_net.bias").unwrap().values[2] = f32::NAN;
+    one_line(
+        ActorCritic::from_sb3_state_dict(&sd, &device).unwrap_err(),
+        "'action_net.bias' holds NaN at index 2",
+    );
+    // a throng checkpoint's model.bpk
+    let dir = saved_checkpoint("nan_weight", |_| ());
+    let mut ck = Checkpoint::load(&dir, &device).unwrap();
+    ck.net.log_std = burn::module::Param::from_tensor(burn::tensor::Tensor::from_data(
+        burn::tensor::TensorData::new(vec![0.0f32, f32::INFINITY, 0.0, 0.0, 0.0], [5]),
+        &device,
+    ));
+    ck.save(&dir).unwrap();
+    one_line(
+        Checkpoint::load(&dir, &device).unwrap_err(),
+        "log_std holds inf",
+    );
+}
+
+#[test]
+fn an_oversized_pickle_is_refused_before_it_is_read() {
+    let p = tmp("huge.pkl");
+    let f = std::fs::File::create(&p).unwrap();
+    f.set_len(17 << 20).unwrap(); // sparse
+    one_line(read_vecnormalize(&p).unwrap_err(), "16 MiB limit");
+}
+
+#[test]
+fn a_list_of_unexpected_tensors_stays_one_short_line() {
+    let device = DeviceKind::Flex.device();
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
+    let mut sd = initial_state_dict(&PpoConfig::default(), &mut rng);
+    for i in 0..1000 {
+        sd.insert(
+            format!("extra.{i}.{}", "x".repeat(300)),
+            throng::rl::state_dict::NamedTensor {
+                shape: vec![1],
+                values: vec![0.0],
+            },
+        );
+    }
+    one_line(
+        ActorCritic::from_sb3_state_dict(&sd, &device).unwrap_err(),
+        "and 997 more",
+    );
+}

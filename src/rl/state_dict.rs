@@ -83,11 +83,14 @@ pub enum StateDictError {
 fn few(names: &[String]) -> String {
     let shown: Vec<String> = names
         .iter()
-        .take(5)
-        .map(|n| format!("'{}'", super::error::one_line(n)))
+        .take(3)
+        .map(|n| match n.char_indices().nth(40) {
+            Some((i, _)) => format!("'{}…'", &n[..i]),
+            None => format!("'{n}'"),
+        })
         .collect();
     match names.len() {
-        n if n > 5 => format!("{} and {} more", shown.join(", "), n - 5),
+        n if n > 3 => format!("{} and {} more", shown.join(", "), n - 3),
         _ => shown.join(", "),
     }
 }
