@@ -101,9 +101,8 @@ pub fn matmul(c: &mut [f32], ldc: usize, a: Mat<'_>, b: Mat<'_>, accumulate: boo
 pub fn tanh(x: f32) -> f32 {
     let a = x.abs();
     let z = x * x;
-    let p = (((-5.704_988_7e-3 * z + 2.063_908_9e-2) * z - 5.373_971_6e-2) * z + 1.333_144_2e-1)
-        * z
-        - 3.333_328_2e-1;
+    let p = (((-5.704_988_7e-3 * z + 2.063_909e-2) * z - 5.373_971_6e-2) * z + 1.333_144_2e-1) * z
+        - 3.333_328e-1;
     let small = (x + x * z * p).copysign(x); // keeps tanh(−0) = −0
     // y = 2|x| ≤ 20: e^y stays far from overflow, and 1 − 2/(e^y + 1) rounds to 1 from
     // |x| ≈ 9 on, so the clamp at 10 saturates exactly.
@@ -115,7 +114,7 @@ pub fn tanh(x: f32) -> f32 {
     let q = ((((1.987_569_1e-4 * r + 1.398_199_9e-3) * r + 8.333_452e-3) * r + 4.166_579_6e-2) * r
         + 1.666_666_5e-1)
         * r
-        + 5.000_000_1e-1;
+        + 0.5; // Cephes: 5.0000001201e-1, which is 0.5 in f32
     // 2ⁿ from the integer n (0 ≤ n ≤ 29) in t's low mantissa bits: integer ops only, which
     // vectorise (a float-to-int cast does not: Rust's saturating cast is scalar code).
     let two_n = f32::from_bits((t.to_bits().wrapping_sub(MAGIC.to_bits()) + 127) << 23);
