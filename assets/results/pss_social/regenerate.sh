@@ -22,4 +22,11 @@ for s in 9 10 42 123 456; do
   done
   cp "$runs/seed_$s/metrics.csv" "$here/training_seed$s.csv"
 done
+# the shipped policy (seed 42's checkpoint by the rule) and seed 42's best/ on the full sweep
+throng eval --policy assets/policies/pss_social --densities 11,13,15,17,19,21,23 \
+  --out results/pss_social_shipped > /dev/null
+cp results/pss_social_shipped/per_seed.csv "$here/shipped_sweep.csv"
+throng eval --policy "$runs/seed_42/best" --name seed42_best --densities 11,13,15,17,19,21,23 \
+  --out results/pss_social_seed42_best > /dev/null
+cp results/pss_social_seed42_best/per_seed.csv "$here/seed42_best_sweep.csv"
 python3 "$here/summarise.py" "$here"
