@@ -85,7 +85,7 @@ fn a_few_updates_teach_the_robot_to_reach_its_goal() {
         ..trained.meta.clone()
     };
     let before = success_rate(Checkpoint {
-        net: untrained,
+        net: untrained.into(),
         normalizer: trained.normalizer.clone(),
         meta,
     });

@@ -8,9 +8,10 @@
 //! half a checkpoint.
 
 use super::error::CheckpointError;
-use super::policy::{ACTION_DIM, ARCH, ActorCritic};
+use super::network::{Architecture, Network};
+use super::policy::ACTION_DIM;
 use crate::obs::{OBS_DIM, ObsNormalizer};
-use burn::store::{BurnpackStore, ModuleSnapshot};
+use burn::store::BurnpackStore;
 use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -26,7 +27,7 @@ pub const OBS_LAYOUT: &str = "pss_social_115";
 pub struct CheckpointMeta {
     /// Format version ([`FORMAT_VERSION`]).
     pub format_version: u32,
-    /// Network architecture ([`ARCH`]).
+    /// Network architecture ([`Architecture::name`]).
     pub architecture: String,
     /// Observation layout ([`OBS_LAYOUT`], SPEC §8).
     pub obs_layout: String,
@@ -48,7 +49,7 @@ pub struct CheckpointMeta {
 #[derive(Debug)]
 pub struct Checkpoint {
     /// The actor-critic.
-    pub net: ActorCritic,
+    pub net: Network,
     /// Frozen observation statistics.
     pub normalizer: ObsNormalizer,
     /// Metadata.
@@ -138,12 +139,18 @@ impl Checkpoint {
                 meta.format_version
             )));
         }
-        if meta.architecture != ARCH || meta.obs_dim != OBS_DIM || meta.action_dim != ACTION_DIM {
-            return Err(not(format!(
-                "architecture {} {}→{} is not supported (only {ARCH})",
-                meta.architecture, meta.obs_dim, meta.action_dim
-            )));
-        }
+        let arch = Architecture::from_name(&meta.architecture)
+            .filter(|_| meta.obs_dim == OBS_DIM && meta.action_dim == ACTION_DIM)
+            .ok_or_else(|| {
+                let known: Vec<&str> = Architecture::ALL.iter().map(|a| a.name()).collect();
+                not(format!(
+                    "architecture {} {}→{} is not supported (this build reads {} with {OBS_DIM}→{ACTION_DIM})",
+                    meta.architecture,
+                    meta.obs_dim,
+                    meta.action_dim,
+                    known.join(", ")
+                ))
+            })?;
         let norm_path = dir.join("normalizer.toml");
         let text =
             std::fs::read_to_string(&norm_path).map_err(|_| not("no normalizer.toml".into()))?;
@@ -158,7 +165,7 @@ impl Checkpoint {
         if !model.exists() {
             return Err(not("no model.bpk".into()));
         }
-        let mut net = ActorCritic::new(device);
+        let mut net = Network::new(arch, device);
         let mut store = BurnpackStore::from_file(&model);
         net.load_from(&mut store)
             .map_err(|e| CheckpointError::Store {

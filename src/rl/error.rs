@@ -72,6 +72,14 @@ pub enum CheckpointError {
         /// What is wrong.
         reason: String,
     },
+    /// The SB3 zip holds a network throng does not have.
+    #[error("{}: {reason}", .path.display())]
+    UnsupportedNetwork {
+        /// The archive.
+        path: PathBuf,
+        /// Which class, and what is supported.
+        reason: String,
+    },
     /// The tensors do not fit the supported architecture.
     #[error(transparent)]
     StateDict(#[from] StateDictError),

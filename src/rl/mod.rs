@@ -5,23 +5,29 @@ pub mod adam;
 pub mod burn_grad;
 pub mod checkpoint;
 pub mod data_parallel;
+pub mod ds_rnn;
 pub mod error;
 pub mod fused_mlp;
 pub mod gaussian;
 pub mod init;
 pub mod kernels;
+pub mod network;
+pub mod obs_split;
 pub mod pickle;
 pub mod policy;
 pub mod ppo;
 pub mod ppo_config;
 pub mod rollout;
 pub mod run_config;
+pub mod sarl;
 pub mod sb3_import;
+pub mod sb3_layers;
 pub mod state_dict;
 pub mod train;
 
 pub use checkpoint::{Checkpoint, CheckpointMeta};
 pub use error::CheckpointError;
+pub use network::{Architecture, Network};
 pub use policy::ActorCritic;
 
 use burn::tensor::Device;
@@ -63,11 +69,13 @@ impl std::str::FromStr for DeviceKind {
     }
 }
 
-/// Imports an SB3 model zip and its VecNormalize pickle as a [`Checkpoint`] (SPEC §13).
-/// The agent name comes from `meta.json` beside the zip (`exp_name`), else `name`.
+/// Imports an SB3 model zip and its VecNormalize pickle as a [`Checkpoint`] (SPEC §13). The
+/// network (MLP, SARL, DS-RNN) follows the zip's policy and extractor classes; the agent name
+/// comes from `name`, else `meta.json` beside the zip (`exp_name`), else the file name.
 ///
 /// # Errors
-/// Unreadable files or an unsupported architecture (the message names the tensor and shape).
+/// Unreadable files, an unknown policy or extractor class (named), or tensors that do not fit
+/// the network (the message names the tensor and shape).
 pub fn import_sb3(
     model_zip: &Path,
     vecnorm: &Path,
@@ -76,7 +84,15 @@ pub fn import_sb3(
 ) -> Result<Checkpoint, CheckpointError> {
     let (sd, meta) = sb3_import::read_sb3_zip(model_zip)?;
     let normalizer = sb3_import::read_vecnormalize(vecnorm)?;
-    let net = ActorCritic::from_sb3_state_dict(&sd, device)?;
+    let arch = Architecture::from_sb3_classes(
+        &meta.policy_class,
+        meta.features_extractor_class.as_deref(),
+    )
+    .map_err(|reason| CheckpointError::UnsupportedNetwork {
+        path: model_zip.to_path_buf(),
+        reason,
+    })?;
+    let net = Network::from_sb3_state_dict(arch, &sd, device)?;
     let exp_name = model_zip
         .parent()
         .map(|d| d.join("meta.json"))
@@ -94,7 +110,7 @@ pub fn import_sb3(
         normalizer,
         meta: CheckpointMeta {
             format_version: checkpoint::FORMAT_VERSION,
-            architecture: policy::ARCH.to_string(),
+            architecture: arch.name().to_string(),
             obs_layout: checkpoint::OBS_LAYOUT.to_string(),
             obs_dim: crate::obs::OBS_DIM,
             action_dim: policy::ACTION_DIM,

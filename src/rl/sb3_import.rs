@@ -23,6 +23,9 @@ pub struct Sb3Meta {
     pub num_timesteps: Option<u64>,
     /// SB3 version string.
     pub sb3_version: String,
+    /// `module.Class` of `policy_kwargs.features_extractor_class` (SARL, DS-RNN), `None` for
+    /// SB3's default.
+    pub features_extractor_class: Option<String>,
 }
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> CheckpointError + '_ {
@@ -88,11 +91,24 @@ fn parse_data_json(
         other => return Err(bad(format!("policy_class is {other:?}, not a class"))),
     };
     Ok(Sb3Meta {
+        features_extractor_class: features_extractor_class(&json),
         policy_class,
         seed: json["seed"].as_u64(),
         num_timesteps: json["num_timesteps"].as_u64(),
         sb3_version,
     })
+}
+
+/// The extractor class SB3 wrote beside the pickled `policy_kwargs` as its repr,
+/// `"<class 'module.Name'>"`, as `module.Name`. The repr is enough to pick the network and
+/// avoids unpickling the class (SARL's embeds its code).
+fn features_extractor_class(json: &serde_json::Value) -> Option<String> {
+    let repr = json["policy_kwargs"]["features_extractor_class"].as_str()?;
+    let name = repr
+        .strip_prefix("<class '")
+        .and_then(|r| r.strip_suffix("'>"))
+        .unwrap_or(repr);
+    Some(name.to_string())
 }
 
 /// Standard base64 (RFC 4648, with padding), as SB3 writes `:serialized:` fields.

@@ -53,6 +53,17 @@ pub enum StateDictError {
         /// Architecture.
         arch: &'static str,
     },
+    /// A shared extractor's alias (`pi_features_extractor.*`, `vf_features_extractor.*`)
+    /// differs from its canonical `features_extractor.*` tensor.
+    #[error(
+        "tensor '{name}' differs from '{canonical}'; the checkpoint's extractor is not shared, which this architecture requires"
+    )]
+    AliasMismatch {
+        /// The alias.
+        name: String,
+        /// The canonical tensor.
+        canonical: String,
+    },
 }
 
 /// Takes `name` with shape `expected` out of `sd`.

@@ -298,6 +298,11 @@ pub fn train(
         state = toml::from_str(&text)
             .map_err(|e| TrainError::Config(format!("periodic/trainer.toml: {}", e.message())))?;
         ck.net
+            .into_mlp()
+            .ok_or_else(|| CheckpointError::NotACheckpoint {
+                path: periodic.clone(),
+                reason: "training resumes only MLP checkpoints".into(),
+            })?
     } else {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(opts.seed, 1));
         ActorCritic::from_sb3_state_dict(&initial_state_dict(p, &mut rng), &device)
@@ -562,7 +567,7 @@ impl Trainer<'_> {
 
     fn checkpoint(&self, model: &ActorCritic, source: &str) -> Checkpoint {
         Checkpoint {
-            net: model.clone(),
+            net: model.clone().into(),
             normalizer: self.normalizer.clone(),
             meta: CheckpointMeta {
                 format_version: FORMAT_VERSION,

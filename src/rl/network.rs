@@ -1,0 +1,196 @@
+//! The networks a checkpoint can hold, behind one interface: the MLP (SPEC §10.1), SARL
+//! (§11.3) and DS-RNN (§11.4). All read the same normalised 115-d observation and give an
+//! action mean μ `[B,5]` and a value V `[B,1]`; the architecture name in `checkpoint.toml`
+//! says which one a folder holds.
+
+use super::ds_rnn::{self, DsRnn};
+use super::policy::{self, ACTION_DIM, ActorCritic};
+use super::sarl::{self, Sarl};
+use super::state_dict::{StateDict, StateDictError};
+use crate::obs::OBS_DIM;
+use burn::store::{ApplyResult, ModuleSnapshot, ModuleStore};
+use burn::tensor::{Device, Tensor, TensorData};
+
+/// Which network.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Architecture {
+    /// SB3 `MlpPolicy`: separate 64×64 tanh trunks.
+    Mlp,
+    /// SARL: gated pairwise attention, shared extractor.
+    Sarl,
+    /// DS-RNN: 4-head ego-to-slot attention, shared extractor.
+    DsRnn,
+}
+
+/// SB3's policy class for all three (the extractor tells them apart).
+pub const SB3_ACTOR_CRITIC: &str = "stable_baselines3.common.policies.ActorCriticPolicy";
+
+impl Architecture {
+    /// Every architecture.
+    pub const ALL: [Self; 3] = [Self::Mlp, Self::Sarl, Self::DsRnn];
+
+    /// The name written to `checkpoint.toml` (the MLP's is the one existing checkpoints carry).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Mlp => policy::ARCH,
+            Self::Sarl => sarl::ARCH,
+            Self::DsRnn => ds_rnn::ARCH,
+        }
+    }
+
+    /// The architecture a `checkpoint.toml` names.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|a| a.name() == name)
+    }
+
+    /// The architecture of an SB3 zip, from its `data`: the pickled policy class and
+    /// `policy_kwargs.features_extractor_class` (the class's `module.Name`; `None` for SB3's
+    /// default Flatten). The authors pickled SARL's extractor from `__main__`, so only the
+    /// class name decides.
+    ///
+    /// # Errors
+    /// A policy or extractor class throng has no network for (the message names it).
+    pub fn from_sb3_classes(
+        policy_class: &str,
+        features_extractor: Option<&str>,
+    ) -> Result<Self, String> {
+        if policy_class != SB3_ACTOR_CRITIC {
+            return Err(format!(
+                "policy class '{policy_class}' is not supported (only {SB3_ACTOR_CRITIC} with the MLP, SARL or DS-RNN extractor)"
+            ));
+        }
+        let Some(extractor) = features_extractor else {
+            return Ok(Self::Mlp);
+        };
+        match extractor.rsplit('.').next().unwrap_or(extractor) {
+            "FlattenExtractor" => Ok(Self::Mlp),
+            "SARLFeatureExtractor" => Ok(Self::Sarl),
+            "DSRNNFeaturesExtractor" => Ok(Self::DsRnn),
+            _ => Err(format!(
+                "features extractor class '{extractor}' is not supported (only SARLFeatureExtractor, DSRNNFeaturesExtractor or SB3's default)"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for Architecture {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One of the actor-critic networks.
+#[derive(Clone, Debug)]
+pub enum Network {
+    /// SPEC §10.1.
+    Mlp(ActorCritic),
+    /// SPEC §11.3.
+    Sarl(Sarl),
+    /// SPEC §11.4.
+    DsRnn(DsRnn),
+}
+
+impl Network {
+    /// A randomly initialised network of `arch` (burn's default init), e.g. to load into.
+    pub fn new(arch: Architecture, device: &Device) -> Self {
+        match arch {
+            Architecture::Mlp => Self::Mlp(ActorCritic::new(device)),
+            Architecture::Sarl => Self::Sarl(Sarl::new(device)),
+            Architecture::DsRnn => Self::DsRnn(DsRnn::new(device)),
+        }
+    }
+
+    /// Which network this is.
+    pub fn architecture(&self) -> Architecture {
+        match self {
+            Self::Mlp(_) => Architecture::Mlp,
+            Self::Sarl(_) => Architecture::Sarl,
+            Self::DsRnn(_) => Architecture::DsRnn,
+        }
+    }
+
+    /// Action mean μ `[B, 5]` and value V `[B, 1]` of normalised observations `[B, 115]`.
+    pub fn forward(&self, obs_n: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        match self {
+            Self::Mlp(n) => n.forward(obs_n),
+            Self::Sarl(n) => n.forward(obs_n),
+            Self::DsRnn(n) => n.forward(obs_n),
+        }
+    }
+
+    /// Deterministic actions `clip(μ, −1, 1)` for a batch of normalised observations
+    /// (row-major `[B, 115]`), as SB3's `predict(deterministic=True)` sends them.
+    pub fn deterministic_actions(&self, obs_n: &[f32], device: &Device) -> Vec<[f32; ACTION_DIM]> {
+        let b = obs_n.len() / OBS_DIM;
+        let x = Tensor::<2>::from_data(TensorData::new(obs_n.to_vec(), [b, OBS_DIM]), device);
+        let (mu, _) = self.forward(x);
+        let flat: Vec<f32> = mu.into_data().try_to_vec::<f32>().unwrap_or_default();
+        flat.chunks_exact(ACTION_DIM)
+            .map(|c| std::array::from_fn(|k| c[k].clamp(-1.0, 1.0)))
+            .collect()
+    }
+
+    /// The network's SB3 state dict (the authors' names and PyTorch layout).
+    pub fn to_sb3_state_dict(&self) -> StateDict {
+        match self {
+            Self::Mlp(n) => n.to_sb3_state_dict(),
+            Self::Sarl(n) => n.to_sb3_state_dict(),
+            Self::DsRnn(n) => n.to_sb3_state_dict(),
+        }
+    }
+
+    /// Builds an `arch` network from an SB3 state dict.
+    ///
+    /// # Errors
+    /// The tensors do not fit `arch` (the message names the tensor).
+    pub fn from_sb3_state_dict(
+        arch: Architecture,
+        sd: &StateDict,
+        device: &Device,
+    ) -> Result<Self, StateDictError> {
+        Ok(match arch {
+            Architecture::Mlp => Self::Mlp(ActorCritic::from_sb3_state_dict(sd, device)?),
+            Architecture::Sarl => Self::Sarl(Sarl::from_sb3_state_dict(sd, device)?),
+            Architecture::DsRnn => Self::DsRnn(DsRnn::from_sb3_state_dict(sd, device)?),
+        })
+    }
+
+    /// The MLP, if this is one (training is MLP-only for now).
+    pub fn into_mlp(self) -> Option<ActorCritic> {
+        match self {
+            Self::Mlp(n) => Some(n),
+            _ => None,
+        }
+    }
+
+    /// Writes the module's tensors into a burn store (the variant's own paths, so an MLP
+    /// folder is the same as before the enum existed).
+    ///
+    /// # Errors
+    /// The store fails.
+    pub fn save_into<P: ModuleStore>(&self, store: &mut P) -> Result<(), P::Error> {
+        match self {
+            Self::Mlp(n) => n.save_into(store),
+            Self::Sarl(n) => n.save_into(store),
+            Self::DsRnn(n) => n.save_into(store),
+        }
+    }
+
+    /// Loads the module's tensors from a burn store.
+    ///
+    /// # Errors
+    /// The store fails or does not fit.
+    pub fn load_from<P: ModuleStore>(&mut self, store: &mut P) -> Result<ApplyResult, P::Error> {
+        match self {
+            Self::Mlp(n) => n.load_from(store),
+            Self::Sarl(n) => n.load_from(store),
+            Self::DsRnn(n) => n.load_from(store),
+        }
+    }
+}
+
+impl From<ActorCritic> for Network {
+    fn from(n: ActorCritic) -> Self {
+        Self::Mlp(n)
+    }
+}

@@ -1,0 +1,323 @@
+//! SARL (SPEC §11.3; the authors' `train_baselines.SARLFeatureExtractor` under SB3 PPO with
+//! `net_arch = dict(pi=[64], vf=[64])`) as a burn module, quirks included.
+//!
+//! ```text
+//! gate_k  = σ(gate_net.2(relu(gate_net.0(S_k)))) · hard_mask_k          hard_mask = 1 for k<16
+//! Z_k     = pairwise_encoder.2(relu(pairwise_encoder.0([e, S_k])))
+//! m       = Σ_k gate_k Z_k / max(1, Σ_k gate_k)
+//! score_k = m · (W_a Z_k) + (1 − gate_k)·(−1e9);   α = softmax(score);   crowd = Σ_k α_k Z_k
+//! feat    = relu(fusion.2(relu(fusion.0([relu(ego_encoder.0(e)), crowd, relu(scalar_encoder.0(c))]))))
+//! pi: policy_net.0 (64→64) → tanh → action_net;   vf: value_net.0 (64→64) → tanh → value_net
+//! ```
+//! All 24 slots go through each layer as one `[B·24, d]` matmul.
+
+use super::obs_split::{ObsParts, per_slot, split_obs};
+use super::policy::ACTION_DIM;
+use super::sb3_layers::{
+    EXTRACTOR, drop_extractor_aliases, expect_consumed, put_extractor_aliases, put_linear,
+    put_param, take_linear, take_param,
+};
+use super::state_dict::{StateDict, StateDictError};
+use crate::obs::layout::{EGO_DIM, MAX_SLOTS, SCALAR_DIM, SLOT_DIM};
+use burn::module::{Module, Param};
+use burn::nn::{Linear, LinearConfig};
+use burn::tensor::activation::{relu, softmax};
+use burn::tensor::{Device, Tensor, TensorData};
+
+/// Name of this architecture in checkpoint metadata.
+pub const ARCH: &str = "sb3_sarl_115_64";
+/// Embedding width of the pairwise encoder and attention.
+pub const EMBED: usize = 64;
+/// Width of the gate's hidden layer.
+pub const GATE_HIDDEN: usize = 16;
+/// Width of the crowd-scalar encoder.
+pub const SCALAR_EMBED: usize = 32;
+/// Width of the fusion's hidden layer.
+pub const FUSION_HIDDEN: usize = 128;
+/// Extractor output (`features_dim`) and head width.
+pub const FEATURES: usize = 64;
+/// Slots the hard mask lets through (K_cap: slots 16–23 are always padding, SPEC §8).
+pub const UNMASKED_SLOTS: usize = 16;
+/// The score penalty per unit of missing gate.
+pub const GATE_PENALTY: f32 = -1e9;
+
+/// The SARL actor-critic: shared extractor, one-layer pi and vf heads, free log-std.
+#[derive(Module, Debug)]
+pub struct Sarl {
+    /// `features_extractor.hard_mask` `[1, 24]` (a buffer: 1 for slots < 16, else 0).
+    pub hard_mask: Param<Tensor<2>>,
+    /// `features_extractor.gate_net.0` (4→16).
+    pub gate1: Linear,
+    /// `features_extractor.gate_net.2` (16→1).
+    pub gate2: Linear,
+    /// `features_extractor.pairwise_encoder.0` (11→64).
+    pub pair1: Linear,
+    /// `features_extractor.pairwise_encoder.2` (64→64).
+    pub pair2: Linear,
+    /// `features_extractor.W_a` (64→64, no bias).
+    pub w_a: Linear,
+    /// `features_extractor.ego_encoder.0` (7→64).
+    pub ego: Linear,
+    /// `features_extractor.scalar_encoder.0` (12→32).
+    pub scalar: Linear,
+    /// `features_extractor.fusion.0` (160→128).
+    pub fusion1: Linear,
+    /// `features_extractor.fusion.2` (128→64).
+    pub fusion2: Linear,
+    /// `mlp_extractor.policy_net.0` (64→64).
+    pub pi1: Linear,
+    /// `action_net` (64→5).
+    pub action: Linear,
+    /// `mlp_extractor.value_net.0` (64→64).
+    pub vf1: Linear,
+    /// `value_net` (64→1).
+    pub value: Linear,
+    /// `log_std` `[5]`.
+    pub log_std: Param<Tensor<1>>,
+}
+
+/// The mean of the slot embeddings weighted by their gates, `m = Σ_k g_k Z_k / max(1, Σ_k g_k)`
+/// (the floor of 1 keeps a crowd of closed gates from being blown up). `gate [B,24]`,
+/// `z [B,24,d]` → `[B,d]`.
+pub fn gated_mean(gate: Tensor<2>, z: Tensor<3>) -> Tensor<2> {
+    let [b, _, d] = z.dims();
+    let total = gate.clone().sum_dim(1).clamp_min(1.0); // [B,1]
+    let sum = gate.unsqueeze_dim::<3>(1).matmul(z).reshape([b, d]);
+    sum / total
+}
+
+/// Attention scores `score_k = m · (W_a Z_k) + (1 − g_k)·(−1e9)`: the penalty makes the softmax an
+/// almost hard argmax over the gates (SPEC §11.3 quirk). `m [B,d]`, `wz [B,24,d]`,
+/// `gate [B,24]` → `[B,24]`.
+pub fn attention_scores(m: Tensor<2>, wz: Tensor<3>, gate: Tensor<2>) -> Tensor<2> {
+    let [b, k, _] = wz.dims();
+    let dot = wz.matmul(m.unsqueeze_dim::<3>(2)).reshape([b, k]);
+    dot + gate.neg().add_scalar(1.0).mul_scalar(GATE_PENALTY)
+}
+
+/// `Σ_k w_k X_k`: `w [B,24]`, `x [B,24,d]` → `[B,d]`.
+pub fn weighted_sum(w: Tensor<2>, x: Tensor<3>) -> Tensor<2> {
+    let [b, _, d] = x.dims();
+    w.unsqueeze_dim::<3>(1).matmul(x).reshape([b, d])
+}
+
+/// The logistic function as torch computes it, `1 / (1 + exp(−x))`. A gate near 1 is worth
+/// 1e9 logits per unit, so one ulp matters: burn's backends differ here (NdArray goes through
+/// `exp(−log(1 + exp(−x)))`), hence the explicit form.
+pub fn logistic<const D: usize>(x: Tensor<D>) -> Tensor<D> {
+    x.neg().exp().add_scalar(1.0).recip()
+}
+
+/// Applies `lin` to every slot at once: `[B, 24, i]` → `[B, 24, o]`.
+pub fn per_slot_linear(lin: &Linear, x: Tensor<3>) -> Tensor<3> {
+    let [b, k, i] = x.dims();
+    let y = lin.forward(x.reshape([b * k, i]));
+    let o = y.dims()[1];
+    y.reshape([b, k, o])
+}
+
+impl Sarl {
+    /// A randomly initialised network (burn's default init) with the SPEC's hard mask.
+    pub fn new(device: &Device) -> Self {
+        let lin = |i, o| LinearConfig::new(i, o).init(device);
+        let mask: Vec<f32> = (0..MAX_SLOTS)
+            .map(|k| if k < UNMASKED_SLOTS { 1.0 } else { 0.0 })
+            .collect();
+        let mask = Tensor::<2>::from_data(TensorData::new(mask, [1, MAX_SLOTS]), device);
+        Self {
+            hard_mask: Param::from_tensor(mask).set_require_grad(false),
+            gate1: lin(SLOT_DIM, GATE_HIDDEN),
+            gate2: lin(GATE_HIDDEN, 1),
+            pair1: lin(EGO_DIM + SLOT_DIM, EMBED),
+            pair2: lin(EMBED, EMBED),
+            w_a: LinearConfig::new(EMBED, EMBED)
+                .with_bias(false)
+                .init(device),
+            ego: lin(EGO_DIM, EMBED),
+            scalar: lin(SCALAR_DIM, SCALAR_EMBED),
+            fusion1: lin(EMBED + EMBED + SCALAR_EMBED, FUSION_HIDDEN),
+            fusion2: lin(FUSION_HIDDEN, FEATURES),
+            pi1: lin(FEATURES, FEATURES),
+            action: lin(FEATURES, ACTION_DIM),
+            vf1: lin(FEATURES, FEATURES),
+            value: lin(FEATURES, 1),
+            log_std: Param::from_tensor(Tensor::zeros([ACTION_DIM], device)),
+        }
+    }
+
+    /// Per-slot gates `g_k = σ(gate_net(S_k)) · hard_mask_k`: `[B,24,4]` → `[B,24]`.
+    pub fn gates(&self, slots: Tensor<3>) -> Tensor<2> {
+        let [b, k, _] = slots.dims();
+        let h = relu(per_slot_linear(&self.gate1, slots));
+        let g = logistic(per_slot_linear(&self.gate2, h).reshape([b, k]));
+        g * self.hard_mask.val()
+    }
+
+    /// The shared extractor's 64-d features of normalised observations `[B, 115]`.
+    pub fn features(&self, obs_n: Tensor<2>) -> Tensor<2> {
+        let ObsParts {
+            ego,
+            slots,
+            scalars,
+        } = split_obs(obs_n);
+        let gate = self.gates(slots.clone());
+        let pair_in = Tensor::cat(vec![per_slot(ego.clone()), slots], 2); // [B,24,11]
+        let z = per_slot_linear(&self.pair2, relu(per_slot_linear(&self.pair1, pair_in)));
+        let m = gated_mean(gate.clone(), z.clone());
+        let score = attention_scores(m, per_slot_linear(&self.w_a, z.clone()), gate);
+        let crowd = weighted_sum(softmax(score, 1), z);
+        let fused = Tensor::cat(
+            vec![
+                relu(self.ego.forward(ego)),
+                crowd,
+                relu(self.scalar.forward(scalars)),
+            ],
+            1,
+        );
+        relu(self.fusion2.forward(relu(self.fusion1.forward(fused))))
+    }
+
+    /// Action mean μ `[B, 5]` and value V `[B, 1]` of normalised observations `[B, 115]`.
+    pub fn forward(&self, obs_n: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let feat = self.features(obs_n);
+        let pi = self.pi1.forward(feat.clone()).tanh();
+        let vf = self.vf1.forward(feat).tanh();
+        (self.action.forward(pi), self.value.forward(vf))
+    }
+
+    /// The extractor's layers with their names under `features_extractor.`.
+    fn extractor_linears(&self) -> [(&'static str, &Linear); 9] {
+        [
+            ("gate_net.0", &self.gate1),
+            ("gate_net.2", &self.gate2),
+            ("pairwise_encoder.0", &self.pair1),
+            ("pairwise_encoder.2", &self.pair2),
+            ("W_a", &self.w_a),
+            ("ego_encoder.0", &self.ego),
+            ("scalar_encoder.0", &self.scalar),
+            ("fusion.0", &self.fusion1),
+            ("fusion.2", &self.fusion2),
+        ]
+    }
+
+    /// The head layers with their SB3 names.
+    fn head_linears(&self) -> [(&'static str, &Linear); 4] {
+        [
+            ("mlp_extractor.policy_net.0", &self.pi1),
+            ("action_net", &self.action),
+            ("mlp_extractor.value_net.0", &self.vf1),
+            ("value_net", &self.value),
+        ]
+    }
+
+    /// The authors' state dict of this network (PyTorch layout, the extractor under all three
+    /// names), the inverse of [`Sarl::from_sb3_state_dict`].
+    pub fn to_sb3_state_dict(&self) -> StateDict {
+        let mut sd = StateDict::new();
+        put_param(&mut sd, &format!("{EXTRACTOR}hard_mask"), &self.hard_mask);
+        for (name, lin) in self.extractor_linears() {
+            put_linear(&mut sd, &format!("{EXTRACTOR}{name}"), lin);
+        }
+        put_extractor_aliases(&mut sd);
+        for (name, lin) in self.head_linears() {
+            put_linear(&mut sd, name, lin);
+        }
+        put_param(&mut sd, "log_std", &self.log_std);
+        sd
+    }
+
+    /// Builds the network from the authors' SARL state dict (SPEC §13), checking that the
+    /// `pi_`/`vf_features_extractor` aliases equal `features_extractor`.
+    ///
+    /// # Errors
+    /// A tensor is missing, has another shape, an alias differs, or tensors are left over.
+    pub fn from_sb3_state_dict(sd: &StateDict, device: &Device) -> Result<Self, StateDictError> {
+        let mut sd = sd.clone();
+        drop_extractor_aliases(&mut sd, ARCH)?;
+        let sd = &mut sd;
+        let fx = |n: &str| format!("{EXTRACTOR}{n}");
+        let net = Self {
+            hard_mask: take_param(sd, &fx("hard_mask"), [1, MAX_SLOTS], ARCH, device)?
+                .set_require_grad(false),
+            gate1: take_linear(
+                sd,
+                &fx("gate_net.0"),
+                (SLOT_DIM, GATE_HIDDEN),
+                true,
+                ARCH,
+                device,
+            )?,
+            gate2: take_linear(sd, &fx("gate_net.2"), (GATE_HIDDEN, 1), true, ARCH, device)?,
+            pair1: take_linear(
+                sd,
+                &fx("pairwise_encoder.0"),
+                (EGO_DIM + SLOT_DIM, EMBED),
+                true,
+                ARCH,
+                device,
+            )?,
+            pair2: take_linear(
+                sd,
+                &fx("pairwise_encoder.2"),
+                (EMBED, EMBED),
+                true,
+                ARCH,
+                device,
+            )?,
+            w_a: take_linear(sd, &fx("W_a"), (EMBED, EMBED), false, ARCH, device)?,
+            ego: take_linear(
+                sd,
+                &fx("ego_encoder.0"),
+                (EGO_DIM, EMBED),
+                true,
+                ARCH,
+                device,
+            )?,
+            scalar: take_linear(
+                sd,
+                &fx("scalar_encoder.0"),
+                (SCALAR_DIM, SCALAR_EMBED),
+                true,
+                ARCH,
+                device,
+            )?,
+            fusion1: take_linear(
+                sd,
+                &fx("fusion.0"),
+                (EMBED + EMBED + SCALAR_EMBED, FUSION_HIDDEN),
+                true,
+                ARCH,
+                device,
+            )?,
+            fusion2: take_linear(
+                sd,
+                &fx("fusion.2"),
+                (FUSION_HIDDEN, FEATURES),
+                true,
+                ARCH,
+                device,
+            )?,
+            pi1: take_linear(
+                sd,
+                "mlp_extractor.policy_net.0",
+                (FEATURES, FEATURES),
+                true,
+                ARCH,
+                device,
+            )?,
+            action: take_linear(sd, "action_net", (FEATURES, ACTION_DIM), true, ARCH, device)?,
+            vf1: take_linear(
+                sd,
+                "mlp_extractor.value_net.0",
+                (FEATURES, FEATURES),
+                true,
+                ARCH,
+                device,
+            )?,
+            value: take_linear(sd, "value_net", (FEATURES, 1), true, ARCH, device)?,
+            log_std: take_param(sd, "log_std", [ACTION_DIM], ARCH, device)?,
+        };
+        expect_consumed(std::mem::take(sd), ARCH)?;
+        Ok(net)
+    }
+}
