@@ -81,6 +81,10 @@ impl std::fmt::Display for Architecture {
 
 /// One of the actor-critic networks.
 #[derive(Clone, Debug)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "one network per checkpoint or policy; a box would only add an indirection"
+)]
 pub enum Network {
     /// SPEC §10.1.
     Mlp(ActorCritic),
