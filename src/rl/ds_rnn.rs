@@ -263,3 +263,73 @@ impl DsRnn {
         Ok(net)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::DeviceKind;
+    use crate::rl::sb3_layers::host;
+    use burn::tensor::TensorData;
+
+    fn kv(device: &Device) -> Tensor<3> {
+        let v: Vec<f32> = (0..24 * EMBED).map(|i| (i % 7) as f32 - 3.0).collect();
+        Tensor::from_data(TensorData::new(v, [1, 24, EMBED]), device)
+    }
+
+    fn mask(active: &[usize], device: &Device) -> Tensor<2, Bool> {
+        let m: Vec<f32> = (0..24)
+            .map(|k| if active.contains(&k) { 1.0 } else { 0.0 })
+            .collect();
+        Tensor::<2>::from_data(TensorData::new(m, [1, 24]), device).greater_elem(0.5)
+    }
+
+    #[test]
+    fn no_active_slot_gives_zero_context() {
+        let device = DeviceKind::Flex.device();
+        let q = Tensor::<2>::ones([1, EMBED], &device);
+        let ctx = host(slot_attention(
+            q,
+            kv(&device),
+            kv(&device),
+            mask(&[], &device),
+        ));
+        assert!(ctx.iter().all(|x| *x == 0.0), "{ctx:?}");
+    }
+
+    #[test]
+    fn one_active_slot_takes_all_the_weight() {
+        let device = DeviceKind::Flex.device();
+        let q = Tensor::<2>::ones([1, EMBED], &device);
+        let v = kv(&device);
+        let ctx = host(slot_attention(
+            q,
+            kv(&device),
+            v.clone(),
+            mask(&[5], &device),
+        ));
+        let want = host(v.slice([0..1, 5..6, 0..EMBED]));
+        assert_eq!(ctx, want);
+    }
+
+    #[test]
+    fn active_means_normalised_distance_below_4() {
+        let device = DeviceKind::Flex.device();
+        let mut s = vec![0.0f32; 24 * 4];
+        s[4] = 3.0; // slot 1: (3, 2.6) → 3.97
+        s[5] = 2.6;
+        s[8] = 3.0; // slot 2: (3, 2.7) → 4.04
+        s[9] = 2.7;
+        let slots = Tensor::<3>::from_data(TensorData::new(s, [1, 24, 4]), &device);
+        let a: Vec<bool> = active_slots(slots).into_data().try_to_vec::<bool>().unwrap();
+        assert!(a[0] && a[1] && !a[2] && a[3..].iter().all(|x| *x));
+    }
+
+    #[test]
+    fn state_dict_round_trips_with_aliases() {
+        let device = DeviceKind::Flex.device();
+        let sd = DsRnn::new(&device).to_sb3_state_dict();
+        assert_eq!(sd.len(), 3 * 20 + 13, "3 × extractor + heads + log_std");
+        let back = DsRnn::from_sb3_state_dict(&sd, &device).unwrap();
+        assert!(back.to_sb3_state_dict() == sd);
+    }
+}

@@ -321,3 +321,61 @@ impl Sarl {
         Ok(net)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::DeviceKind;
+    use crate::rl::sb3_layers::host;
+
+    fn t2(rows: &[&[f32]], device: &Device) -> Tensor<2> {
+        let (b, d) = (rows.len(), rows[0].len());
+        let flat: Vec<f32> = rows.iter().flat_map(|r| r.iter().copied()).collect();
+        Tensor::from_data(TensorData::new(flat, [b, d]), device)
+    }
+
+    #[test]
+    fn gated_mean_divides_by_at_least_one() {
+        let device = DeviceKind::Flex.device();
+        let z = Tensor::<3>::from_data(
+            TensorData::new(vec![2.0, 4.0, 6.0, 8.0], [1, 2, 2]),
+            &device,
+        );
+        // Σ gate = 0.5 < 1: the sum is not scaled up.
+        let m = host(gated_mean(t2(&[&[0.25, 0.25]], &device), z.clone()));
+        assert_eq!(m, vec![2.0, 3.0]);
+        // Σ gate = 2: the weighted mean.
+        let m = host(gated_mean(t2(&[&[1.0, 1.0]], &device), z));
+        assert_eq!(m, vec![4.0, 6.0]);
+    }
+
+    #[test]
+    fn closed_gates_cost_1e9_logits_per_unit() {
+        let device = DeviceKind::Flex.device();
+        let wz = Tensor::<3>::from_data(TensorData::new(vec![1.0, 1.0], [1, 2, 1]), &device);
+        let m = t2(&[&[3.0]], &device);
+        let s = host(attention_scores(m, wz, t2(&[&[1.0, 0.5]], &device)));
+        assert_eq!(s, vec![3.0, 3.0 - 5e8]);
+    }
+
+    #[test]
+    fn hard_mask_closes_slots_16_to_23() {
+        let device = DeviceKind::Flex.device();
+        let net = Sarl::new(&device);
+        let slots = Tensor::<3>::ones([2, MAX_SLOTS, SLOT_DIM], &device);
+        let g = host(net.gates(slots));
+        for (i, v) in g.iter().enumerate() {
+            let k = i % MAX_SLOTS;
+            assert_eq!(*v == 0.0, k >= UNMASKED_SLOTS, "slot {k}: gate {v}");
+        }
+    }
+
+    #[test]
+    fn state_dict_round_trips_with_aliases() {
+        let device = DeviceKind::Flex.device();
+        let sd = Sarl::new(&device).to_sb3_state_dict();
+        assert_eq!(sd.len(), 3 * 18 + 9, "3 × extractor + heads + log_std");
+        let back = Sarl::from_sb3_state_dict(&sd, &device).unwrap();
+        assert!(back.to_sb3_state_dict() == sd);
+    }
+}
