@@ -247,9 +247,8 @@ fn unknown_policy_and_extractor_classes_are_one_line_naming_them() {
 }
 
 /// Runs the seed-42 sweep (random scenario, N = 11…23, 100 episodes, reference RNG) of one
-/// imported checkpoint and returns how many rows match the authors' exactly.
-fn exact_rows(root: &Path, folder: &str, agent: &str) -> (usize, usize) {
-    let device = DeviceKind::Flex;
+/// imported checkpoint on `device` and returns how many rows match the authors' exactly.
+fn exact_rows(root: &Path, folder: &str, agent: &str, device: DeviceKind) -> (usize, usize) {
     let ckpt = import(&root.join("checkpoints").join(folder), device);
     let specs: Vec<Box<dyn PolicySpec>> = vec![Box::new(CheckpointSpec::new(ckpt, None, device))];
     let cfg = SweepConfig {
@@ -283,7 +282,7 @@ fn exact_rows(root: &Path, folder: &str, agent: &str) -> (usize, usize) {
             exact += 1;
         } else {
             eprintln!(
-                "{agent} N={}: Δ success {:+.4}, safe {:+.4}, collisions {:+.4}, length {:+.4}",
+                "{agent} on {device:?} N={}: Δ success {:+.4}, safe {:+.4}, collisions {:+.4}, length {:+.4}",
                 c.density, d[0], d[1], d[2], d[3]
             );
         }
@@ -303,10 +302,23 @@ fn exact_rows(root: &Path, folder: &str, agent: &str) -> (usize, usize) {
         }
     }
     eprintln!(
-        "{agent} seed 42: {exact}/{} rows match exactly",
+        "{agent} on {device:?} seed 42: {exact}/{} rows match exactly",
         cells.len()
     );
     (exact, cells.len())
+}
+
+/// The rows that match exactly depend on the device's f32 rounding (the trajectories of long
+/// crowded episodes amplify it), so each device has its measured floor.
+fn assert_exact_rows(root: &Path, folder: &str, agent: &str, floors: [(DeviceKind, usize); 2]) {
+    for (device, floor) in floors {
+        let (exact, total) = exact_rows(root, folder, agent, device);
+        assert_eq!(total, 7);
+        assert!(
+            exact >= floor,
+            "{agent} on {device:?}: only {exact}/7 rows match exactly (measured {floor})"
+        );
+    }
 }
 
 #[test]
@@ -314,13 +326,9 @@ fn eval_reproduces_the_authors_sarl_seed_42_rows() {
     let Some(root) = reference("eval_reproduces_the_authors_sarl_seed_42_rows") else {
         return;
     };
-    let (exact, total) = exact_rows(&root, "sarl_seed42", "SARL");
-    // Measured: 5 of 7 (N = 17 and 21 differ by a few collision steps).
-    assert_eq!(total, 7);
-    assert!(
-        exact >= 5,
-        "SARL: only {exact}/7 rows match exactly (was 5)"
-    );
+    // Measured: Flex 5/7 (N = 17, 21 off by 1 and 3 contact steps), NdArray 4/7 (also N = 19).
+    let floors = [(DeviceKind::Flex, 5), (DeviceKind::Ndarray, 4)];
+    assert_exact_rows(&root, "sarl_seed42", "SARL", floors);
 }
 
 #[test]
@@ -328,13 +336,9 @@ fn eval_reproduces_the_authors_ds_rnn_seed_42_rows() {
     let Some(root) = reference("eval_reproduces_the_authors_ds_rnn_seed_42_rows") else {
         return;
     };
-    let (exact, total) = exact_rows(&root, "ds_rnn_seed42", "DS_RNN");
-    // Measured: 5 of 7 (N = 21 by 0.02 steps of length, N = 23 by one episode).
-    assert_eq!(total, 7);
-    assert!(
-        exact >= 5,
-        "DS_RNN: only {exact}/7 rows match exactly (was 5)"
-    );
+    // Measured: 5/7 on both (N = 21 one episode 1–2 steps longer, N = 23 one success fewer).
+    let floors = [(DeviceKind::Flex, 5), (DeviceKind::Ndarray, 5)];
+    assert_exact_rows(&root, "ds_rnn_seed42", "DS_RNN", floors);
 }
 
 #[test]

@@ -320,7 +320,10 @@ mod tests {
         s[8] = 3.0; // slot 2: (3, 2.7) → 4.04
         s[9] = 2.7;
         let slots = Tensor::<3>::from_data(TensorData::new(s, [1, 24, 4]), &device);
-        let a: Vec<bool> = active_slots(slots).into_data().try_to_vec::<bool>().unwrap();
+        let a: Vec<bool> = active_slots(slots)
+            .into_data()
+            .try_to_vec::<bool>()
+            .unwrap();
         assert!(a[0] && a[1] && !a[2] && a[3..].iter().all(|x| *x));
     }
 
