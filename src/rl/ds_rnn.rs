@@ -14,9 +14,8 @@
 //! ```
 //! All 24 slots go through each layer as one `[B·24, d]` matmul.
 
-use super::obs_split::{ObsParts, per_slot, split_obs};
+use super::obs_split::{ObsParts, per_slot, per_slot_linear, split_obs};
 use super::policy::ACTION_DIM;
-use super::sarl::per_slot_linear;
 use super::sb3_layers::{
     EXTRACTOR, drop_extractor_aliases, expect_consumed, put_extractor_aliases, put_linear,
     put_param, take_linear, take_param,

@@ -11,7 +11,7 @@
 //! ```
 //! All 24 slots go through each layer as one `[B·24, d]` matmul.
 
-use super::obs_split::{ObsParts, per_slot, split_obs};
+use super::obs_split::{ObsParts, per_slot, per_slot_linear, split_obs};
 use super::policy::ACTION_DIM;
 use super::sb3_layers::{
     EXTRACTOR, drop_extractor_aliases, expect_consumed, put_extractor_aliases, put_linear,
@@ -106,14 +106,6 @@ pub fn weighted_sum(w: Tensor<2>, x: Tensor<3>) -> Tensor<2> {
 /// `exp(−log(1 + exp(−x)))`), hence the explicit form.
 pub fn logistic<const D: usize>(x: Tensor<D>) -> Tensor<D> {
     x.neg().exp().add_scalar(1.0).recip()
-}
-
-/// Applies `lin` to every slot at once: `[B, 24, i]` → `[B, 24, o]`.
-pub fn per_slot_linear(lin: &Linear, x: Tensor<3>) -> Tensor<3> {
-    let [b, k, i] = x.dims();
-    let y = lin.forward(x.reshape([b * k, i]));
-    let o = y.dims()[1];
-    y.reshape([b, k, o])
 }
 
 impl Sarl {
@@ -236,85 +228,29 @@ impl Sarl {
         drop_extractor_aliases(&mut sd, ARCH)?;
         let sd = &mut sd;
         let fx = |n: &str| format!("{EXTRACTOR}{n}");
+        let hard_mask = take_param(sd, &fx("hard_mask"), [1, MAX_SLOTS], ARCH, device)?;
+        let mut lin = |name: &str, shape: (usize, usize), bias: bool| {
+            take_linear(sd, name, shape, bias, ARCH, device)
+        };
         let net = Self {
-            hard_mask: take_param(sd, &fx("hard_mask"), [1, MAX_SLOTS], ARCH, device)?
-                .set_require_grad(false),
-            gate1: take_linear(
-                sd,
-                &fx("gate_net.0"),
-                (SLOT_DIM, GATE_HIDDEN),
-                true,
-                ARCH,
-                device,
-            )?,
-            gate2: take_linear(sd, &fx("gate_net.2"), (GATE_HIDDEN, 1), true, ARCH, device)?,
-            pair1: take_linear(
-                sd,
-                &fx("pairwise_encoder.0"),
-                (EGO_DIM + SLOT_DIM, EMBED),
-                true,
-                ARCH,
-                device,
-            )?,
-            pair2: take_linear(
-                sd,
-                &fx("pairwise_encoder.2"),
-                (EMBED, EMBED),
-                true,
-                ARCH,
-                device,
-            )?,
-            w_a: take_linear(sd, &fx("W_a"), (EMBED, EMBED), false, ARCH, device)?,
-            ego: take_linear(
-                sd,
-                &fx("ego_encoder.0"),
-                (EGO_DIM, EMBED),
-                true,
-                ARCH,
-                device,
-            )?,
-            scalar: take_linear(
-                sd,
-                &fx("scalar_encoder.0"),
-                (SCALAR_DIM, SCALAR_EMBED),
-                true,
-                ARCH,
-                device,
-            )?,
-            fusion1: take_linear(
-                sd,
+            hard_mask: hard_mask.set_require_grad(false),
+            gate1: lin(&fx("gate_net.0"), (SLOT_DIM, GATE_HIDDEN), true)?,
+            gate2: lin(&fx("gate_net.2"), (GATE_HIDDEN, 1), true)?,
+            pair1: lin(&fx("pairwise_encoder.0"), (EGO_DIM + SLOT_DIM, EMBED), true)?,
+            pair2: lin(&fx("pairwise_encoder.2"), (EMBED, EMBED), true)?,
+            w_a: lin(&fx("W_a"), (EMBED, EMBED), false)?,
+            ego: lin(&fx("ego_encoder.0"), (EGO_DIM, EMBED), true)?,
+            scalar: lin(&fx("scalar_encoder.0"), (SCALAR_DIM, SCALAR_EMBED), true)?,
+            fusion1: lin(
                 &fx("fusion.0"),
                 (EMBED + EMBED + SCALAR_EMBED, FUSION_HIDDEN),
                 true,
-                ARCH,
-                device,
             )?,
-            fusion2: take_linear(
-                sd,
-                &fx("fusion.2"),
-                (FUSION_HIDDEN, FEATURES),
-                true,
-                ARCH,
-                device,
-            )?,
-            pi1: take_linear(
-                sd,
-                "mlp_extractor.policy_net.0",
-                (FEATURES, FEATURES),
-                true,
-                ARCH,
-                device,
-            )?,
-            action: take_linear(sd, "action_net", (FEATURES, ACTION_DIM), true, ARCH, device)?,
-            vf1: take_linear(
-                sd,
-                "mlp_extractor.value_net.0",
-                (FEATURES, FEATURES),
-                true,
-                ARCH,
-                device,
-            )?,
-            value: take_linear(sd, "value_net", (FEATURES, 1), true, ARCH, device)?,
+            fusion2: lin(&fx("fusion.2"), (FUSION_HIDDEN, FEATURES), true)?,
+            pi1: lin("mlp_extractor.policy_net.0", (FEATURES, FEATURES), true)?,
+            action: lin("action_net", (FEATURES, ACTION_DIM), true)?,
+            vf1: lin("mlp_extractor.value_net.0", (FEATURES, FEATURES), true)?,
+            value: lin("value_net", (FEATURES, 1), true)?,
             log_std: take_param(sd, "log_std", [ACTION_DIM], ARCH, device)?,
         };
         expect_consumed(std::mem::take(sd), ARCH)?;
