@@ -387,3 +387,75 @@ fn a_zip_with_an_unknown_extractor_class_is_one_error_line_naming_it() {
         "{err}"
     );
 }
+
+#[test]
+fn checkpoint_folders_load_by_their_architecture_name() {
+    use throng::obs::ObsNormalizer;
+    use throng::rl::CheckpointMeta;
+    let device = DeviceKind::Flex.device();
+    let base = std::env::temp_dir().join(format!("throng-arch-{}", std::process::id()));
+    let obs: Vec<[f32; 115]> = vec![std::array::from_fn(|k| (k % 5) as f32 * 0.3 - 0.6)];
+    for arch in Architecture::ALL {
+        let ckpt = Checkpoint {
+            net: Network::new(arch, &device),
+            normalizer: ObsNormalizer::default(),
+            meta: CheckpointMeta {
+                format_version: throng::rl::checkpoint::FORMAT_VERSION,
+                architecture: arch.name().into(),
+                obs_layout: throng::rl::checkpoint::OBS_LAYOUT.into(),
+                obs_dim: 115,
+                action_dim: 5,
+                agent_name: format!("{arch}"),
+                seed: None,
+                num_timesteps: None,
+                source: "test".into(),
+            },
+        };
+        let dir = base.join(arch.name());
+        ckpt.save(&dir).unwrap();
+        let back = Checkpoint::load(&dir, &device).unwrap();
+        assert_eq!(back.net.architecture(), arch);
+        assert_eq!(back.act_batch(&obs, &device), ckpt.act_batch(&obs, &device));
+    }
+    // Another network's tensors under this name do not load.
+    let sarl = base.join(Architecture::Sarl.name());
+    let toml_path = sarl.join("checkpoint.toml");
+    let text = std::fs::read_to_string(&toml_path).unwrap();
+    std::fs::write(
+        &toml_path,
+        text.replace(Architecture::Sarl.name(), Architecture::DsRnn.name()),
+    )
+    .unwrap();
+    let err = Checkpoint::load(&sarl, &device).unwrap_err().to_string();
+    assert!(!err.contains('\n'), "{err}");
+    // Also where no shape disagrees: burn refuses a file with only some of SARL's tensors.
+    #[derive(burn::module::Module, Debug)]
+    struct OnlyPolicyHead {
+        pi1: burn::nn::Linear,
+    }
+    let partial = OnlyPolicyHead {
+        pi1: burn::nn::LinearConfig::new(64, 64).init(&device),
+    };
+    let mut store = burn::store::BurnpackStore::from_file(sarl.join("model.bpk")).overwrite(true);
+    burn::store::ModuleSnapshot::save_into(&partial, &mut store).unwrap();
+    std::fs::write(&toml_path, &text).unwrap();
+    let err = Checkpoint::load(&sarl, &device).unwrap_err().to_string();
+    assert!(
+        err.contains("Missing tensors") && err.contains("gate1.weight") && !err.contains('\n'),
+        "{err}"
+    );
+    // An unknown name is one line listing the known ones.
+    std::fs::write(
+        &toml_path,
+        text.replace(Architecture::Sarl.name(), "transformer_9000"),
+    )
+    .unwrap();
+    let err = Checkpoint::load(&sarl, &device).unwrap_err().to_string();
+    assert!(
+        err.contains("transformer_9000")
+            && err.contains(Architecture::DsRnn.name())
+            && !err.contains('\n'),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&base);
+}
