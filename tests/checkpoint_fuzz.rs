@@ -21,7 +21,7 @@ use throng::rl::sb3_import::{
     Sb3Meta, parse_data_json, parse_vecnormalize, read_policy_pth, read_sb3_zip_bytes,
 };
 use throng::rl::state_dict::StateDict;
-use throng::rl::{ActorCritic, Checkpoint, DeviceKind};
+use throng::rl::{ActorCritic, Checkpoint, DeviceKind, Network};
 
 /// SplitMix64: seeded, so a failing case can be replayed from its number.
 struct Rng(u64);
@@ -191,10 +191,10 @@ fn valid_state_dict(sd: &StateDict) -> Result<(), String> {
     let Ok(net) = ActorCritic::from_sb3_state_dict(sd, &device) else {
         return Ok(());
     };
-    finite_actions(&net)
+    finite_actions(&net.into())
 }
 
-fn finite_actions(net: &ActorCritic) -> Result<(), String> {
+fn finite_actions(net: &Network) -> Result<(), String> {
     let device = DeviceKind::Flex.device();
     let obs: Vec<f32> = (0..2 * OBS_DIM).map(|i| (i % 7) as f32 - 3.0).collect();
     let actions = net.deterministic_actions(&obs, &device);
@@ -452,7 +452,7 @@ fn throng_checkpoint_files() -> [Vec<u8>; 3] {
     let mut normalizer = ObsNormalizer::default();
     normalizer.update(&[[0.5f32; OBS_DIM], [1.5; OBS_DIM], [-2.0; OBS_DIM]]);
     let ck = Checkpoint {
-        net: ActorCritic::new(&device),
+        net: ActorCritic::new(&device).into(),
         normalizer,
         meta: throng::rl::CheckpointMeta {
             format_version: throng::rl::checkpoint::FORMAT_VERSION,

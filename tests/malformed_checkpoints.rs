@@ -139,7 +139,7 @@ fn saved_checkpoint(name: &str, edit: impl FnOnce(&mut throng::obs::ObsNormalize
     let mut normalizer = throng::obs::ObsNormalizer::default();
     edit(&mut normalizer);
     let ck = Checkpoint {
-        net: ActorCritic::new(&device),
+        net: ActorCritic::new(&device).into(),
         normalizer,
         meta: CheckpointMeta {
             format_version: FORMAT_VERSION,
@@ -329,10 +329,12 @@ fn non_finite_weights_are_an_error() {
     // a throng checkpoint's model.bpk
     let dir = saved_checkpoint("nan_weight", |_| ());
     let mut ck = Checkpoint::load(&dir, &device).unwrap();
-    ck.net.log_std = burn::module::Param::from_tensor(burn::tensor::Tensor::from_data(
+    let mut mlp = ck.net.into_mlp().expect("the MLP checkpoint saved above");
+    mlp.log_std = burn::module::Param::from_tensor(burn::tensor::Tensor::from_data(
         burn::tensor::TensorData::new(vec![0.0f32, f32::INFINITY, 0.0, 0.0, 0.0], [5]),
         &device,
     ));
+    ck.net = mlp.into();
     ck.save(&dir).unwrap();
     one_line(
         Checkpoint::load(&dir, &device).unwrap_err(),

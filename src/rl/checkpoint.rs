@@ -8,10 +8,11 @@
 //! half a checkpoint.
 
 use super::error::{CheckpointError, one_line};
-use super::policy::{ACTION_DIM, ARCH, ActorCritic};
+use super::network::{Architecture, Network};
+use super::policy::ACTION_DIM;
 use super::sb3_import::read_limited;
 use crate::obs::{OBS_DIM, ObsNormalizer};
-use burn::store::{BurnpackStore, ModuleSnapshot};
+use burn::store::BurnpackStore;
 use burn::tensor::{Bytes, Device};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -27,7 +28,7 @@ pub const OBS_LAYOUT: &str = "pss_social_115";
 pub struct CheckpointMeta {
     /// Format version ([`FORMAT_VERSION`]).
     pub format_version: u32,
-    /// Network architecture ([`ARCH`]).
+    /// Network architecture ([`Architecture::name`]).
     pub architecture: String,
     /// Observation layout ([`OBS_LAYOUT`], SPEC §8).
     pub obs_layout: String,
@@ -49,7 +50,7 @@ pub struct CheckpointMeta {
 #[derive(Debug)]
 pub struct Checkpoint {
     /// The actor-critic.
-    pub net: ActorCritic,
+    pub net: Network,
     /// Frozen observation statistics.
     pub normalizer: ObsNormalizer,
     /// Metadata.
@@ -169,14 +170,18 @@ impl Checkpoint {
                 meta.format_version
             )));
         }
-        if meta.architecture != ARCH || meta.obs_dim != OBS_DIM || meta.action_dim != ACTION_DIM {
-            return Err(not(format!(
-                "architecture {} {}→{} is not supported (only {ARCH})",
-                one_line(&meta.architecture),
-                meta.obs_dim,
-                meta.action_dim
-            )));
-        }
+        let arch = Architecture::from_name(&meta.architecture)
+            .filter(|_| meta.obs_dim == OBS_DIM && meta.action_dim == ACTION_DIM)
+            .ok_or_else(|| {
+                let known: Vec<&str> = Architecture::ALL.iter().map(|a| a.name()).collect();
+                not(format!(
+                    "architecture {} {}→{} is not supported (this build reads {} with {OBS_DIM}→{ACTION_DIM})",
+                    one_line(&meta.architecture),
+                    meta.obs_dim,
+                    meta.action_dim,
+                    known.join(", ")
+                ))
+            })?;
         if !is_plain_name(&meta.agent_name) {
             return Err(not(format!(
                 "agent_name '{}' is not a plain name (letters, digits, '_', '-', '.'; up to 64)",
@@ -193,7 +198,7 @@ impl Checkpoint {
             path: model.clone(),
             reason: one_line(&reason),
         };
-        let mut net = ActorCritic::new(device);
+        let mut net = Network::new(arch, device);
         let mut store = BurnpackStore::from_bytes(Some(Bytes::from_bytes_vec(model_bpk)));
         // NOTE: the store refuses missing tensors and shape mismatches itself.
         net.load_from(&mut store)
@@ -246,32 +251,9 @@ pub fn plain_name(name: &str) -> String {
 }
 
 /// Every parameter finite: one NaN weight turns every action into NaN.
-fn check_finite(net: &ActorCritic) -> Result<(), String> {
-    let mut params: Vec<(&str, Vec<f32>)> = Vec::new();
-    for (name, l) in [
-        ("pi1", &net.pi1),
-        ("pi2", &net.pi2),
-        ("action", &net.action),
-        ("vf1", &net.vf1),
-        ("vf2", &net.vf2),
-        ("value", &net.value),
-    ] {
-        let data = |t: burn::tensor::TensorData| t.try_to_vec::<f32>().unwrap_or_default();
-        params.push((name, data(l.weight.val().into_data())));
-        if let Some(b) = &l.bias {
-            params.push((name, data(b.val().into_data())));
-        }
-    }
-    params.push((
-        "log_std",
-        net.log_std
-            .val()
-            .into_data()
-            .try_to_vec::<f32>()
-            .unwrap_or_default(),
-    ));
-    for (name, values) in params {
-        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+fn check_finite(net: &Network) -> Result<(), String> {
+    for (name, t) in net.to_sb3_state_dict() {
+        if let Some(v) = t.values.iter().find(|v| !v.is_finite()) {
             return Err(format!("{name} holds {v}; the file is damaged"));
         }
     }
