@@ -441,7 +441,8 @@ fn checkpoint_folders_load_by_their_architecture_name() {
     std::fs::write(&toml_path, &text).unwrap();
     let err = Checkpoint::load(&sarl, &device).unwrap_err().to_string();
     assert!(
-        err.contains("Missing tensors") && err.contains("gate1.weight") && !err.contains('\n'),
+        // the message is cut to one bounded line, so it names the first missing tensors
+        err.contains("Missing tensors") && err.contains("action.bias") && !err.contains('\n'),
         "{err}"
     );
     // An unknown name is one line listing the known ones.

@@ -217,8 +217,10 @@ pub fn read_policy_pth(path: &Path, pth: &[u8]) -> Result<StateDict, CheckpointE
         reason,
     };
     // NOTE: a view with zero strides can declare far more values than its storage holds, and
-    // the reader would materialise all of them: tensors of a saved state dict never overlap,
-    // so together they hold at most the file's bytes.
+    // the reader would materialise all of them. A tensor holds at most the file's bytes, and the
+    // tensors together at most ALIASES times them: SB3 feature extractors shared by the actor
+    // and the critic appear three times over one storage (SARL, DS-RNN).
+    const ALIASES: usize = 4;
     let mut declared = 0usize;
     for (name, t) in reader.tensors() {
         if t.dtype() != pytorch_reader::DType::F32 {
@@ -231,11 +233,12 @@ pub fn read_policy_pth(path: &Path, pth: &[u8]) -> Result<StateDict, CheckpointE
             .shape()
             .iter()
             .try_fold(4usize, |n, d| n.checked_mul(*d))
-            .and_then(|n| declared.checked_add(n))
             .filter(|n| *n <= pth.len())
+            .and_then(|n| declared.checked_add(n))
+            .filter(|n| *n <= ALIASES * pth.len())
             .ok_or_else(|| {
                 torch(format!(
-                    "tensor '{}' and the tensors before it declare more data than the file's {} bytes",
+                    "tensor '{}' and the tensors before it declare more data than {ALIASES} × the file's {} bytes",
                     one_line(name),
                     pth.len()
                 ))
