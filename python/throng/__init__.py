@@ -1,0 +1,398 @@
+"""throng from Python: the PSS-Social crowd-navigation env as a Gymnasium env and an SB3 VecEnv.
+
+``CrowdEnv`` is a ``gymnasium.Env`` (registered as ``throng/Crowd-v0``); ``VecEnv`` steps ``n``
+envs in parallel in Rust (the GIL is released meanwhile) behind Stable-Baselines3's ``VecEnv``
+interface. Both take the same options:
+
+num_npcs     pedestrian slots, 0..24 (evaluation: all active)
+scenario     random | circle | corridor | intersection; VecEnv also takes a mix such as
+             "random:0.5,circle:0.5" (split as the authors' parse_scenario_mix)
+rng          "reference" (numpy's legacy MT19937: replays the authors' layouts) or "fast"
+k_cap, sort  observation slots filled and whether they are distance-sorted (SPEC §8)
+reward       pss_social | pss_only | baseline (the shipped configs), env (r_env alone) or a path
+             to a run-config .toml; the returned reward is r_env + β3·r_pss − penalty·C
+max_steps    episode length (truncation)
+density      None, or (min, max): active pedestrians drawn per episode from min..=max (SPEC §4.4)
+pedestrians  "sfm" (the reference's social force model) or "orca"
+seed         layout seed (VecEnv: env i gets seed + 1000·i); None draws one
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import secrets
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import _native
+
+__all__ = ["CrowdEnv", "VecEnv", "OBS_DIM", "MAX_NPCS"]
+
+OBS_DIM: int = _native.OBS_DIM
+MAX_NPCS: int = _native.MAX_NPCS
+# numpy's legacy seeding (np.random.seed) takes 32-bit seeds; the reference RNG is that stream.
+_REFERENCE_SEED_LIMIT = 2**32
+_SEED_STRIDE = 1000
+
+
+def _observation_space() -> spaces.Box:
+    return spaces.Box(-np.inf, np.inf, shape=(OBS_DIM,), dtype=np.float32)
+
+
+def _action_space() -> spaces.Box:
+    return spaces.Box(-1.0, 1.0, shape=(5,), dtype=np.float32)
+
+
+def _check_int(name: str, value: Any, low: int = 0) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
+    if value < low:
+        raise ValueError(f"{name} must be at least {low}, got {value}")
+    return int(value)
+
+
+def _check_str(name: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be a string, got {type(value).__name__} {value!r}")
+    return value
+
+
+def _check_seed(seed: Any, rng: str, n_envs: int = 1) -> int:
+    seed = _check_int("seed", seed)
+    last = seed + _SEED_STRIDE * (n_envs - 1)
+    limit = _REFERENCE_SEED_LIMIT if rng == "reference" else 2**64
+    if last >= limit:
+        what = "seed" if n_envs == 1 else f"seed + {_SEED_STRIDE}·(n_envs − 1) = {last}"
+        raise ValueError(
+            f"{what} exceeds the {rng} RNG's seed range [0, {limit}); use a smaller seed"
+        )
+    return seed
+
+
+def _random_seed(rng: str, n_envs: int = 1) -> int:
+    limit = _REFERENCE_SEED_LIMIT if rng == "reference" else 2**63
+    return secrets.randbelow(limit - _SEED_STRIDE * (n_envs - 1))
+
+
+def _env_args(num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density, pedestrians):
+    """Type checks here; range and meaning checks in Rust (one message source: throng's)."""
+    if density is not None:
+        if not isinstance(density, (tuple, list)) or len(density) != 2:
+            raise TypeError(f"density must be None or a (min, max) pair, got {density!r}")
+        density = (_check_int("density min", density[0]), _check_int("density max", density[1]))
+    if not isinstance(sort, (bool, np.bool_)):
+        raise TypeError(f"sort must be a bool, got {type(sort).__name__} {sort!r}")
+    return dict(
+        num_npcs=_check_int("num_npcs", num_npcs),
+        scenario=_check_str("scenario", scenario),
+        rng=_check_str("rng", rng),
+        k_cap=_check_int("k_cap", k_cap),
+        sort=bool(sort),
+        reward=_check_str("reward", str(reward) if hasattr(reward, "__fspath__") else reward),
+        max_steps=_check_int("max_steps", max_steps, low=1),
+        density=density,
+        pedestrians=_check_str("pedestrians", pedestrians),
+    )
+
+
+def _as_actions(actions: Any, shape: tuple[int, ...]) -> np.ndarray:
+    """A C-contiguous float32 array of ``shape``; a float32 array passes through uncopied.
+    Non-finite values are refused in Rust (one pass over the data)."""
+    try:
+        arr = np.asarray(actions)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"action must be an array of numbers of shape {shape}: {e}") from None
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(
+            f"action dtype {arr.dtype} is not a real number type; pass float32 values in [-1, 1] "
+            f"of shape {shape}"
+        )
+    if arr.shape != shape:
+        raise ValueError(f"action shape {arr.shape} is not {shape}; pass one 5-vector per env")
+    if arr.dtype != np.float32 or not arr.flags.c_contiguous:
+        # A float64 beyond float32's range becomes inf, which Rust then refuses by name.
+        with np.errstate(over="ignore"):
+            arr = np.ascontiguousarray(arr, dtype=np.float32)
+    return arr
+
+
+class CrowdEnv(gym.Env):
+    """One crowd-navigation episode at a time (the authors' ``make_social_nav_env``), 115-d
+    observation (SPEC §8), 5-d action in [-1, 1] (SPEC §2), Gymnasium's 5-tuple.
+
+    ``reset(seed=s)`` reseeds the layout stream; ``reset()`` continues it, as consecutive
+    resets of the reference do. The info dict holds the authors' keys (collisions,
+    goal_reached, freezing, ego_velocity, min_dist_to_npc, dist_to_goal, active_npc_count,
+    TimeLimit.truncated, episode_*, r_ext = r_env, r_int = β3·r_pss, r_pss, beta3, r_cost) plus
+    r_env's terms (r_env_time, r_env_distance, r_env_goal, r_env_collision) and phi (Φ).
+    β3 runs on this env's own step count (``total_steps``), as a one-env VecEnv's would.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        num_npcs: int = 21,
+        scenario: str = "random",
+        rng: str = "reference",
+        k_cap: int = 16,
+        sort: bool = True,
+        reward: str = "pss_social",
+        max_steps: int = 100,
+        density: tuple[int, int] | None = None,
+        pedestrians: str = "sfm",
+        seed: int | None = None,
+        render_mode: str | None = None,
+    ):
+        super().__init__()
+        if render_mode is not None:
+            raise ValueError(
+                f"throng.CrowdEnv has no render mode {render_mode!r}; record episodes with "
+                "`throng record` (Rerun) instead"
+            )
+        args = _env_args(num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density,
+                         pedestrians)
+        seed = _random_seed(args["rng"]) if seed is None else _check_seed(seed, args["rng"])
+        self._rng = args["rng"]
+        self._native = _native.CrowdEnv(seed=seed, **args)
+        self.observation_space = _observation_space()
+        self.action_space = _action_space()
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            seed = _check_seed(seed, self._rng)
+        return self._native.reset(seed)
+
+    def step(self, action):
+        return self._native.step(_as_actions(action, (5,)))
+
+    @property
+    def active_npc_count(self) -> int:
+        """Active pedestrians this episode."""
+        return self._native.active_npc_count
+
+    @property
+    def total_steps(self) -> int:
+        """Steps since construction; β3's schedule runs on it."""
+        return self._native.total_steps
+
+    @total_steps.setter
+    def total_steps(self, steps: int) -> None:
+        self._native.total_steps = _check_int("total_steps", steps)
+
+    def positions(self) -> np.ndarray:
+        """(1 + num_npcs, 2): robot, then every pedestrian slot (inactive ones parked far away)."""
+        return np.asarray(self._native.positions(), dtype=np.float32)
+
+    def goals(self) -> np.ndarray:
+        """Goals, in the order of ``positions()``."""
+        return np.asarray(self._native.goals(), dtype=np.float32)
+
+
+_sb3_checked = False
+
+
+def _register_with_sb3() -> None:
+    """Make ``isinstance(venv, stable_baselines3...VecEnv)`` true when SB3 is installed, so
+    ``PPO(..., env=throng.VecEnv(...))`` uses it as is. One implementation either way: CI
+    tests it without torch."""
+    global _sb3_checked
+    if _sb3_checked:
+        return
+    _sb3_checked = True
+    if importlib.util.find_spec("stable_baselines3") is None:
+        return
+    from stable_baselines3.common.vec_env import VecEnv as Sb3VecEnv
+
+    Sb3VecEnv.register(VecEnv)
+
+
+class VecEnv:
+    """``n_envs`` envs stepped in parallel by throng's rayon VecEnv, with Stable-Baselines3's
+    ``VecEnv`` interface and semantics: ``step_async``/``step_wait``, auto-reset of done envs
+    with ``infos[i]["terminal_observation"]`` and ``"TimeLimit.truncated"``, ``seed`` applied
+    at the next ``reset``. Observations come back as one ``(n_envs, 115)`` float32 array per
+    step, written by Rust (no per-env arrays); the GIL is released while Rust steps.
+
+    The reward is r_train = r_env + β3·r_pss − penalty·C with β3 on the global step count
+    (``total_steps``, reset by ``reset()``), as the authors' PSSSocialGlobalVecWrapper.
+    ``threads``: worker threads (None: one per core). Options as ``CrowdEnv``;
+    ``VecEnv.training()`` gives the authors' training setup.
+    """
+
+    def __init__(
+        self,
+        n_envs: int = 64,
+        num_npcs: int = 21,
+        scenario: str = "random",
+        rng: str = "reference",
+        k_cap: int = 16,
+        sort: bool = True,
+        reward: str = "pss_social",
+        max_steps: int = 100,
+        density: tuple[int, int] | None = None,
+        pedestrians: str = "sfm",
+        seed: int | None = None,
+        threads: int | None = None,
+    ):
+        n_envs = _check_int("n_envs", n_envs, low=1)
+        args = _env_args(num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density,
+                         pedestrians)
+        if threads is not None:
+            threads = _check_int("threads", threads, low=1)
+        self._rng = args["rng"]
+        if seed is None:
+            seed = _random_seed(self._rng, n_envs)
+        seed = _check_seed(seed, self._rng, n_envs)
+        self._native = _native.VecEnv(n_envs=n_envs, seed=seed, threads=threads, **args)
+        self._config = dict(args)
+        self._pending_seed: int | None = None
+        self._actions: np.ndarray | None = None
+        self.num_envs = n_envs
+        self.observation_space = _observation_space()
+        self.action_space = _action_space()
+        self.render_mode = None
+        self.metadata = {"render_modes": []}
+        self.reset_infos: list[dict[str, Any]] = [{} for _ in range(n_envs)]
+        self._seeds: list[int | None] = [None] * n_envs
+        self._options: list[dict[str, Any]] = [{} for _ in range(n_envs)]
+        _register_with_sb3()
+
+    @classmethod
+    def training(cls, n_envs: int = 64, reward: str = "pss_social", seed: int | None = None,
+                 threads: int | None = None, rng: str = "fast") -> VecEnv:
+        """The authors' training envs (run_social.py, SPEC §4.4–4.5): 16 slots with
+        N ~ U{11..16} active per episode, ``random:0.5,circle:0.5``. ``rng="fast"``: one stream
+        per env, as throng's own trainer (the authors' envs shared numpy's global stream)."""
+        return cls(n_envs, num_npcs=16, density=(11, 16), scenario="random:0.5,circle:0.5",
+                   reward=reward, seed=seed, threads=threads, rng=rng)
+
+    # -- SB3 VecEnv interface ---------------------------------------------------------------
+    def reset(self) -> np.ndarray:
+        if self._pending_seed is not None:
+            self._native.reseed(self._pending_seed)
+            self._pending_seed = None
+        obs, self.reset_infos = self._native.reset()
+        self._actions = None
+        self._seeds = [None] * self.num_envs
+        self._options = [{} for _ in range(self.num_envs)]
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = _as_actions(actions, (self.num_envs, 5))
+
+    def step_wait(self):
+        if self._actions is None:
+            raise RuntimeError("step_wait() needs a step_async(actions) first")
+        actions, self._actions = self._actions, None
+        return self._native.step(actions)
+
+    def step(self, actions: np.ndarray):
+        self.step_async(actions)
+        return self.step_wait()
+
+    def seed(self, seed: int | None = None) -> list[int]:
+        """Env i's layout stream gets ``seed + 1000·i`` (run_social's factories) at the next
+        reset; None draws a seed."""
+        seed = _random_seed(self._rng, self.num_envs) if seed is None else seed
+        self._pending_seed = _check_seed(seed, self._rng, self.num_envs)
+        self._seeds = [self._pending_seed + _SEED_STRIDE * i for i in range(self.num_envs)]
+        return list(self._seeds)
+
+    def set_options(self, options: list[dict] | dict | None = None) -> None:
+        opts = options if isinstance(options, list) else [options]
+        if any(o for o in opts):
+            raise ValueError(f"throng.VecEnv takes no reset options, got {options!r}")
+
+    def close(self) -> None:
+        pass
+
+    def _get_indices(self, indices) -> list[int]:
+        if indices is None:
+            return list(range(self.num_envs))
+        if isinstance(indices, (int, np.integer)):
+            indices = [indices]
+        out = [int(i) for i in indices]
+        for i in out:
+            if not -self.num_envs <= i < self.num_envs:
+                raise IndexError(f"env index {i} is out of range for {self.num_envs} envs")
+        return out
+
+    _ATTRS = ("render_mode", "active_npc_count", "scenario", "num_npcs", "rng", "k_cap", "sort",
+              "reward", "max_steps", "density", "pedestrians", "observation_space",
+              "action_space")
+
+    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+        idx = self._get_indices(indices)
+        if attr_name == "active_npc_count":
+            values = self._native.active_npc_counts()
+        elif attr_name == "scenario":
+            values = self._native.scenarios()
+        elif attr_name == "render_mode":
+            values = [None] * self.num_envs
+        elif attr_name in ("observation_space", "action_space"):
+            values = [getattr(self, attr_name)] * self.num_envs
+        elif attr_name in self._config:
+            values = [self._config[attr_name]] * self.num_envs
+        else:
+            raise AttributeError(
+                f"throng.VecEnv envs have no attribute {attr_name!r}; available: "
+                + ", ".join(self._ATTRS)
+            )
+        return [values[i] for i in idx]
+
+    def has_attr(self, attr_name: str) -> bool:
+        return attr_name in self._ATTRS
+
+    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        raise AttributeError(
+            f"cannot set {attr_name!r}: throng.VecEnv envs are configured at construction; "
+            "build a new VecEnv with the option instead"
+        )
+
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs):
+        raise AttributeError(
+            f"throng.VecEnv envs have no Python methods to call ({method_name!r}); use "
+            "get_attr for active_npc_count / scenario, or throng.CrowdEnv for one env"
+        )
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
+        return [False] * len(self._get_indices(indices))
+
+    def get_images(self) -> list[None]:
+        return [None] * self.num_envs
+
+    def render(self, mode: str | None = None) -> None:
+        return None
+
+    def getattr_depth_check(self, name: str, already_found: bool) -> str | None:
+        if hasattr(self, name) and already_found:
+            return f"{type(self).__module__}.{type(self).__name__}"
+        return None
+
+    @property
+    def unwrapped(self) -> VecEnv:
+        return self
+
+    # -- throng extras ----------------------------------------------------------------------
+    @property
+    def total_steps(self) -> int:
+        """Global transition count (β3's schedule), reset to 0 by ``reset()``."""
+        return self._native.total_steps
+
+    @total_steps.setter
+    def total_steps(self, steps: int) -> None:
+        self._native.total_steps = _check_int("total_steps", steps)
+
+    @property
+    def threads(self) -> int:
+        """Worker threads stepping the envs."""
+        return self._native.threads
+
+
+if "throng/Crowd-v0" not in gym.registry:
+    gym.register(id="throng/Crowd-v0", entry_point="throng:CrowdEnv")
