@@ -6,7 +6,8 @@
   reference              the authors' make_social_nav_env, one env in this process, when
                          --reference points at a checkout of their repository (it needs
                          pettingzoo 1.24 with MPE, gymnasium, numpy; numba if installed)
-  SB3 PPO                end to end on throng.VecEnv with the paper's settings (--sb3)
+  SB3 PPO                end to end (--sb3): throng.VecEnv with the paper's rollout (64 × 2048),
+                         and throng vs the reference with one small rollout (4 × 256) each
 
 Run from the repository root:  python3 python/bench.py [--densities 21] [--seconds 3] [--json]
 """
@@ -22,7 +23,13 @@ from pathlib import Path
 
 import numpy as np
 
-import throng
+# `python3 python/bench.py` puts python/ first on sys.path, where the source package lacks the
+# compiled extension unless `maturin develop` put it there: prefer the installed package then.
+_here = Path(__file__).resolve().parent
+if not any(_here.joinpath("throng").glob("_native*")):
+    sys.path = [p for p in sys.path if Path(p or ".").resolve() != _here]
+
+import throng  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 # README's measurement of the authors' env (one process, N = 11 / 16 / 21), for when their code
@@ -86,10 +93,7 @@ def bench_rust(densities: list[int], n_envs: int, seconds: float) -> dict:
 
 
 def bench_reference(path: Path, n: int, seconds: float) -> float:
-    sys.path.insert(0, str(path))
-    import env_social_nav  # the authors' module
-
-    env = env_social_nav.make_social_nav_env(num_npcs=n, scenario="random", max_cycles=100)
+    env = reference_env(path, n)
     np.random.seed(42)
     env.reset()
     rng = np.random.default_rng(7)
@@ -104,20 +108,47 @@ def bench_reference(path: Path, n: int, seconds: float) -> float:
     return measure(seconds, batch)
 
 
-def bench_sb3(n_envs: int) -> dict:
-    """One PPO update with the paper's settings (n_steps 2048 × 64 envs, batch 256, 5 epochs)."""
+def reference_env(path: Path, n: int, density: tuple[int, int] | None = None):
+    if str(path) not in sys.path:
+        sys.path.insert(0, str(path))
+    import env_social_nav  # the authors' module
+
+    if density is None:
+        return env_social_nav.make_social_nav_env(num_npcs=n, scenario="random", max_cycles=100)
+    return env_social_nav.make_social_nav_env(
+        num_npcs=n, scenario="random", max_cycles=100, randomize_density=True,
+        min_active_npcs=density[0], max_active_npcs=density[1])
+
+
+def bench_sb3(venv, n_steps: int, updates: int = 1) -> dict:
+    """SB3 PPO end to end (rollout + update) with the paper's settings but ``n_steps``."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
-    venv = VecNormalize(throng.VecEnv.training(n_envs, seed=0), norm_obs=True, norm_reward=False,
-                        clip_obs=10.0)
-    model = PPO("MlpPolicy", venv, n_steps=2048, batch_size=256, n_epochs=5, learning_rate=3e-4,
-                ent_coef=0.01, seed=0, device="cpu")
-    steps = 2048 * n_envs
+    venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0)
+    model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=256, n_epochs=5,
+                learning_rate=3e-4, ent_coef=0.01, seed=0, device="cpu")
+    steps = n_steps * venv.num_envs * updates
     start = time.perf_counter()
     model.learn(steps)
     secs = time.perf_counter() - start
-    return {"env_steps": steps, "seconds": secs, "env_steps_per_s": steps / secs}
+    return {"n_envs": venv.num_envs, "n_steps": n_steps, "env_steps": steps, "seconds": secs,
+            "env_steps_per_s": steps / secs}
+
+
+def bench_sb3_all(n_envs: int, reference: Path | None) -> dict:
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    out = {
+        # The paper's rollout (64 × 2048): the torch update is most of the time.
+        f"throng_vec{n_envs}_paper": bench_sb3(throng.VecEnv.training(n_envs, seed=0), 2048),
+        # A small rollout, the same on both envs (4 × 256, 1 update): like for like.
+        "throng_vec4_small": bench_sb3(throng.VecEnv.training(4, seed=0), 256),
+    }
+    if reference is not None:
+        ref = DummyVecEnv([lambda: reference_env(reference, 16, (11, 16)) for _ in range(4)])
+        out["reference_dummy4_small"] = bench_sb3(ref, 256)
+    return out
 
 
 def main() -> None:
@@ -153,7 +184,7 @@ def main() -> None:
     result = {"n_envs": a.n_envs, "threads": throng.VecEnv(1, num_npcs=1).threads
               if a.threads is None else a.threads, "env_steps_per_s": rows}
     if a.sb3:
-        result["sb3_ppo"] = bench_sb3(a.n_envs)
+        result["sb3_ppo"] = bench_sb3_all(a.n_envs, a.reference)
 
     if a.json:
         print(json.dumps(result))
@@ -172,11 +203,10 @@ def main() -> None:
               f"{(r['python_vec'] / ref) if ref else float('nan'):>12,.0f}×")
         if ref is not None:
             print(f"    reference: {r['reference_source']}")
-    if "sb3_ppo" in result:
-        s = result["sb3_ppo"]
-        print(f"SB3 PPO (1 update, {s['env_steps']} steps): {s['env_steps_per_s']:,.0f} env-steps/s "
-              f"end to end ({s['seconds']:.1f} s)")
-
+    for name, r in result.get("sb3_ppo", {}).items():
+        print(f"SB3 PPO {name} ({r['n_envs']} envs × {r['n_steps']} steps, "
+              f"{r['env_steps']} steps): {r['env_steps_per_s']:,.0f} env-steps/s end to end "
+              f"({r['seconds']:.1f} s)")
 
 if __name__ == "__main__":
     main()
