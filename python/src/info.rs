@@ -34,15 +34,30 @@ pub struct Rewards<'a> {
     pub collision_penalty: f64,
 }
 
-/// The step's info dict; `episode_end` adds the end-of-episode keys.
+/// A dict holding every per-step key, copied for each step: a copy has the final size, so the
+/// `set_item`s below replace values instead of growing (and rehashing) the table 3 times
+/// (callgrind: 23% fewer instructions per info dict).
+pub fn info_template(py: Python<'_>) -> PyResult<Py<PyDict>> {
+    let empty = PyDict::new(py);
+    let r = Rewards {
+        terms: &RewardTerms::default(),
+        beta3: 0.0,
+        collision_penalty: 0.0,
+    };
+    Ok(step_info(py, &empty, &StepInfo::default(), &r, false, None)?.unbind())
+}
+
+/// The step's info dict, a copy of `template` filled in; `episode_end` adds the
+/// end-of-episode keys.
 pub fn step_info<'py>(
     py: Python<'py>,
+    template: &Bound<'py, PyDict>,
     info: &StepInfo,
     r: &Rewards<'_>,
     truncated: bool,
     episode_end: Option<&EpisodeStats>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
+    let d = template.copy()?;
     let x = &r.terms.extrinsic;
     d.set_item(intern!(py, "collisions"), info.collisions)?;
     // The reference's intrusion branch can never fire (its threshold is the contact distance).

@@ -8,7 +8,7 @@ mod info;
 
 use arrays::{Numpy, read_actions};
 use config::{EnvArgs, env_config, single_scenario, vec_configs};
-use info::{EpisodeStats, Rewards, step_info};
+use info::{EpisodeStats, Rewards, info_template, step_info};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -47,6 +47,7 @@ struct NativeCrowdEnv {
     stats: EpisodeStats,
     action: [[f32; 5]; 1],
     np: Numpy,
+    info: Py<PyDict>,
 }
 
 #[pymethods]
@@ -85,6 +86,7 @@ impl NativeCrowdEnv {
             stats: EpisodeStats::default(),
             action: [[0.0; 5]],
             np: Numpy::new(py)?,
+            info: info_template(py)?,
         })
     }
 
@@ -117,7 +119,7 @@ impl NativeCrowdEnv {
         };
         let reward = step.reward.training(r.beta3, r.collision_penalty);
         let end = step.done().then_some(&self.stats);
-        let info = step_info(py, &step.info, &r, step.truncated, end)?;
+        let info = step_info(py, self.info.bind(py), &step.info, &r, step.truncated, end)?;
         Ok((
             self.np.obs(py, &step.obs)?,
             reward,
@@ -164,6 +166,7 @@ struct NativeVecEnv {
     stats: Vec<EpisodeStats>,
     actions: Vec<[f32; 5]>,
     np: Numpy,
+    info: Py<PyDict>,
 }
 
 #[pymethods]
@@ -215,6 +218,7 @@ impl NativeVecEnv {
             stats: vec![EpisodeStats::default(); n_envs],
             actions: vec![[0.0; 5]; n_envs],
             np: Numpy::new(py)?,
+            info: info_template(py)?,
         })
     }
 
@@ -263,6 +267,7 @@ impl NativeVecEnv {
         let out = py.detach(|| pool.install(|| venv.step(actions)));
         let mut dones = Vec::with_capacity(n);
         let mut infos = Vec::with_capacity(n);
+        let template = self.info.bind(py);
         for i in 0..n {
             let done = out.terminated[i] || out.truncated[i];
             let penalty = self.configs[i].reward.collision_penalty;
@@ -273,7 +278,7 @@ impl NativeVecEnv {
                 collision_penalty: penalty,
             };
             let end = done.then_some(&self.stats[i]);
-            let info = step_info(py, &out.infos[i], &r, out.truncated[i], end)?;
+            let info = step_info(py, template, &out.infos[i], &r, out.truncated[i], end)?;
             if let Some(last) = &out.terminal_obs[i] {
                 info.set_item("terminal_observation", self.np.obs(py, last)?)?;
                 self.stats[i] = EpisodeStats::default();
