@@ -123,16 +123,34 @@ def reference_env(path: Path, n: int, density: tuple[int, int] | None = None):
 def bench_sb3(venv, n_steps: int, updates: int = 1) -> dict:
     """SB3 PPO end to end (rollout + update) with the paper's settings but ``n_steps``."""
     from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import VecNormalize
+
+    class RolloutTimer(BaseCallback):
+        """Seconds spent collecting rollouts (env steps + policy inference); the rest is the
+        torch update."""
+
+        seconds = 0.0
+
+        def _on_rollout_start(self) -> None:
+            self.t0 = time.perf_counter()
+
+        def _on_rollout_end(self) -> None:
+            self.seconds += time.perf_counter() - self.t0
+
+        def _on_step(self) -> bool:
+            return True
 
     venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0)
     model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=256, n_epochs=5,
                 learning_rate=3e-4, ent_coef=0.01, seed=0, device="cpu")
     steps = n_steps * venv.num_envs * updates
+    timer = RolloutTimer()
     start = time.perf_counter()
-    model.learn(steps)
+    model.learn(steps, callback=timer)
     secs = time.perf_counter() - start
     return {"n_envs": venv.num_envs, "n_steps": n_steps, "env_steps": steps, "seconds": secs,
+            "rollout_s": timer.seconds, "update_s": secs - timer.seconds,
             "env_steps_per_s": steps / secs}
 
 
@@ -204,9 +222,9 @@ def main() -> None:
         if ref is not None:
             print(f"    reference: {r['reference_source']}")
     for name, r in result.get("sb3_ppo", {}).items():
-        print(f"SB3 PPO {name} ({r['n_envs']} envs × {r['n_steps']} steps, "
-              f"{r['env_steps']} steps): {r['env_steps_per_s']:,.0f} env-steps/s end to end "
-              f"({r['seconds']:.1f} s)")
+        print(f"SB3 PPO {name} ({r['n_envs']} envs × {r['n_steps']} steps): "
+              f"{r['env_steps_per_s']:,.0f} env-steps/s end to end ({r['seconds']:.1f} s: "
+              f"rollout {r['rollout_s']:.1f} s, update {r['update_s']:.1f} s)")
 
 if __name__ == "__main__":
     main()

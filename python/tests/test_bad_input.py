@@ -44,7 +44,8 @@ def test_bad_vec_actions_name_the_env():
     venv.reset()
     a = np.zeros((4, 5), np.float32)
     a[3, 1] = np.nan
-    with pytest.raises(ValueError, match=r"action of env 3 has a non-finite value \(NaN\) at index 1"):
+    nan_in_env_3 = r"action of env 3 has a non-finite value \(NaN\) at index 1"
+    with pytest.raises(ValueError, match=nan_in_env_3):
         venv.step(a)
     with pytest.raises(ValueError, match=r"action shape \(3, 5\) is not \(4, 5\)"):
         venv.step(np.zeros((3, 5), np.float32))
@@ -70,7 +71,8 @@ def test_the_native_layer_refuses_what_the_python_layer_would_convert():
 @pytest.mark.parametrize(
     "kwargs, exc, match",
     [
-        (dict(num_npcs=25), ValueError, "25 pedestrians exceed the observation's 24 slots; use at most 24"),
+        (dict(num_npcs=25), ValueError,
+         "25 pedestrians exceed the observation's 24 slots; use at most 24"),
         (dict(num_npcs=-1), ValueError, "num_npcs must be at least 0"),
         (dict(num_npcs=2.5), TypeError, "num_npcs must be an integer"),
         (dict(scenario="crowd"), ValueError, "unknown scenario 'crowd'; use one of random"),
@@ -82,7 +84,8 @@ def test_the_native_layer_refuses_what_the_python_layer_would_convert():
         (dict(pedestrians="boids"), ValueError, "unknown pedestrian model 'boids'"),
         (dict(k_cap=25), ValueError, "k_cap = 25 exceeds the 24 observation slots"),
         (dict(max_steps=0), ValueError, "max_steps must be at least 1"),
-        (dict(num_npcs=16, density=(11, 17)), ValueError, "density range 11..=17 does not fit 16 slots"),
+        (dict(num_npcs=16, density=(11, 17)), ValueError,
+         "density range 11..=17 does not fit 16 slots"),
         (dict(density=(3,)), TypeError, r"density must be None or a \(min, max\) pair"),
         (dict(num_npcs=0, scenario="circle"), ValueError, "needs at least one pedestrian"),
         (dict(seed=2**32), ValueError, "exceeds the reference RNG's seed range"),
