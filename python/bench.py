@@ -6,8 +6,9 @@
   reference              the authors' make_social_nav_env, one env in this process, when
                          --reference points at a checkout of their repository (it needs
                          pettingzoo 1.24 with MPE, gymnasium, numpy; numba if installed)
-  SB3 PPO                end to end (--sb3): throng.VecEnv with the paper's rollout (64 × 2048),
-                         and throng vs the reference with one small rollout (4 × 256) each
+  SB3 PPO                end to end (--sb3): throng.VecEnv(64) with the paper's PPO settings
+                         (256 steps per env), and throng vs the reference with one small
+                         rollout (4 envs × 256) each
 
 Run from the repository root:  python3 python/bench.py [--densities 21] [--seconds 3] [--json]
 """
@@ -154,12 +155,13 @@ def bench_sb3(venv, n_steps: int, updates: int = 1) -> dict:
             "env_steps_per_s": steps / secs}
 
 
-def bench_sb3_all(n_envs: int, reference: Path | None) -> dict:
+def bench_sb3_all(n_envs: int, reference: Path | None, n_steps: int = 256) -> dict:
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     out = {
-        # The paper's rollout (64 × 2048): the torch update is most of the time.
-        f"throng_vec{n_envs}_paper": bench_sb3(throng.VecEnv.training(n_envs, seed=0), 2048),
+        # The paper's settings with 256 steps per env instead of 2048: rollout and update both
+        # scale with the sample count, so the steps/s are the paper's at 1/8 of the time.
+        f"throng_vec{n_envs}": bench_sb3(throng.VecEnv.training(n_envs, seed=0), n_steps),
         # A small rollout, the same on both envs (4 × 256, 1 update): like for like.
         "throng_vec4_small": bench_sb3(throng.VecEnv.training(4, seed=0), 256),
     }
