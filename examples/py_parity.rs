@@ -31,10 +31,9 @@ fn main() -> anyhow::Result<()> {
     cfg.obs.slots.sort_by_distance = c["sort"].as_bool().unwrap_or(true);
     cfg.rng = text("rng").parse().map_err(anyhow::Error::msg)?;
     cfg.pedestrians = text("pedestrians").parse().map_err(anyhow::Error::msg)?;
-    let toml = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/configs")
-        .join(format!("{}.toml", text("reward")));
-    cfg.reward = RunConfig::load(&toml)?.reward;
+    // The caller names the run config's file: a binary shared by several checkouts of one
+    // target dir must not bake in the path of the one that built it.
+    cfg.reward = RunConfig::load(Path::new(&text("reward_toml")))?.reward;
 
     let mut env = CrowdEnv::new(cfg, int("seed"))?;
     let first = env.reset(None);

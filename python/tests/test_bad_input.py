@@ -1,5 +1,6 @@
 """Bad input gives one clear Python exception, never a crash, and the env stays usable."""
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -113,6 +114,14 @@ def test_bad_crowd_env_options(kwargs, exc, match):
 def test_bad_vec_env_options(kwargs, exc, match):
     with pytest.raises(exc, match=match):
         throng.VecEnv(**kwargs)
+
+
+def test_step_before_reset_is_refused():
+    with pytest.raises(gym.error.ResetNeeded, match=r"call reset\(\) before step\(\)"):
+        throng.CrowdEnv(num_npcs=3).step(GOOD)
+    venv = throng.VecEnv(2, num_npcs=3)
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before step_async"):
+        venv.step(np.zeros((2, 5), np.float32))
 
 
 def test_reset_seed_checks():

@@ -7,6 +7,8 @@ import pytest
 
 import throng
 
+from conftest import REPO
+
 CONFIGS = [
     dict(num_npcs=21, scenario="random", rng="reference", k_cap=16, sort=True,
          reward="pss_social", max_steps=100, density=None, pedestrians="sfm", seed=42),
@@ -24,7 +26,8 @@ def actions(n, seed):
 @pytest.mark.parametrize("cfg", CONFIGS, ids=lambda c: f"{c['scenario']}-{c['rng']}")
 def test_python_crowd_env_equals_rust_crowd_env(cfg, rust_trace):
     acts = actions(250, cfg["seed"])
-    rust = rust_trace(cfg, acts)
+    toml = REPO / "assets" / "configs" / f"{cfg['reward']}.toml"
+    rust = rust_trace(dict(cfg, reward_toml=str(toml)), acts)
     kw = dict(cfg, density=tuple(cfg["density"]) if cfg["density"] else None)
     env = throng.CrowdEnv(**kw)
     obs, info = env.reset()

@@ -158,6 +158,7 @@ class CrowdEnv(gym.Env):
         seed = _random_seed(args["rng"]) if seed is None else _check_seed(seed, args["rng"])
         self._rng = args["rng"]
         self._native = _native.CrowdEnv(seed=seed, **args)
+        self._started = False
         self.observation_space = _observation_space()
         self.action_space = _action_space()
 
@@ -165,9 +166,13 @@ class CrowdEnv(gym.Env):
         super().reset(seed=seed)
         if seed is not None:
             seed = _check_seed(seed, self._rng)
+        self._started = True
         return self._native.reset(seed)
 
     def step(self, action):
+        if not self._started:
+            # Before the first reset every agent sits at the origin: refuse, as Gymnasium does.
+            raise gym.error.ResetNeeded("call reset() before step()")
         return self._native.step(_as_actions(action, (5,)))
 
     @property
@@ -252,6 +257,7 @@ class VecEnv:
         self._config = dict(args)
         self._pending_seed: int | None = None
         self._actions: np.ndarray | None = None
+        self._started = False
         self.num_envs = n_envs
         self.observation_space = _observation_space()
         self.action_space = _action_space()
@@ -278,11 +284,14 @@ class VecEnv:
             self._pending_seed = None
         obs, self.reset_infos = self._native.reset()
         self._actions = None
+        self._started = True
         self._seeds = [None] * self.num_envs
         self._options = [{} for _ in range(self.num_envs)]
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
+        if not self._started:
+            raise RuntimeError("call reset() before step_async(); SB3 does so in learn()")
         self._actions = _as_actions(actions, (self.num_envs, 5))
 
     def step_wait(self):
