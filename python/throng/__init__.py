@@ -111,7 +111,8 @@ def _as_actions(actions: Any, shape: tuple[int, ...]) -> np.ndarray:
             f"of shape {shape}"
         )
     if arr.shape != shape:
-        raise ValueError(f"action shape {arr.shape} is not {shape}; pass one 5-vector per env")
+        fix = "pass a 5-vector" if len(shape) == 1 else "pass one 5-vector per env"
+        raise ValueError(f"action shape {arr.shape} is not {shape}; {fix}")
     if arr.dtype != np.float32 or not arr.flags.c_contiguous:
         # A float64 beyond float32's range becomes inf, which Rust then refuses by name.
         with np.errstate(over="ignore"):
