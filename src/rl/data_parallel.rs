@@ -45,6 +45,17 @@ pub struct LossCoefs {
     pub ent_coef: f32,
 }
 
+impl LossCoefs {
+    /// The coefficients of a PPO configuration.
+    pub fn of(cfg: &super::ppo_config::PpoConfig) -> Self {
+        Self {
+            clip_range: cfg.clip_range as f32,
+            vf_coef: cfg.vf_coef as f32,
+            ent_coef: cfg.ent_coef as f32,
+        }
+    }
+}
+
 /// Sums over a shard's samples, for the update's diagnostics.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ShardStats {

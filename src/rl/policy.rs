@@ -94,18 +94,6 @@ impl ActorCritic {
         (self.action.forward(pi), self.value.forward(vf))
     }
 
-    /// Deterministic actions `clip(μ, −1, 1)` for a batch of normalised observations (row-major
-    /// `[B, 115]`), as SB3's `predict(deterministic=True)` sends them.
-    pub fn deterministic_actions(&self, obs_n: &[f32], device: &Device) -> Vec<[f32; ACTION_DIM]> {
-        let b = obs_n.len() / OBS_DIM;
-        let x = Tensor::<2>::from_data(TensorData::new(obs_n.to_vec(), [b, OBS_DIM]), device);
-        let (mu, _) = self.forward(x);
-        let flat: Vec<f32> = mu.into_data().try_to_vec::<f32>().unwrap_or_default();
-        flat.chunks_exact(ACTION_DIM)
-            .map(|c| std::array::from_fn(|k| c[k].clamp(-1.0, 1.0)))
-            .collect()
-    }
-
     /// The layers with their SB3 names (`<name>.weight`, `<name>.bias`).
     pub fn linears(&self) -> [(&'static str, &Linear); 6] {
         [

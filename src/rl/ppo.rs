@@ -171,11 +171,7 @@ impl Ppo {
         let bs = self.cfg.batch_size.min(n).max(1);
         let mut idx: Vec<usize> = (0..n).collect();
         let mut stats = UpdateStats::default();
-        let coefs = LossCoefs {
-            clip_range: self.cfg.clip_range as f32,
-            vf_coef: self.cfg.vf_coef as f32,
-            ent_coef: self.cfg.ent_coef as f32,
-        };
+        let coefs = LossCoefs::of(&self.cfg);
         // H is the same for every sample and every minibatch of an update: its mean is itself.
         let entropy = self
             .log_std()
@@ -371,11 +367,7 @@ mod tests {
             weight: 1.0 / 3.0,
             entropy: true,
         };
-        let coefs = LossCoefs {
-            clip_range: 0.2,
-            vf_coef: 0.5,
-            ent_coef: 0.01,
-        };
+        let coefs = LossCoefs::of(&PpoConfig::default());
         let mut g = vec![0.0; N_PARAMS];
         let st: ShardStats = fused_mlp::loss_grad(&flat, &shard, coefs, &mut ws, &mut g);
         assert!((st.policy_loss / 3.0 - want_pg).abs() < 1e-5, "{st:?}");
@@ -420,11 +412,7 @@ mod tests {
             weight: 1.0 / b as f32,
             entropy: true,
         };
-        let coefs = LossCoefs {
-            clip_range: 0.2,
-            vf_coef: 0.5,
-            ent_coef: 0.01,
-        };
+        let coefs = LossCoefs::of(&PpoConfig::default());
         let mut fused = vec![0.0; N_PARAMS];
         let sf = fused_mlp::loss_grad(&flat, &shard, coefs, &mut ws, &mut fused);
         let mut burn = vec![0.0; N_PARAMS];
@@ -487,11 +475,7 @@ mod tests {
                 advantages: &advs,
                 returns: &ret,
             };
-            let coefs = LossCoefs {
-                clip_range: 0.2,
-                vf_coef: 0.5,
-                ent_coef: 0.01,
-            };
+            let coefs = LossCoefs::of(&PpoConfig::default());
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
