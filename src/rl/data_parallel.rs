@@ -14,6 +14,8 @@ use super::policy::ACTION_DIM;
 use super::rollout::Rollout;
 use crate::obs::OBS_DIM;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Mutex, RwLock};
 
 /// One shard of a PPO minibatch, gathered into contiguous rows.
 #[derive(Clone, Copy, Debug)]
@@ -43,6 +45,17 @@ pub struct LossCoefs {
     pub vf_coef: f32,
     /// Entropy coefficient.
     pub ent_coef: f32,
+}
+
+impl ShardStats {
+    fn plus(&self, o: &Self) -> Self {
+        Self {
+            policy_loss: self.policy_loss + o.policy_loss,
+            value_loss: self.value_loss + o.value_loss,
+            approx_kl: self.approx_kl + o.approx_kl,
+            clipped: self.clipped + o.clipped,
+        }
+    }
 }
 
 impl LossCoefs {
@@ -92,6 +105,7 @@ pub struct Worker {
     advantages: Vec<f32>,
     returns: Vec<f32>,
     grad: Vec<f32>,
+    stats: ShardStats,
 }
 
 impl Worker {
@@ -106,6 +120,7 @@ impl Worker {
             advantages: Vec::new(),
             returns: Vec::new(),
             grad: vec![0.0; n],
+            stats: ShardStats::default(),
         }
     }
 }
@@ -132,40 +147,11 @@ pub fn minibatch_grad(
     coefs: LossCoefs,
     grad: &mut [f32],
 ) -> ShardStats {
-    let n = mb.idx.len();
     let shards = workers.len();
-    let weight = 1.0 / n.max(1) as f32;
     let stats: Vec<ShardStats> = workers
         .par_iter_mut()
         .enumerate()
-        .map(|(k, w)| {
-            let rows = k * n / shards..(k + 1) * n / shards;
-            let r = mb.rollout;
-            w.obs.clear();
-            w.actions.clear();
-            w.old_log_probs.clear();
-            w.returns.clear();
-            for &i in &mb.idx[rows.clone()] {
-                w.obs
-                    .extend_from_slice(&r.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
-                w.actions
-                    .extend_from_slice(&r.actions[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
-                w.old_log_probs.push(r.log_probs[i]);
-                w.returns.push(mb.returns[i]);
-            }
-            w.advantages.clear();
-            w.advantages.extend_from_slice(&mb.advantages[rows]);
-            let shard = Shard {
-                obs: &w.obs,
-                actions: &w.actions,
-                old_log_probs: &w.old_log_probs,
-                advantages: &w.advantages,
-                returns: &w.returns,
-                weight,
-                entropy: k == 0,
-            };
-            w.net.loss_grad(params, &shard, coefs, &mut w.grad)
-        })
+        .map(|(k, w)| shard_grad(w, k, shards, params, mb, coefs))
         .collect();
     grad.copy_from_slice(&workers[0].grad);
     for w in &workers[1..] {
@@ -173,10 +159,217 @@ pub fn minibatch_grad(
     }
     stats
         .iter()
-        .fold(ShardStats::default(), |acc, s| ShardStats {
-            policy_loss: acc.policy_loss + s.policy_loss,
-            value_loss: acc.value_loss + s.value_loss,
-            approx_kl: acc.approx_kl + s.approx_kl,
-            clipped: acc.clipped + s.clipped,
-        })
+        .fold(ShardStats::default(), |acc, s| acc.plus(s))
+}
+
+/// Shard `k` of `shards`: gathers rows `[k·n/S, (k+1)·n/S)` and writes their gradient to
+/// `w.grad`.
+fn shard_grad(
+    w: &mut Worker,
+    k: usize,
+    shards: usize,
+    params: &[f32],
+    mb: &Minibatch<'_>,
+    coefs: LossCoefs,
+) -> ShardStats {
+    let n = mb.idx.len();
+    let rows = k * n / shards..(k + 1) * n / shards;
+    let r = mb.rollout;
+    w.obs.clear();
+    w.actions.clear();
+    w.old_log_probs.clear();
+    w.returns.clear();
+    for &i in &mb.idx[rows.clone()] {
+        w.obs
+            .extend_from_slice(&r.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+        w.actions
+            .extend_from_slice(&r.actions[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
+        w.old_log_probs.push(r.log_probs[i]);
+        w.returns.push(mb.returns[i]);
+    }
+    w.advantages.clear();
+    w.advantages.extend_from_slice(&mb.advantages[rows]);
+    let shard = Shard {
+        obs: &w.obs,
+        actions: &w.actions,
+        old_log_probs: &w.old_log_probs,
+        advantages: &w.advantages,
+        returns: &w.returns,
+        weight: 1.0 / n.max(1) as f32,
+        entropy: k == 0,
+    };
+    w.net.loss_grad(params, &shard, coefs, &mut w.grad)
+}
+
+/// What every shard of the current minibatch reads: the parameters and the minibatch.
+struct Job {
+    params: Vec<f32>,
+    idx: Vec<usize>,
+    advantages: Vec<f32>,
+    coefs: LossCoefs,
+}
+
+/// Shards of one update spread over `threads` OS threads that spin between minibatches.
+///
+/// A PPO update hands work over 2 560 times; with rayon's pool each hand-off put the idle
+/// worker to sleep and woke it (futex), ≈ 12 % of the update's time (perf). These threads
+/// spin instead, for the length of one update only. Thread `t` always computes the shards
+/// `k ≡ t (mod threads)` and the sums run in shard order, so results are those of
+/// [`minibatch_grad`] whatever the thread count.
+pub struct Team<'a> {
+    job: &'a RwLock<Job>,
+    workers: &'a [Mutex<Worker>],
+    rollout: &'a Rollout,
+    returns: &'a [f32],
+    threads: usize,
+    epoch: &'a AtomicU64,
+    done: &'a [AtomicU64],
+    failed: &'a AtomicBool,
+}
+
+const STOP: u64 = u64::MAX;
+
+fn spin_until(mut ready: impl FnMut() -> bool, failed: &AtomicBool) {
+    let mut spins = 0u32;
+    while !ready() {
+        assert!(!failed.load(Ordering::Acquire), "a shard thread panicked");
+        spins = spins.saturating_add(1);
+        if spins < 1 << 16 {
+            std::hint::spin_loop();
+        } else {
+            std::thread::yield_now();
+        }
+    }
+}
+
+/// Sets the flag when its thread unwinds, so the waiting side stops spinning.
+struct PanicFlag<'a>(&'a AtomicBool);
+
+impl Drop for PanicFlag<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+}
+
+impl Team<'_> {
+    fn run_shards(&self, t: usize) {
+        let job = self.job.read().unwrap_or_else(|e| e.into_inner());
+        let mb = Minibatch {
+            rollout: self.rollout,
+            idx: &job.idx,
+            advantages: &job.advantages,
+            returns: self.returns,
+        };
+        let shards = self.workers.len();
+        for k in (t..shards).step_by(self.threads) {
+            let mut w = self.workers[k].lock().unwrap_or_else(|e| e.into_inner());
+            w.stats = shard_grad(&mut w, k, shards, &job.params, &mb, job.coefs);
+        }
+    }
+
+    /// Sets the next minibatch: rollout rows `idx` with their normalised advantages.
+    pub fn set_minibatch(&self, idx: &[usize], advantages: &[f32], coefs: LossCoefs) {
+        let mut job = self.job.write().unwrap_or_else(|e| e.into_inner());
+        job.idx.clear();
+        job.idx.extend_from_slice(idx);
+        job.advantages.clear();
+        job.advantages.extend_from_slice(advantages);
+        job.coefs = coefs;
+    }
+
+    /// The minibatch gradient into `grad` (as [`minibatch_grad`]) and its summed statistics.
+    pub fn grad(&self, grad: &mut [f32]) -> ShardStats {
+        let e = self.epoch.load(Ordering::Relaxed) + 1;
+        self.epoch.store(e, Ordering::Release);
+        self.run_shards(0);
+        for d in self.done {
+            spin_until(|| d.load(Ordering::Acquire) == e, self.failed);
+        }
+        let mut stats = ShardStats::default();
+        for (k, w) in self.workers.iter().enumerate() {
+            let w = w.lock().unwrap_or_else(|e| e.into_inner());
+            if k == 0 {
+                grad.copy_from_slice(&w.grad);
+            } else {
+                grad.iter_mut().zip(&w.grad).for_each(|(g, x)| *g += *x);
+            }
+            stats = stats.plus(&w.stats);
+        }
+        stats
+    }
+
+    /// Changes the parameters between minibatches (the optimiser step).
+    pub fn with_params<R>(&self, f: impl FnOnce(&mut [f32]) -> R) -> R {
+        f(&mut self.job.write().unwrap_or_else(|e| e.into_inner()).params)
+    }
+}
+
+/// Runs `body` with a [`Team`] over `workers` on up to `threads` threads (the caller is one)
+/// and returns the parameters as `body` left them.
+pub fn with_team<R>(
+    workers: &mut Vec<Worker>,
+    threads: usize,
+    rollout: &Rollout,
+    returns: &[f32],
+    params: Vec<f32>,
+    body: impl FnOnce(&Team<'_>) -> R,
+) -> (Vec<f32>, R) {
+    let threads = threads.clamp(1, workers.len().max(1));
+    let cells: Vec<Mutex<Worker>> = workers.drain(..).map(Mutex::new).collect();
+    let job = RwLock::new(Job {
+        params,
+        idx: Vec::new(),
+        advantages: Vec::new(),
+        coefs: LossCoefs {
+            clip_range: 0.0,
+            vf_coef: 0.0,
+            ent_coef: 0.0,
+        },
+    });
+    let epoch = AtomicU64::new(0);
+    let done: Vec<AtomicU64> = (1..threads).map(|_| AtomicU64::new(0)).collect();
+    let failed = AtomicBool::new(false);
+    let team = Team {
+        job: &job,
+        workers: &cells,
+        rollout,
+        returns,
+        threads,
+        epoch: &epoch,
+        done: &done,
+        failed: &failed,
+    };
+    let out = std::thread::scope(|s| {
+        for (t, d) in (1..threads).zip(&done) {
+            let team = &team;
+            s.spawn(move || {
+                let _flag = PanicFlag(team.failed);
+                let mut seen = 0;
+                loop {
+                    spin_until(|| team.epoch.load(Ordering::Acquire) != seen, team.failed);
+                    seen = team.epoch.load(Ordering::Acquire);
+                    if seen == STOP {
+                        return;
+                    }
+                    team.run_shards(t);
+                    d.store(seen, Ordering::Release);
+                }
+            });
+        }
+        let _flag = PanicFlag(&failed);
+        let out = body(&team);
+        epoch.store(STOP, Ordering::Release);
+        out
+    });
+    workers.extend(
+        cells
+            .into_iter()
+            .map(|c| c.into_inner().unwrap_or_else(|e| e.into_inner())),
+    );
+    (
+        job.into_inner().unwrap_or_else(|e| e.into_inner()).params,
+        out,
+    )
 }

@@ -17,7 +17,9 @@
 
 use super::adam::{Adam, AdamFileError, clip_global_norm};
 use super::burn_grad::BurnMlpGrad;
-use super::data_parallel::{LossCoefs, Minibatch, ShardGrad, Worker, minibatch_grad};
+use super::data_parallel::{LossCoefs, ShardGrad, Worker, with_team};
+#[cfg(test)]
+use super::data_parallel::{Minibatch, minibatch_grad};
 use super::fused_mlp::{self, FusedMlpGrad};
 use super::gaussian::HALF_LN_2PI;
 use super::init::orthogonal;
@@ -179,42 +181,52 @@ impl Ppo {
             .map(|ls| 0.5 + HALF_LN_2PI + f64::from(*ls))
             .sum::<f64>();
         let mut batches = 0usize;
-        for _ in 0..self.cfg.n_epochs {
-            idx.shuffle(rng); // [PPO-3]
-            for chunk in idx.chunks(bs) {
-                let b = chunk.len();
-                self.adv.clear();
-                self.adv.extend(chunk.iter().map(|&i| advantages[i]));
-                if self.cfg.normalize_advantage && b > 1 {
-                    // [PPO-4] sample std (ddof = 1), as torch's `Tensor.std()`
-                    let m = self.adv.iter().map(|a| f64::from(*a)).sum::<f64>() / b as f64;
-                    let sd = (self
-                        .adv
-                        .iter()
-                        .map(|a| (f64::from(*a) - m).powi(2))
-                        .sum::<f64>()
-                        / (b - 1) as f64)
-                        .sqrt();
-                    self.adv
-                        .iter_mut()
-                        .for_each(|a| *a = ((f64::from(*a) - m) / (sd + 1e-8)) as f32);
+        let Self {
+            params,
+            adam,
+            workers,
+            grad,
+            adv,
+            cfg,
+            ..
+        } = self;
+        let threads = rayon::current_num_threads();
+        let (new_params, ()) = with_team(
+            workers,
+            threads,
+            rollout,
+            returns,
+            std::mem::take(params),
+            |team| {
+                for _ in 0..cfg.n_epochs {
+                    idx.shuffle(rng); // [PPO-3]
+                    for chunk in idx.chunks(bs) {
+                        let b = chunk.len();
+                        adv.clear();
+                        adv.extend(chunk.iter().map(|&i| advantages[i]));
+                        if cfg.normalize_advantage && b > 1 {
+                            // [PPO-4] sample std (ddof = 1), as torch's `Tensor.std()`
+                            let m = adv.iter().map(|a| f64::from(*a)).sum::<f64>() / b as f64;
+                            let sd = (adv.iter().map(|a| (f64::from(*a) - m).powi(2)).sum::<f64>()
+                                / (b - 1) as f64)
+                                .sqrt();
+                            adv.iter_mut()
+                                .for_each(|a| *a = ((f64::from(*a) - m) / (sd + 1e-8)) as f32);
+                        }
+                        team.set_minibatch(chunk, adv, coefs);
+                        let s = team.grad(grad);
+                        clip_global_norm(grad, cfg.max_grad_norm); // [PPO-8]
+                        team.with_params(|p| adam.step(p, grad));
+                        stats.policy_loss += s.policy_loss / b as f64;
+                        stats.value_loss += s.value_loss / b as f64;
+                        stats.approx_kl += s.approx_kl / b as f64;
+                        stats.clip_fraction += s.clipped as f64 / b as f64;
+                        batches += 1;
+                    }
                 }
-                let mb = Minibatch {
-                    rollout,
-                    idx: chunk,
-                    advantages: &self.adv,
-                    returns,
-                };
-                let s = minibatch_grad(&mut self.workers, &self.params, &mb, coefs, &mut self.grad);
-                clip_global_norm(&mut self.grad, self.cfg.max_grad_norm); // [PPO-8]
-                self.adam.step(&mut self.params, &self.grad);
-                stats.policy_loss += s.policy_loss / b as f64;
-                stats.value_loss += s.value_loss / b as f64;
-                stats.approx_kl += s.approx_kl / b as f64;
-                stats.clip_fraction += s.clipped as f64 / b as f64;
-                batches += 1;
-            }
-        }
+            },
+        );
+        *params = new_params;
         let k = batches.max(1) as f64;
         UpdateStats {
             policy_loss: stats.policy_loss / k,
@@ -499,5 +511,53 @@ mod tests {
             "1 vs 2 shards: {worst} (scale {scale})"
         );
         assert_ne!(one, vec![0.0; N_PARAMS]);
+    }
+
+    #[test]
+    fn an_update_is_the_same_on_one_two_or_three_threads() {
+        let (model, _) = net(7);
+        let b = 200;
+        let [obs, act, lp, adv, ret] = random_batch(b, 8);
+        let rollout = Rollout {
+            n_envs: 4,
+            obs,
+            actions: act,
+            log_probs: lp,
+            values: vec![0.0; b],
+            rewards: vec![0.0; b],
+            episode_starts: vec![false; b],
+        };
+        let run = |shards: usize, threads: usize| {
+            let cfg = PpoConfig {
+                update_shards: shards,
+                batch_size: 64,
+                n_epochs: 2,
+                ..PpoConfig::default()
+            };
+            let mut ppo = Ppo::new(&model, cfg, &Device::flex());
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(1);
+            let stats = pool.install(|| ppo.update(&rollout, &adv, &ret, &mut rng));
+            (ppo.params, stats)
+        };
+        let (p1, s1) = run(3, 1);
+        assert_eq!(
+            s1.gradient_steps, 8,
+            "4 minibatches (the last of 8) × 2 epochs"
+        );
+        for threads in [2, 3] {
+            let (p, s) = run(3, threads);
+            assert_eq!(p, p1, "3 shards on {threads} threads");
+            assert_eq!(s, s1);
+        }
+        let (p2, _) = run(2, 2);
+        assert_ne!(p2, model_params(&model), "the update moved the parameters");
+    }
+
+    fn model_params(m: &ActorCritic) -> Vec<f32> {
+        fused_mlp::flat_from_state_dict(&m.to_sb3_state_dict()).unwrap()
     }
 }
