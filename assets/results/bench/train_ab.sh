@@ -6,7 +6,7 @@
 # Usage: A=$HOME/.cache/throng-prev/release/throng bash assets/results/bench/train_ab.sh > out.txt
 set -u
 cd "$(dirname "$0")/../../.."
-A=${A:?set A to the previous commit's throng binary}
+A=${A:?set A to the throng binary of the previous commit}
 B=${B:-${CARGO_TARGET_DIR:-target}/release/throng}
 for i in 1 2; do
   echo "A $($A bench train --updates 2 --json)"
