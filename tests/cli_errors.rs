@@ -278,6 +278,17 @@ fn train_writes_checkpoints_metrics_and_the_rerun_curves() {
         ],
         "unknown field `n_env`",
     );
+    std::fs::write(&cfg, "name = \"Tiny\"\n[ppo]\nupdate_shards = 0\n").unwrap();
+    assert_one_line_error(
+        &[
+            "train",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "update_shards must be at least 1",
+    );
     assert_one_line_error(
         &["train", "--config", "/nonexistent.toml"],
         "cannot read config /nonexistent.toml",

@@ -280,9 +280,18 @@ pub fn train(
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<TrainSummary, TrainError> {
     let p = &cfg.ppo;
-    if p.n_envs == 0 || p.n_steps == 0 || p.batch_size == 0 || p.n_epochs == 0 {
+    if [
+        p.n_envs,
+        p.n_steps,
+        p.batch_size,
+        p.n_epochs,
+        p.update_shards,
+    ]
+    .contains(&0)
+    {
         return Err(TrainError::Config(
-            "n_envs, n_steps, batch_size and n_epochs must be at least 1".into(),
+            "[ppo] n_envs, n_steps, batch_size, n_epochs and update_shards must be at least 1"
+                .into(),
         ));
     }
     let device = opts.device.device();
