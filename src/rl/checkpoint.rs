@@ -114,10 +114,17 @@ impl Checkpoint {
         })?;
         std::fs::write(tmp.join("checkpoint.toml"), toml).map_err(io_err(&tmp))?;
         extra(&tmp)?;
-        if dir.exists() {
-            std::fs::remove_dir_all(dir).map_err(io_err(dir))?;
+        replace_dir(&tmp, dir).map_err(io_err(dir))?;
+        // folders left by runs killed while saving (their process ids are in the names)
+        let stale = format!(".{name}.tmp");
+        if let Ok(entries) = std::fs::read_dir(parent) {
+            for e in entries.flatten() {
+                if e.file_name().to_string_lossy().starts_with(&stale) {
+                    let _ = std::fs::remove_dir_all(e.path());
+                }
+            }
         }
-        std::fs::rename(&tmp, dir).map_err(io_err(dir))
+        Ok(())
     }
 
     /// Loads a checkpoint folder onto `device`.
@@ -251,6 +258,36 @@ pub fn plain_name(name: &str) -> String {
 }
 
 /// Every parameter finite: one NaN weight turns every action into NaN.
+/// Puts the folder `tmp` at `dir`. On Linux an existing `dir` is swapped out atomically
+/// (`renameat2(RENAME_EXCHANGE)`), so a crash at any moment leaves either the old or the new
+/// checkpoint in place; elsewhere the old one is removed first.
+fn replace_dir(tmp: &Path, dir: &Path) -> std::io::Result<()> {
+    #[cfg(target_os = "linux")]
+    if dir.exists() {
+        use std::os::unix::ffi::OsStrExt;
+        let c = |p: &Path| std::ffi::CString::new(p.as_os_str().as_bytes());
+        let (from, to) = (c(tmp)?, c(dir)?);
+        // SAFETY: two valid NUL-terminated paths, relative to the working directory.
+        let rc = unsafe {
+            libc::renameat2(
+                libc::AT_FDCWD,
+                from.as_ptr(),
+                libc::AT_FDCWD,
+                to.as_ptr(),
+                libc::RENAME_EXCHANGE,
+            )
+        };
+        if rc == 0 {
+            // `tmp` now holds the old checkpoint
+            return std::fs::remove_dir_all(tmp);
+        }
+    }
+    if dir.exists() {
+        std::fs::remove_dir_all(dir)?;
+    }
+    std::fs::rename(tmp, dir)
+}
+
 fn check_finite(net: &Network) -> Result<(), String> {
     for (name, t) in net.to_sb3_state_dict() {
         if let Some(v) = t.values.iter().find(|v| !v.is_finite()) {
@@ -271,4 +308,53 @@ pub fn default_import_dir(agent: &str, seed: Option<u64>) -> PathBuf {
         Some(s) => format!("{agent}_seed{s}"),
         None => agent.to_string(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::ActorCritic;
+
+    fn checkpoint(agent: &str) -> Checkpoint {
+        Checkpoint {
+            net: ActorCritic::new(&Device::flex()).into(),
+            normalizer: ObsNormalizer::default(),
+            meta: CheckpointMeta {
+                format_version: FORMAT_VERSION,
+                architecture: Architecture::Mlp.name().into(),
+                obs_layout: OBS_LAYOUT.into(),
+                obs_dim: OBS_DIM,
+                action_dim: ACTION_DIM,
+                agent_name: agent.into(),
+                seed: None,
+                num_timesteps: None,
+                source: "test".into(),
+            },
+        }
+    }
+
+    #[test]
+    fn saving_over_a_checkpoint_replaces_it_and_clears_folders_of_killed_saves() {
+        let root = std::env::temp_dir().join(format!("throng-ckpt-replace-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let dir = root.join("periodic");
+        // a save killed half-way by another process
+        let stale = root.join(".periodic.tmp4242");
+        std::fs::create_dir_all(&stale).unwrap();
+        std::fs::write(stale.join("model.bpk"), b"half").unwrap();
+        checkpoint("first").save(&dir).unwrap();
+        checkpoint("second").save(&dir).unwrap();
+        let back = Checkpoint::load(&dir, &Device::flex()).unwrap();
+        assert_eq!(back.meta.agent_name, "second");
+        let left: Vec<String> = std::fs::read_dir(&root)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(
+            left,
+            vec!["periodic".to_string()],
+            "only the checkpoint stays"
+        );
+        std::fs::remove_dir_all(&root).ok();
+    }
 }
