@@ -267,28 +267,22 @@ fn train_writes_checkpoints_metrics_and_the_rerun_curves() {
     assert!(std::fs::metadata(out.join("training.rrd")).unwrap().len() > 100);
     assert!(!out.join(".training.rrd.tmp").exists());
     // a config error is one line
-    std::fs::write(&cfg, "name = \"Tiny\"\n[ppo]\nn_env = 4\n").unwrap();
-    assert_one_line_error(
-        &[
-            "train",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        "unknown field `n_env`",
-    );
-    std::fs::write(&cfg, "name = \"Tiny\"\n[ppo]\nupdate_shards = 0\n").unwrap();
-    assert_one_line_error(
-        &[
-            "train",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        "update_shards must be at least 1",
-    );
+    for (ppo, error) in [
+        ("n_env = 4", "unknown field `n_env`"),
+        ("update_shards = 0", "update_shards must be at least 1"),
+    ] {
+        std::fs::write(&cfg, format!("name = \"Tiny\"\n[ppo]\n{ppo}\n")).unwrap();
+        assert_one_line_error(
+            &[
+                "train",
+                "--config",
+                cfg.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            error,
+        );
+    }
     assert_one_line_error(
         &["train", "--config", "/nonexistent.toml"],
         "cannot read config /nonexistent.toml",

@@ -401,6 +401,20 @@ mod tests {
         ]
     }
 
+    /// A rollout of given samples (values, rewards and episode starts do not enter the loss).
+    fn rollout_of(n_envs: usize, obs: Vec<f32>, actions: Vec<f32>, log_probs: Vec<f32>) -> Rollout {
+        let b = log_probs.len();
+        Rollout {
+            n_envs,
+            obs,
+            actions,
+            log_probs,
+            values: vec![0.0; b],
+            rewards: vec![0.0; b],
+            episode_starts: vec![false; b],
+        }
+    }
+
     #[test]
     fn fused_gradient_equals_burn_autodiff() {
         let (_, flat) = net(3);
@@ -464,15 +478,7 @@ mod tests {
         let (model, _) = net(4);
         let b = 64;
         let [obs, act, shift, adv, ret] = random_batch(b, 6);
-        let rollout = Rollout {
-            n_envs: 1,
-            obs,
-            actions: act,
-            log_probs: shift,
-            values: vec![0.0; b],
-            rewards: vec![0.0; b],
-            episode_starts: vec![false; b],
-        };
+        let rollout = rollout_of(1, obs, act, shift);
         let idx: Vec<usize> = (0..b).rev().collect();
         let advs: Vec<f32> = idx.iter().map(|&i| adv[i]).collect();
         let grad_with = |shards: usize, threads: usize| {
@@ -518,15 +524,7 @@ mod tests {
         let (model, _) = net(7);
         let b = 200;
         let [obs, act, lp, adv, ret] = random_batch(b, 8);
-        let rollout = Rollout {
-            n_envs: 4,
-            obs,
-            actions: act,
-            log_probs: lp,
-            values: vec![0.0; b],
-            rewards: vec![0.0; b],
-            episode_starts: vec![false; b],
-        };
+        let rollout = rollout_of(4, obs, act, lp);
         let run = |shards: usize, threads: usize| {
             let cfg = PpoConfig {
                 update_shards: shards,
