@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Regenerates assets/results/AGENT/ (AGENT = pss_social | baseline | pss_only): the agent trained
+# by throng with the paper's protocol for the five seeds (runs already in RUNS are reused), each
+# run's best/ and final/ evaluated on validation layouts (seeds 1–5, disjoint from the paper's
+# five) and on the paper's test protocol (its own layout seed, N = 11…23); summarise.py then
+# picks one checkpoint per run by the validation rule and writes selection.csv and summary.md.
+# For baseline and pss_only the chosen checkpoints are shipped as assets/policies/AGENT/seed_S/.
+# Usage: bash assets/results/regenerate.sh AGENT [RUNS]   (RUNS default runs/AGENT; ≈ 2–9 min a run)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+agent="${1:?usage: regenerate.sh pss_social|baseline|pss_only [runs folder]}"
+config="assets/configs/$agent.toml"
+[ -f "$config" ] || { echo "error: no $config; use pss_social, baseline or pss_only" >&2; exit 2; }
+runs="${2:-runs/$agent}"
+here="assets/results/$agent"
+mkdir -p "$here"
+throng() { cargo run --release --quiet -- "$@"; }
+for s in 9 10 42 123 456; do
+  [ -f "$runs/seed_$s/final/checkpoint.toml" ] ||
+    throng train --config "$config" --seed "$s" --out "$runs/seed_$s"
+  for c in best final; do
+    throng eval --policy "$runs/seed_$s/$c" --name "seed${s}_$c" --seeds 1,2,3,4,5 \
+      --out "results/${agent}_val/seed${s}_$c" > /dev/null
+    cp "results/${agent}_val/seed${s}_$c/per_seed.csv" "$here/val_seed${s}_$c.csv"
+    throng eval --policy "$runs/seed_$s/$c" --name "seed${s}_$c" --seeds "$s" \
+      --densities 11,13,15,17,19,21,23 --out "results/${agent}_test/seed${s}_$c" > /dev/null
+    cp "results/${agent}_test/seed${s}_$c/per_seed.csv" "$here/test_seed${s}_$c.csv"
+  done
+  cp "$runs/seed_$s/metrics.csv" "$here/training_seed$s.csv"
+done
+python3 assets/results/summarise.py "$here" "$agent"
+if [ "$agent" = pss_social ]; then
+  # the shipped default policy (seed 42's checkpoint by the rule) and seed 42's best/, full sweep
+  throng eval --policy assets/policies/pss_social --densities 11,13,15,17,19,21,23 \
+    --out results/pss_social_shipped > /dev/null
+  cp results/pss_social_shipped/per_seed.csv "$here/shipped_sweep.csv"
+  throng eval --policy "$runs/seed_42/best" --name seed42_best --densities 11,13,15,17,19,21,23 \
+    --out results/pss_social_seed42_best > /dev/null
+  cp results/pss_social_seed42_best/per_seed.csv "$here/seed42_best_sweep.csv"
+else
+  while IFS=, read -r s _ _ chosen; do
+    [ "$s" = seed ] && continue
+    dest="assets/policies/$agent/seed_$s"
+    rm -rf "$dest"; mkdir -p "$dest"
+    cp "$runs/seed_$s/$chosen"/{checkpoint.toml,model.bpk,normalizer.toml} "$dest/"
+  done < "$here/selection.csv"
+fi
