@@ -8,11 +8,12 @@
 //! log_std [5], state-independent;  π(a|s) = N(μ, diag(exp(log_std)²))
 //! ```
 
-use super::state_dict::{NamedTensor, StateDict, StateDictError, take};
+use super::sb3_layers::{expect_consumed, put_linear, put_param, take_linear, take_param};
+use super::state_dict::{StateDict, StateDictError};
 use crate::obs::OBS_DIM;
 use burn::module::{Module, Param};
 use burn::nn::{Linear, LinearConfig};
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Device, Tensor};
 
 /// Action dimension (MPE's 5-d continuous action, SPEC §2).
 pub const ACTION_DIM: usize = 5;
@@ -109,35 +110,11 @@ impl ActorCritic {
     /// The SB3 `MlpPolicy` state dict of this network (PyTorch layout), the inverse of
     /// [`ActorCritic::from_sb3_state_dict`].
     pub fn to_sb3_state_dict(&self) -> StateDict {
-        let host = |t: Tensor<2>| t.into_data().try_to_vec::<f32>().unwrap_or_default();
-        let host1 = |t: Tensor<1>| t.into_data().try_to_vec::<f32>().unwrap_or_default();
         let mut sd = StateDict::new();
         for (name, lin) in self.linears() {
-            let [i, o] = lin.weight.val().dims();
-            sd.insert(
-                format!("{name}.weight"),
-                NamedTensor {
-                    shape: vec![o, i],
-                    values: host(lin.weight.val().transpose()),
-                },
-            );
-            if let Some(b) = &lin.bias {
-                sd.insert(
-                    format!("{name}.bias"),
-                    NamedTensor {
-                        shape: vec![o],
-                        values: host1(b.val()),
-                    },
-                );
-            }
+            put_linear(&mut sd, name, lin);
         }
-        sd.insert(
-            "log_std".into(),
-            NamedTensor {
-                shape: vec![ACTION_DIM],
-                values: host1(self.log_std.val()),
-            },
-        );
+        put_param(&mut sd, "log_std", &self.log_std);
         sd
     }
 
@@ -148,16 +125,9 @@ impl ActorCritic {
     /// architecture (SARL, DS-RNN, …).
     pub fn from_sb3_state_dict(sd: &StateDict, device: &Device) -> Result<Self, StateDictError> {
         let mut sd = sd.clone();
-        let mut lin = |prefix: &str, i: usize, o: usize| -> Result<Linear, StateDictError> {
-            let w = take(&mut sd, &format!("{prefix}.weight"), &[o, i], ARCH)?;
-            let b = take(&mut sd, &format!("{prefix}.bias"), &[o], ARCH)?;
-            // PyTorch stores (out, in); burn's Linear holds (in, out).
-            let w = Tensor::<2>::from_data(TensorData::new(w.values, [o, i]), device).transpose();
-            let b = Tensor::<1>::from_data(TensorData::new(b.values, [o]), device);
-            Ok(Linear {
-                weight: Param::from_tensor(w),
-                bias: Some(Param::from_tensor(b)),
-            })
+        // PyTorch stores (out, in); burn's Linear holds (in, out): take_linear transposes.
+        let mut lin = |prefix: &str, i: usize, o: usize| {
+            take_linear(&mut sd, prefix, (i, o), true, ARCH, device)
         };
         let net = Self {
             pi1: lin("mlp_extractor.policy_net.0", OBS_DIM, HIDDEN)?,
@@ -166,20 +136,9 @@ impl ActorCritic {
             vf1: lin("mlp_extractor.value_net.0", OBS_DIM, HIDDEN)?,
             vf2: lin("mlp_extractor.value_net.2", HIDDEN, HIDDEN)?,
             value: lin("value_net", HIDDEN, 1)?,
-            log_std: {
-                let t = take(&mut sd, "log_std", &[ACTION_DIM], ARCH)?;
-                Param::from_tensor(Tensor::<1>::from_data(
-                    TensorData::new(t.values, [ACTION_DIM]),
-                    device,
-                ))
-            },
+            log_std: take_param(&mut sd, "log_std", [ACTION_DIM], ARCH, device)?,
         };
-        if !sd.is_empty() {
-            return Err(StateDictError::Unexpected {
-                names: sd.keys().cloned().collect(),
-                arch: ARCH,
-            });
-        }
+        expect_consumed(sd, ARCH)?;
         Ok(net)
     }
 }
