@@ -4,8 +4,9 @@
 # run's best/ and final/ evaluated on validation layouts (seeds 1–5, disjoint from the paper's
 # five) and on the paper's test protocol (its own layout seed, N = 11…23); summarise.py then
 # picks one checkpoint per run by the validation rule and writes selection.csv and summary.md.
-# For baseline and pss_only the chosen checkpoints are shipped as assets/policies/AGENT/seed_S/.
+# The chosen checkpoints are shipped as assets/policies/AGENT/seed_S/ (what `throng reproduce` reads).
 # Usage: bash assets/results/regenerate.sh AGENT [RUNS]   (RUNS default runs/AGENT; ≈ 2–9 min a run)
+# THRONG=path/to/throng runs that binary instead of `cargo run --release` (e.g. while editing).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 agent="${1:?usage: regenerate.sh pss_social|baseline|pss_only [runs folder]}"
@@ -14,7 +15,7 @@ config="assets/configs/$agent.toml"
 runs="${2:-runs/$agent}"
 here="assets/results/$agent"
 mkdir -p "$here"
-throng() { cargo run --release --quiet -- "$@"; }
+throng() { if [ -n "${THRONG:-}" ]; then "$THRONG" "$@"; else cargo run --release --quiet -- "$@"; fi; }
 for s in 9 10 42 123 456; do
   [ -f "$runs/seed_$s/final/checkpoint.toml" ] ||
     throng train --config "$config" --seed "$s" --out "$runs/seed_$s"
@@ -29,19 +30,15 @@ for s in 9 10 42 123 456; do
   cp "$runs/seed_$s/metrics.csv" "$here/training_seed$s.csv"
 done
 python3 assets/results/summarise.py "$here" "$agent"
+while IFS=, read -r s _ _ chosen; do
+  [ "$s" = seed ] && continue
+  dest="assets/policies/$agent/seed_$s"
+  rm -rf "$dest"; mkdir -p "$dest"
+  cp "$runs/seed_$s/$chosen"/{checkpoint.toml,model.bpk,normalizer.toml} "$dest/"
+done < "$here/selection.csv"
 if [ "$agent" = pss_social ]; then
-  # the shipped default policy (seed 42's checkpoint by the rule) and seed 42's best/, full sweep
-  throng eval --policy assets/policies/pss_social --densities 11,13,15,17,19,21,23 \
+  # the default policy (seed 42's checkpoint by the rule) on the paper's full sweep
+  throng eval --policy assets/policies/pss_social/seed_42 --densities 11,13,15,17,19,21,23 \
     --out results/pss_social_shipped > /dev/null
   cp results/pss_social_shipped/per_seed.csv "$here/shipped_sweep.csv"
-  throng eval --policy "$runs/seed_42/best" --name seed42_best --densities 11,13,15,17,19,21,23 \
-    --out results/pss_social_seed42_best > /dev/null
-  cp results/pss_social_seed42_best/per_seed.csv "$here/seed42_best_sweep.csv"
-else
-  while IFS=, read -r s _ _ chosen; do
-    [ "$s" = seed ] && continue
-    dest="assets/policies/$agent/seed_$s"
-    rm -rf "$dest"; mkdir -p "$dest"
-    cp "$runs/seed_$s/$chosen"/{checkpoint.toml,model.bpk,normalizer.toml} "$dest/"
-  done < "$here/selection.csv"
 fi

@@ -27,6 +27,8 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Measure throughput (env-steps/s).
     Bench(BenchArgs),
+    /// The paper's whole evaluation (every agent, both ablations) as CSVs, figures and REPORT.md.
+    Reproduce(ReproduceArgs),
 }
 
 /// `throng train`.
@@ -246,6 +248,44 @@ pub struct BenchArgs {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
+}
+
+/// `throng reproduce`.
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    /// throng's models: `<dir>/<agent>/seed_<s>/`, each a checkpoint folder or a training run
+    /// folder (its `best/`, else `final/`). Agents with no folder are left out, visibly.
+    #[arg(long, default_value = "assets/policies")]
+    pub models: std::path::PathBuf,
+    /// Also evaluate the authors' checkpoints, laid out as in their repository
+    /// (`runs_PSS_fix/<Agent>/seed_<s>/best_model.zip` + `best_vecnorm.pkl`, `runs_PSS_baseline_v0/…`).
+    #[arg(long)]
+    pub authors: Option<std::path::PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "results/reproduce")]
+    pub out: std::path::PathBuf,
+    /// Only these agents, comma-separated (pss_social, orca, sfm, sarl, ds_rnn, lstm_rl,
+    /// baseline, pss_only); each must then have its models.
+    #[arg(long)]
+    pub agents: Option<String>,
+    /// Pedestrian counts, comma-separated.
+    #[arg(long, default_value = "11,13,15,17,19,21,23")]
+    pub densities: String,
+    /// Seeds: each learned agent's seed-s model on layout seed s; ORCA and SFM on every seed.
+    #[arg(long, default_value = "9,10,42,123,456")]
+    pub seeds: String,
+    /// Episodes per cell.
+    #[arg(long, default_value_t = 100)]
+    pub episodes: usize,
+    /// Print the training runs behind the models, one `throng train` command per line, and exit.
+    #[arg(long)]
+    pub plan: bool,
+    /// With --plan: the folder the runs write to (then `--models <runs>` collects them).
+    #[arg(long, default_value = "runs")]
+    pub runs: std::path::PathBuf,
+    /// burn device for learned policies: flex or ndarray.
+    #[arg(long, default_value = "flex")]
+    pub device: String,
 }
 
 /// Benchmarks.

@@ -7,6 +7,7 @@ pub mod import_sb3;
 pub mod inspect;
 pub mod policies;
 pub mod record;
+pub mod reproduce;
 pub mod train;
 
 use clap::Parser;
@@ -50,5 +51,6 @@ pub fn run() -> anyhow::Result<()> {
         args::Command::Record(r) => record::run(r),
         args::Command::Inspect(i) => inspect::run(i),
         args::Command::Bench(b) => bench::run(b),
+        args::Command::Reproduce(r) => reproduce::run(r),
     }
 }

@@ -6,6 +6,7 @@ pub mod error;
 pub mod metrics;
 pub mod plots;
 pub mod policy;
+pub mod reproduce;
 pub mod results_csv;
 pub mod sweep;
 pub mod tables;

@@ -19,7 +19,7 @@ pub const TRAINING_RANGE: (f64, f64) = (11.0, 16.0);
 static FONT: Once = Once::new();
 
 /// The bundled DejaVu Sans, registered once as "sans-serif" (no system fonts needed).
-fn register_font() {
+pub(crate) fn register_font() {
     FONT.call_once(|| {
         // NOTE: the bytes are a valid TTF shipped with the crate; failure would be a build bug.
         let _ = plotters::style::register_font(
@@ -30,7 +30,7 @@ fn register_font() {
     });
 }
 
-const PALETTE: [RGBColor; 8] = [
+pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -41,7 +41,8 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-type Series = Vec<(String, Vec<(f64, f64, f64)>)>;
+/// (name, [(x, mean, std)]) per line.
+pub(crate) type Series = Vec<(String, Vec<(f64, f64, f64)>)>;
 
 /// (density, mean, std) per agent for one metric, scaled.
 fn series(cells: &[CellResult], get: fn(&CellMetrics) -> f64, scale: f64) -> Series {
@@ -77,9 +78,18 @@ fn x_range(s: &Series) -> (f64, f64) {
     }
 }
 
-fn line_panel<DB: DrawingBackend>(
+/// A tick value without float noise (`0.8`, not `0.7999999999999999`).
+fn tick_label(y: f64) -> String {
+    let s = format!("{y:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// One line chart: `data` solid with ±std bands, `reference` (e.g. the paper's rows) dashed in
+/// the colour of the `data` line of the same name; the training range shaded.
+pub(crate) fn line_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     data: &Series,
+    reference: &Series,
     title: &str,
     y_label: &str,
     y_max: Option<f64>,
@@ -103,7 +113,7 @@ fn line_panel<DB: DrawingBackend>(
         .x_desc("pedestrians N")
         .y_desc(y_label)
         .x_label_formatter(&|x| format!("{x:.0}"))
-        .y_label_formatter(&|y| format!("{y}"))
+        .y_label_formatter(&|y| tick_label(*y))
         .label_style(("sans-serif", 15))
         .draw()?;
     let (t0, t1) = TRAINING_RANGE;
@@ -128,6 +138,16 @@ fn line_panel<DB: DrawingBackend>(
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
         chart.draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 4, c.filled())))?;
     }
+    for (name, pts) in reference {
+        let i = data.iter().position(|(n, _)| n == name).unwrap_or(0);
+        let c = PALETTE[i % PALETTE.len()];
+        chart.draw_series(DashedLineSeries::new(
+            pts.iter().map(|p| (p.0, p.1)),
+            6,
+            4,
+            c.stroke_width(2),
+        ))?;
+    }
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -146,6 +166,7 @@ fn draw_safe_success<DB: DrawingBackend>(
     line_panel(
         &root,
         &data,
+        &Vec::new(),
         "Safe success vs density (grey: training range)",
         "safe success %",
         Some(105.0),
@@ -162,6 +183,7 @@ fn draw_collisions_freezing<DB: DrawingBackend>(
     line_panel(
         &left,
         &series(cells, |m| m.collision_per_episode, 1.0),
+        &Vec::new(),
         "Collisions per episode",
         "contact-steps × pedestrians",
         None,
@@ -169,6 +191,7 @@ fn draw_collisions_freezing<DB: DrawingBackend>(
     line_panel(
         &right,
         &series(cells, |m| m.freezing_rate, 100.0),
+        &Vec::new(),
         "Freezing rate",
         "% of steps",
         None,
@@ -195,83 +218,72 @@ fn outcome_shares(cells: &[CellResult], agent: &str, density: usize) -> [f64; 3]
     counts.map(|k| k as f64 / total)
 }
 
-fn draw_outcomes<DB: DrawingBackend>(
+/// Stacked outcome bars, one panel per agent (bars per density), so no label ever overlaps
+/// however many policies there are.
+pub(crate) fn draw_outcomes<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     cells: &[CellResult],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
     let (agents, densities) = axes(cells);
-    let groups = densities.len().max(1) as f64;
-    let (plot, legend) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(230));
-    let mut chart = ChartBuilder::on(&plot)
-        .caption(
-            "Episode outcomes per policy and density",
-            ("sans-serif", 22),
-        )
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..groups, 0.0..106.0)?;
-    let dens = densities.clone();
-    chart
-        .configure_mesh()
-        .disable_x_mesh()
-        .x_labels(densities.len() * 2 + 1)
-        .x_label_formatter(&move |x| {
-            let k = x.floor() as usize;
-            if (x - k as f64 - 0.5).abs() < 0.26 && k < dens.len() {
-                format!("N={}", dens[k])
-            } else {
-                String::new()
-            }
-        })
-        .y_label_formatter(&|y| {
-            if *y <= 100.0 {
-                format!("{y}")
-            } else {
-                String::new()
-            }
-        })
-        .y_desc("% of episodes")
-        .label_style(("sans-serif", 15))
-        .draw()?;
     let colors = [
         RGBColor(44, 160, 44),
         RGBColor(255, 160, 40),
         RGBColor(214, 39, 40),
     ];
     let names = ["safe success", "success with collision", "timeout"];
-    let width = 0.8 / agents.len().max(1) as f64;
-    for k in 0..names.len() {
-        let mut rects = Vec::new();
+    let (head, body) = root.split_vertically(70);
+    head.draw(&Text::new(
+        "Episode outcomes per policy and density (pooled over seeds)",
+        (20, 12),
+        ("sans-serif", 22),
+    ))?;
+    for (k, name) in names.iter().enumerate() {
+        let x = 20 + 260 * k as i32;
+        head.draw(&Rectangle::new([(x, 44), (x + 18, 60)], colors[k].filled()))?;
+        head.draw(&Text::new(*name, (x + 26, 44), ("sans-serif", 16)))?;
+    }
+    let cols = agents.len().clamp(1, 3);
+    let rows = agents.len().div_ceil(cols).max(1);
+    let panels = body.split_evenly((rows, cols));
+    for (panel, agent) in panels.iter().zip(&agents) {
+        let groups = densities.len().max(1);
+        let mut chart = ChartBuilder::on(panel)
+            .caption(agent.as_str(), ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(44)
+            .build_cartesian_2d(0.0..groups as f64, 0.0..100.0)?;
+        let dens = densities.clone();
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(groups * 2 + 1)
+            .x_label_formatter(&move |x| {
+                let k = x.floor() as usize;
+                if (x - k as f64 - 0.5).abs() < 0.26 && k < dens.len() {
+                    format!("{}", dens[k])
+                } else {
+                    String::new()
+                }
+            })
+            .y_label_formatter(&|y| tick_label(*y))
+            .y_desc("% of episodes")
+            .label_style(("sans-serif", 13))
+            .draw()?;
         for (g, &n) in densities.iter().enumerate() {
-            for (i, a) in agents.iter().enumerate() {
-                let s = outcome_shares(cells, a, n);
-                let base: f64 = s[..k].iter().sum::<f64>() * 100.0;
-                let x0 = g as f64 + 0.1 + i as f64 * width;
-                rects.push(Rectangle::new(
-                    [(x0 + 0.01, base), (x0 + width - 0.01, base + s[k] * 100.0)],
+            let s = outcome_shares(cells, agent, n);
+            let mut base = 0.0;
+            for k in 0..names.len() {
+                let top = base + s[k] * 100.0;
+                let x = g as f64;
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(x + 0.12, base), (x + 0.88, top)],
                     colors[k].filled(),
-                ));
+                )))?;
+                base = top;
             }
         }
-        chart.draw_series(rects)?;
-    }
-    // agent names above each bar
-    for g in 0..densities.len() {
-        for (i, a) in agents.iter().enumerate() {
-            let x = g as f64 + 0.1 + i as f64 * width + 0.02;
-            chart.draw_series(std::iter::once(Text::new(
-                a.clone(),
-                (x, 104.5),
-                ("sans-serif", 12),
-            )))?;
-        }
-    }
-    for (k, name) in names.iter().enumerate() {
-        let y = 60 + 30 * k as i32;
-        legend.draw(&Rectangle::new([(10, y), (30, y + 16)], colors[k].filled()))?;
-        legend.draw(&Text::new(*name, (38, y), ("sans-serif", 16)))?;
     }
     root.present()
 }
@@ -297,6 +309,7 @@ macro_rules! both_formats {
         }
     }};
 }
+pub(crate) use both_formats;
 
 /// Writes `safe_success.{png,svg}`, `collisions_freezing.{png,svg}` and `outcomes.{png,svg}`.
 ///
@@ -312,6 +325,13 @@ pub fn write_plots(dir: &Path, cells: &[CellResult]) -> Result<(), EvalError> {
         draw_collisions_freezing,
         cells
     );
-    both_formats!(dir, "outcomes", (1200, 600), draw_outcomes, cells);
+    let panel_rows = axes(cells).0.len().div_ceil(3).max(1) as u32;
+    both_formats!(
+        dir,
+        "outcomes",
+        (1200, 70 + 300 * panel_rows),
+        draw_outcomes,
+        cells
+    );
     Ok(())
 }

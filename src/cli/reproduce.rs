@@ -1,0 +1,305 @@
+//! `throng reproduce`: finds every agent's models, evaluates the paper's three tables, and
+//! writes the authors' CSVs, `summary.csv`, the figures and `REPORT.md`.
+
+use super::args::ReproduceArgs;
+use super::eval::{parse_list, prepare_output};
+use super::policies::resolve_policy;
+use crate::eval::reproduce::csv_out::{write_summary, write_table};
+use crate::eval::reproduce::figures::{FigureData, figure_list, write_figures};
+use crate::eval::reproduce::plan::plan;
+use crate::eval::reproduce::report::{Section, outliers, report_markdown};
+use crate::eval::reproduce::run::episode_count;
+use crate::eval::reproduce::{Agent, Entry, Found, ModelSet, Protocol, Row, Table, run_all};
+use crate::eval::results_csv::write_atomic;
+use crate::eval::{BaselineSpec, EvalError};
+use crate::rl::DeviceKind;
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::Path;
+use std::time::Instant;
+
+/// One model set, resolved: its policies and the agents it lacks.
+struct Resolved {
+    set: ModelSet,
+    entries: Vec<Entry>,
+    absent: Vec<(Agent, String)>,
+}
+
+fn parse_agents(list: Option<&str>) -> anyhow::Result<Option<Vec<Agent>>> {
+    let Some(list) = list else { return Ok(None) };
+    let agents = list
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            Agent::parse(s).ok_or_else(|| {
+                let known: Vec<&str> = Agent::ALL.iter().map(|a| a.key()).collect();
+                anyhow::anyhow!("--agents: unknown agent '{s}'; use {}", known.join(", "))
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    if agents.is_empty() {
+        bail!("--agents names no agent; write e.g. --agents pss_social,orca");
+    }
+    Ok(Some(agents))
+}
+
+/// Loads every learned model of `set` (analytic agents only where `analytic`); every problem is
+/// reported before any episode runs.
+fn resolve(
+    set: ModelSet,
+    agents: &[Agent],
+    explicit: bool,
+    analytic: bool,
+    seeds: &[u64],
+    device: DeviceKind,
+) -> anyhow::Result<Resolved> {
+    let mut entries = Vec::new();
+    let mut absent = Vec::new();
+    for &a in agents {
+        if let Some(kind) = a.analytic() {
+            if analytic {
+                entries.push(Entry {
+                    agent: a,
+                    model_seed: None,
+                    spec: Box::new(BaselineSpec::new(kind)),
+                });
+            }
+            continue;
+        }
+        match set.find(a, seeds).map_err(anyhow::Error::msg)? {
+            Found::All(paths) => {
+                for (path, &s) in paths.iter().zip(seeds) {
+                    let spec = resolve_policy(path, Some(a.paper_name()), device)
+                        .with_context(|| format!("{} seed {s}", a.paper_name()))?;
+                    entries.push(Entry {
+                        agent: a,
+                        model_seed: Some(s),
+                        spec,
+                    });
+                }
+            }
+            Found::Absent(why) if explicit => {
+                bail!("{why}; train it (see 'throng reproduce --plan') or leave it out of --agents")
+            }
+            Found::Absent(why) => absent.push((a, why)),
+        }
+    }
+    Ok(Resolved {
+        set,
+        entries,
+        absent,
+    })
+}
+
+fn commit() -> String {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    match git(&["rev-parse", "--short=12", "HEAD"]) {
+        Some(c) => {
+            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|s| !s.is_empty());
+            if dirty {
+                format!("{c} (with uncommitted changes)")
+            } else {
+                c
+            }
+        }
+        None => format!("unknown (throng {})", env!("CARGO_PKG_VERSION")),
+    }
+}
+
+fn write_text(path: &Path, text: &str) -> Result<(), EvalError> {
+    write_atomic(path, |tmp| {
+        std::fs::write(tmp, text).map_err(|cause| EvalError::Output {
+            path: path.to_path_buf(),
+            cause,
+        })
+    })
+}
+
+/// Runs the command.
+///
+/// # Errors
+/// Bad arguments, a missing or unreadable model, or an output that cannot be written — all
+/// but the last reported before any episode runs.
+pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
+    let seeds: Vec<u64> = parse_list("--seeds", &args.seeds)?;
+    if args.plan {
+        if seeds.is_empty() {
+            bail!("the seed list is empty; pass e.g. --seeds 42");
+        }
+        for line in plan(&seeds, &args.runs) {
+            println!("{line}");
+        }
+        return Ok(());
+    }
+    let p = Protocol {
+        densities: parse_list("--densities", &args.densities)?,
+        seeds,
+        episodes: args.episodes,
+    };
+    crate::eval::SweepConfig {
+        densities: p.densities.clone(),
+        seeds: p.seeds.clone(),
+        episodes: p.episodes,
+        ..Default::default()
+    }
+    .validate()?;
+    let device: DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
+    let explicit = parse_agents(args.agents.as_deref())?;
+    let agents = explicit.clone().unwrap_or_else(|| Agent::ALL.to_vec());
+
+    if !args.models.is_dir() {
+        bail!(
+            "--models {}: no such folder; pass the folder holding <agent>/seed_<s>/ (default assets/policies)",
+            args.models.display()
+        );
+    }
+    let mut sets = vec![resolve(
+        ModelSet::Throng(args.models.clone()),
+        &agents,
+        explicit.is_some(),
+        true,
+        &p.seeds,
+        device,
+    )?];
+    if let Some(dir) = &args.authors {
+        if !["runs_PSS_fix", "runs_PSS_baseline_v0"]
+            .iter()
+            .any(|r| dir.join(r).is_dir())
+        {
+            bail!(
+                "--authors {}: holds neither runs_PSS_fix/ nor runs_PSS_baseline_v0/; pass the root of the authors' repository",
+                dir.display()
+            );
+        }
+        sets.push(resolve(
+            ModelSet::Authors(dir.clone()),
+            &agents,
+            explicit.is_some(),
+            false,
+            &p.seeds,
+            device,
+        )?);
+    }
+    if sets.iter().all(|s| s.entries.is_empty()) {
+        bail!("no agent to evaluate; see the models layout in 'throng reproduce --help'");
+    }
+    prepare_output(&args.out)?;
+    if sets.len() > 1 {
+        prepare_output(&args.out.join("authors"))?;
+    }
+
+    let total: usize = sets.iter().map(|s| episode_count(&s.entries, &p)).sum();
+    let bar = ProgressBar::new(total as u64).with_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let start = Instant::now();
+    let mut results: Vec<Vec<Row>> = Vec::new();
+    for s in &sets {
+        results.push(run_all(&s.entries, &p, &|| bar.inc(1))?);
+    }
+    bar.finish_and_clear();
+    let secs = start.elapsed().as_secs_f64();
+    // the analytic agents are the same whoever trained the learned ones
+    if results.len() > 1 {
+        let analytic: Vec<Row> = results[0]
+            .iter()
+            .filter(|r| r.agent.analytic().is_some())
+            .cloned()
+            .collect();
+        results[1].extend(analytic);
+    }
+
+    for (i, (s, rows)) in sets.iter().zip(&results).enumerate() {
+        let dir = if i == 0 {
+            args.out.clone()
+        } else {
+            args.out.join("authors")
+        };
+        for t in Table::ALL {
+            write_table(&dir, rows, t)?;
+        }
+        write_summary(&dir, rows, &p.seeds)?;
+        if !rows.is_empty() {
+            write_figures(
+                &dir,
+                &FigureData {
+                    rows,
+                    seeds: &p.seeds,
+                },
+            )
+            .with_context(|| format!("figures of {}", s.set.label()))?;
+        }
+    }
+
+    let header = format!(
+        "- commit: `{}`\n- command: `throng {}`\n- wall time: {secs:.1} s for {total} episodes \
+         ({:.0} episodes/s, {} threads)\n- protocol: random scenario, N = {:?}, seeds {:?}, {} \
+         episodes per cell; each learned model on its own layout seed (SPEC §12.1), ORCA and SFM \
+         on every seed; deterministic actions\n",
+        commit(),
+        std::env::args().skip(1).collect::<Vec<_>>().join(" "),
+        total as f64 / secs.max(1e-9),
+        rayon::current_num_threads(),
+        p.densities,
+        p.seeds,
+        p.episodes,
+    );
+    let sections: Vec<Section<'_>> = sets
+        .iter()
+        .zip(&results)
+        .enumerate()
+        .map(|(i, (s, rows))| Section {
+            heading: format!(
+                "{} ({}{})",
+                if i == 0 {
+                    "Models trained by throng"
+                } else {
+                    "The authors' checkpoints, evaluated by throng"
+                },
+                s.set.dir().display(),
+                if i == 0 { "" } else { "; CSVs in authors/" }
+            ),
+            rows,
+            absent: &s.absent,
+        })
+        .collect();
+    let figures = match results.iter().position(|r| !r.is_empty()) {
+        Some(0) => figure_list(&FigureData {
+            rows: &results[0],
+            seeds: &p.seeds,
+        }),
+        _ => Vec::new(),
+    };
+    let report = report_markdown(&header, &figures, &sections, &p.seeds);
+    write_text(&args.out.join("REPORT.md"), &report)?;
+
+    for s in &sets {
+        for (a, why) in &s.absent {
+            eprintln!(
+                "note: {} left out ({}): {why}",
+                a.paper_name(),
+                s.set.label()
+            );
+        }
+    }
+    let marked: usize = results.iter().map(|r| outliers(r, &p.seeds).len()).sum();
+    println!(
+        "{total} episodes in {secs:.1} s ({:.0} episodes/s); {marked} cells outside the authors' spread; report: {}",
+        total as f64 / secs.max(1e-9),
+        args.out.join("REPORT.md").display()
+    );
+    Ok(())
+}

@@ -1,0 +1,277 @@
+//! The report's figures, as PNG and SVG: safe success vs density for every agent (throng solid,
+//! the paper dashed), the 4-panel success / collisions / freezing / length figure, stacked
+//! outcomes, and the K-cap ablation bars.
+
+use super::agents::{Agent, Condition, Table};
+use super::aggregate::{Metric, ours, papers};
+use super::paper::{PaperRow, paper_rows};
+use super::run::Row;
+use crate::eval::EvalError;
+use crate::eval::plots::{PALETTE, Series, both_formats, draw_outcomes, line_panel, register_font};
+use crate::eval::results_csv::write_atomic;
+use crate::eval::sweep::CellResult;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// What the figures are drawn from.
+pub struct FigureData<'a> {
+    /// throng's cells.
+    pub rows: &'a [Row],
+    /// The seeds the paper's cells are pooled over.
+    pub seeds: &'a [u64],
+}
+
+fn densities(rows: &[Row]) -> Vec<usize> {
+    let mut d: Vec<usize> = rows.iter().map(|r| r.cell.density).collect();
+    d.sort_unstable();
+    d.dedup();
+    d
+}
+
+fn main_agents(rows: &[Row]) -> Vec<Agent> {
+    Table::Main
+        .agents()
+        .iter()
+        .copied()
+        .filter(|a| rows.iter().any(|r| r.agent == *a))
+        .collect()
+}
+
+/// throng's and the paper's series of `metric` for the main table's agents.
+fn series(d: &FigureData<'_>, metric: Metric) -> (Series, Series) {
+    let paper: Vec<PaperRow> = paper_rows(Table::Main);
+    let k = if metric.percent() { 100.0 } else { 1.0 };
+    let dens = densities(d.rows);
+    let mut ours_s = Series::new();
+    let mut paper_s = Series::new();
+    for a in main_agents(d.rows) {
+        let c = Condition::KcapSort;
+        let pts = |get: &dyn Fn(usize) -> Option<super::aggregate::Stat>| {
+            dens.iter()
+                .filter_map(|&n| get(n).map(|s| (n as f64, s.mean * k, s.std * k)))
+                .collect::<Vec<_>>()
+        };
+        ours_s.push((
+            a.paper_name().to_string(),
+            pts(&|n| ours(d.rows, a, c, n, metric)),
+        ));
+        let p = pts(&|n| papers(&paper, a, c, n, d.seeds, metric));
+        if !p.is_empty() {
+            paper_s.push((a.paper_name().to_string(), p));
+        }
+    }
+    (ours_s, paper_s)
+}
+
+fn draw_safe_success<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    d: &FigureData<'_>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let (o, p) = series(d, Metric::SafeSuccess);
+    line_panel(
+        &root,
+        &o,
+        &p,
+        "Safe success vs density: throng (solid, ±std) and the paper (dashed)",
+        "safe success %",
+        Some(105.0),
+    )?;
+    root.present()
+}
+
+fn draw_four_panels<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    d: &FigureData<'_>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((2, 2));
+    let specs = [
+        (
+            Metric::Success,
+            "Success (goal reached)",
+            "% of episodes",
+            Some(105.0),
+        ),
+        (
+            Metric::Collisions,
+            "Collisions per episode",
+            "contact-steps × pedestrians",
+            None,
+        ),
+        (Metric::Freezing, "Freezing rate", "% of steps", None),
+        (Metric::Length, "Episode length", "steps", None),
+    ];
+    for (area, (m, title, y, top)) in panels.iter().zip(specs) {
+        let (o, p) = series(d, m);
+        line_panel(area, &o, &p, title, y, top)?;
+    }
+    root.present()
+}
+
+fn draw_outcome_panels<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    cells: &[CellResult],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    draw_outcomes(root, cells)
+}
+
+/// Mean safe success over the densities beyond the training range (N > 16, where K-cap and
+/// sorting matter), per agent × condition: throng's and the paper's.
+/// Per agent: throng's and the paper's value per condition (`None`: not measured).
+type KcapBars = Vec<(Agent, [Option<f64>; 4], [Option<f64>; 4])>;
+
+fn kcap_bars(d: &FigureData<'_>) -> KcapBars {
+    let paper = paper_rows(Table::KcapAblation);
+    let dens: Vec<usize> = densities(d.rows).into_iter().filter(|&n| n > 16).collect();
+    let avg = |f: &dyn Fn(usize) -> Option<f64>| {
+        let xs: Vec<f64> = dens.iter().filter_map(|&n| f(n)).collect();
+        (!xs.is_empty() && xs.len() == dens.len()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
+    };
+    Table::KcapAblation
+        .agents()
+        .iter()
+        .copied()
+        .filter(|a| d.rows.iter().any(|r| r.agent == *a))
+        .map(|a| {
+            let o = Condition::ALL.map(|c| {
+                avg(&|n| ours(d.rows, a, c, n, Metric::SafeSuccess).map(|s| s.mean * 100.0))
+            });
+            let p = Condition::ALL.map(|c| {
+                avg(&|n| {
+                    papers(&paper, a, c, n, d.seeds, Metric::SafeSuccess).map(|s| s.mean * 100.0)
+                })
+            });
+            (a, o, p)
+        })
+        .collect()
+}
+
+fn draw_kcap<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    d: &FigureData<'_>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let bars = kcap_bars(d);
+    let groups = bars.len().max(1) as f64;
+    let (plot, legend) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(240));
+    let mut chart = ChartBuilder::on(&plot)
+        .caption(
+            "Observation ablation: safe success at N > 16 (bars: throng, ticks: paper)",
+            ("sans-serif", 20),
+        )
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0.0..groups, 0.0..100.0)?;
+    let names: Vec<String> = bars.iter().map(|b| b.0.paper_name().to_string()).collect();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(bars.len() * 2 + 1)
+        .x_label_formatter(&move |x| {
+            let k = x.floor() as usize;
+            if (x - k as f64 - 0.5).abs() < 0.26 && k < names.len() {
+                names[k].clone()
+            } else {
+                String::new()
+            }
+        })
+        .y_desc("safe success % (mean over N > 16)")
+        .label_style(("sans-serif", 15))
+        .draw()?;
+    let w = 0.8 / 4.0;
+    for (g, (_, o, p)) in bars.iter().enumerate() {
+        for k in 0..4 {
+            let x0 = g as f64 + 0.1 + k as f64 * w;
+            if let Some(v) = o[k] {
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(x0 + 0.01, 0.0), (x0 + w - 0.01, v)],
+                    PALETTE[k].filled(),
+                )))?;
+            }
+            if let Some(v) = p[k] {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(x0, v), (x0 + w, v)],
+                    BLACK.stroke_width(3),
+                )))?;
+            }
+        }
+    }
+    for (k, c) in Condition::ALL.iter().enumerate() {
+        let y = 60 + 30 * k as i32;
+        legend.draw(&Rectangle::new(
+            [(10, y), (30, y + 16)],
+            PALETTE[k].filled(),
+        ))?;
+        legend.draw(&Text::new(c.name(), (38, y), ("sans-serif", 16)))?;
+    }
+    let y = 60 + 30 * 4;
+    legend.draw(&PathElement::new(
+        vec![(10, y + 8), (30, y + 8)],
+        BLACK.stroke_width(3),
+    ))?;
+    legend.draw(&Text::new("paper", (38, y), ("sans-serif", 16)))?;
+    root.present()
+}
+
+/// The figure files [`write_figures`] writes, with captions (PNG; an SVG beside each).
+pub fn figure_list(d: &FigureData<'_>) -> Vec<(&'static str, &'static str)> {
+    let mut v = vec![
+        ("figures/safe_success.png", "Safe success vs density"),
+        (
+            "figures/metrics.png",
+            "Success, collisions, freezing and episode length vs density",
+        ),
+        (
+            "figures/outcomes.png",
+            "Episode outcomes per agent and density",
+        ),
+    ];
+    if !kcap_bars(d).is_empty() {
+        v.push((
+            "figures/kcap_ablation.png",
+            "Observation ablation (K-cap × sort)",
+        ));
+    }
+    v
+}
+
+/// Writes the figures into `dir/figures/`.
+///
+/// # Errors
+/// A file cannot be written or drawn.
+pub fn write_figures(dir: &Path, d: &FigureData<'_>) -> Result<(), EvalError> {
+    register_font();
+    let dir = dir.join("figures");
+    std::fs::create_dir_all(&dir).map_err(|cause| EvalError::Output {
+        path: dir.clone(),
+        cause,
+    })?;
+    both_formats!(dir, "safe_success", (1000, 640), draw_safe_success, d);
+    both_formats!(dir, "metrics", (1400, 1000), draw_four_panels, d);
+    let mut kept: Vec<&Row> = d
+        .rows
+        .iter()
+        .filter(|r| r.condition == Condition::KcapSort)
+        .collect();
+    kept.sort_by_key(|r| (r.agent, r.cell.density));
+    let cells: Vec<CellResult> = kept.into_iter().map(|r| r.cell.clone()).collect();
+    let n_agents = Agent::ALL
+        .iter()
+        .filter(|a| d.rows.iter().any(|r| r.agent == **a))
+        .count();
+    let panel_rows = n_agents.div_ceil(3).max(1) as u32;
+    both_formats!(
+        dir,
+        "outcomes",
+        (1200, 70 + 300 * panel_rows),
+        draw_outcome_panels,
+        &cells[..]
+    );
+    if !kcap_bars(d).is_empty() {
+        both_formats!(dir, "kcap_ablation", (1100, 560), draw_kcap, d);
+    }
+    Ok(())
+}

@@ -1,0 +1,17 @@
+//! `throng reproduce`: the paper's whole evaluation (SPEC §14) — every agent × its seeds, the
+//! reward ablation and the observation ablation — as the authors' three CSVs, a tidy
+//! `summary.csv`, figures and `REPORT.md` with throng beside the paper cell by cell.
+
+pub mod agents;
+pub mod aggregate;
+pub mod csv_out;
+pub mod figures;
+pub mod models;
+pub mod paper;
+pub mod plan;
+pub mod report;
+pub mod run;
+
+pub use agents::{Agent, Condition, Table};
+pub use models::{Found, ModelSet};
+pub use run::{Entry, Protocol, Row, run_all};
