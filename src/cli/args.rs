@@ -108,7 +108,7 @@ pub struct EnvArgs {
 pub struct EvalArgs {
     /// Policy to evaluate (repeatable): `orca`, `sfm`, a throng checkpoint folder, or an SB3
     /// `best_model.zip` (its `best_vecnorm.pkl` beside it). Default: the shipped PSS_Social
-    /// policy, `assets/policies/pss_social`.
+    /// policy, `assets/policies/pss_social/seed_42`.
     #[arg(long = "policy")]
     pub policies: Vec<String>,
     /// CSV agent name for the policy at the same position (repeatable; defaults: ORCA, SFM, …).

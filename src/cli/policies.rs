@@ -54,7 +54,7 @@ impl PolicySpec for CheckpointSpec {
 }
 
 /// The shipped policy folder, relative to the working directory.
-pub const DEFAULT_POLICY: &str = "assets/policies/pss_social";
+pub const DEFAULT_POLICY: &str = "assets/policies/pss_social/seed_42";
 
 /// The default `--policy`: the shipped policy, found in the working directory or, failing that,
 /// in the source tree this binary was built from.

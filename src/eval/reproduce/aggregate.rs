@@ -64,6 +64,20 @@ impl Metric {
         }
     }
 
+    /// A row from its values in [`Metric::ALL`]'s order.
+    pub fn cell(v: [f64; 7], num_episodes: usize) -> CellMetrics {
+        CellMetrics {
+            success_rate: v[0],
+            safe_success_rate: v[1],
+            collision_per_episode: v[2],
+            avg_episode_length: v[3],
+            avg_jerk: v[4],
+            avg_min_dist: v[5],
+            freezing_rate: v[6],
+            num_episodes,
+        }
+    }
+
     /// Shown as a percentage in the report (rates are fractions in the CSVs).
     pub fn percent(self) -> bool {
         matches!(self, Self::Success | Self::SafeSuccess | Self::Freezing)

@@ -2,6 +2,7 @@
 //! so every report can stand the paper's numbers beside throng's.
 
 use super::agents::{Agent, Condition, Table};
+use super::aggregate::Metric;
 use crate::eval::CellMetrics;
 
 /// One row of an authors' CSV (one agent × condition × density × seed, 100 episodes).
@@ -43,35 +44,16 @@ pub fn parse_rows(text: &str) -> Result<Vec<PaperRow>, String> {
             .position(|h| h == name)
             .ok_or_else(|| format!("no '{name}' column"))
     };
-    let idx = |names: &[&str]| names.iter().map(|n| col(n)).collect::<Result<Vec<_>, _>>();
-    let [
-        agent,
-        density,
-        seed,
-        succ,
-        safe,
-        coll,
-        len,
-        jerk,
-        mind,
-        freeze,
-        eps,
-    ] = idx(&[
-        "agent",
-        "density",
-        "seed",
-        "success_rate",
-        "safe_success_rate",
-        "collision_per_episode",
-        "avg_episode_length",
-        "avg_jerk",
-        "avg_min_dist",
-        "freezing_rate",
-        "num_episodes",
-    ])?[..]
-    else {
-        unreachable!("eleven names give eleven indices")
-    };
+    let (agent, density, seed, eps) = (
+        col("agent")?,
+        col("density")?,
+        col("seed")?,
+        col("num_episodes")?,
+    );
+    let metric_cols = Metric::ALL
+        .into_iter()
+        .map(|m| col(m.column()))
+        .collect::<Result<Vec<_>, _>>()?;
     let condition = col("condition").ok();
     let mut out = Vec::new();
     for (line, rec) in r.records().enumerate() {
@@ -87,15 +69,13 @@ pub fn parse_rows(text: &str) -> Result<Vec<PaperRow>, String> {
             },
             density: at(density).parse().map_err(|_| bad("density", density))?,
             seed: at(seed).parse().map_err(|_| bad("seed", seed))?,
-            metrics: CellMetrics {
-                success_rate: num(succ, "success_rate")?,
-                safe_success_rate: num(safe, "safe_success_rate")?,
-                collision_per_episode: num(coll, "collision_per_episode")?,
-                avg_episode_length: num(len, "avg_episode_length")?,
-                avg_jerk: num(jerk, "avg_jerk")?,
-                avg_min_dist: num(mind, "avg_min_dist")?,
-                freezing_rate: num(freeze, "freezing_rate")?,
-                num_episodes: at(eps).parse().map_err(|_| bad("num_episodes", eps))?,
+            metrics: {
+                let mut v = [0.0; 7];
+                for ((x, &c), m) in v.iter_mut().zip(&metric_cols).zip(Metric::ALL) {
+                    *x = num(c, m.column())?;
+                }
+                let n = at(eps).parse().map_err(|_| bad("num_episodes", eps))?;
+                Metric::cell(v, n)
             },
         });
     }
