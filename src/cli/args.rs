@@ -43,6 +43,10 @@ pub struct TrainArgs {
     /// Transitions to train (default: the config's `train.total_timesteps`).
     #[arg(long)]
     pub timesteps: Option<u64>,
+    /// Parallel envs (default: the config's `ppo.n_envs`; the authors' DS-RNN used 32 for seeds
+    /// 42, 123, 456 and 64 for 9, 10).
+    #[arg(long)]
+    pub n_envs: Option<usize>,
     /// Output folder (default: runs/<config name>/seed_<seed>).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,

@@ -169,8 +169,20 @@ fn bench_eval(args: &BenchArgs) -> anyhow::Result<()> {
 /// Reference: SB3 + torch on the authors' env trains at ≈ 98 env-steps/s end-to-end.
 const REFERENCE_TRAIN_SPS: f64 = 98.0;
 
+/// FLOPs of one training sample (forward, then backward): the fused MLP's exact count; for
+/// the attention networks 3× the forward pass (the input and weight gradients each cost about
+/// one forward).
+fn train_flop_per_sample(arch: crate::rl::Architecture) -> usize {
+    use crate::rl::Architecture;
+    match arch {
+        Architecture::Mlp => crate::rl::fused_mlp::TRAIN_FLOPS,
+        Architecture::Sarl => 3 * crate::rl::sarl::FORWARD_FLOPS,
+        Architecture::DsRnn => 3 * crate::rl::ds_rnn::FORWARD_FLOPS,
+    }
+}
+
 fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
-    use crate::rl::fused_mlp::TRAIN_FLOPS;
+    super::allocator::tune_for_training();
     use crate::rl::ppo_config::Learner;
     use crate::rl::run_config::RunConfig;
     use crate::rl::train::{TrainOptions, train};
@@ -201,10 +213,11 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
     let wall = start.elapsed().as_secs_f64();
     let sps = s.timesteps as f64 / wall;
     let p = &cfg.ppo;
+    let flop_per_sample = train_flop_per_sample(p.network);
     let samples = p.n_envs * p.n_steps;
     let minibatches = samples.div_ceil(p.batch_size) * p.n_epochs * s.updates;
     let ms_per_minibatch = 1e3 * s.update_s / minibatches.max(1) as f64;
-    let gflops = (TRAIN_FLOPS * samples * p.n_epochs * s.updates) as f64 / s.update_s / 1e9;
+    let gflops = (flop_per_sample * samples * p.n_epochs * s.updates) as f64 / s.update_s / 1e9;
     let learner = format!("{:?}", p.learner).to_lowercase();
     if args.json {
         println!(
@@ -214,7 +227,8 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
                 "env_steps_per_s": sps, "rollout_s": s.rollout_s, "update_s": s.update_s,
                 "rollout_env_s": s.env_s, "updates": s.updates, "timesteps": s.timesteps,
                 "update_ms_per_minibatch": ms_per_minibatch, "update_gflop_per_s": gflops,
-                "train_flop_per_sample": TRAIN_FLOPS, "learner": learner,
+                "train_flop_per_sample": flop_per_sample, "learner": learner,
+                "network": p.network.name(),
                 "update_shards": p.update_shards,
                 "device": args.device, "threads": pool.current_num_threads(),
             })
@@ -247,7 +261,7 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
             "  update       {:>9.2} s ({ms_per_minibatch:.3} ms per {}-sample minibatch, {gflops:.1} GFLOP/s at {} kFLOP per sample)",
             s.update_s,
             p.batch_size,
-            TRAIN_FLOPS / 1000
+            flop_per_sample / 1000
         );
         println!(
             "  {:.1} M steps at this rate: {:.1} min",

@@ -1,5 +1,6 @@
 //! The command line: argument parsing and one module per subcommand.
 
+pub mod allocator;
 pub mod args;
 pub mod bench;
 pub mod eval;

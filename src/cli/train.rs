@@ -22,9 +22,13 @@ extern "C" fn on_sigint(_: libc::c_int) {
 /// # Errors
 /// A bad configuration, nothing to resume, or unwritable outputs.
 pub fn run(args: TrainArgs) -> anyhow::Result<()> {
+    super::allocator::tune_for_training();
     let mut cfg = RunConfig::load(&args.config)?;
     if let Some(t) = args.timesteps {
         cfg.train.total_timesteps = t;
+    }
+    if let Some(n) = args.n_envs {
+        cfg.ppo.n_envs = n;
     }
     let device: DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
     let out = args.out.clone().unwrap_or_else(|| {

@@ -21,7 +21,7 @@ use super::sb3_layers::{
     put_param, take_linear, take_param,
 };
 use super::state_dict::{StateDict, StateDictError};
-use crate::obs::layout::{EGO_DIM, GOAL_DIR, SCALAR_DIM, SLOT_DIM};
+use crate::obs::layout::{EGO_DIM, GOAL_DIR, MAX_SLOTS, SCALAR_DIM, SLOT_DIM};
 use burn::module::{Module, Param};
 use burn::nn::{Linear, LinearConfig};
 use burn::tensor::activation::{relu, softmax};
@@ -39,6 +39,18 @@ pub const HEAD_DIM: usize = EMBED / HEADS;
 pub const FEATURES: usize = 128;
 /// Width of the pi and vf layers.
 pub const HEAD_HIDDEN: usize = 64;
+/// FLOPs of one sample's forward pass (multiply-adds count 2): the ego encoder, the per-slot
+/// encoder and key/value projections ×24, query, attention, output, fusion and heads.
+pub const FORWARD_FLOPS: usize = 2
+    * ((EGO_DIM + SCALAR_DIM) * EMBED
+        + EMBED * EMBED
+        + MAX_SLOTS * ((SLOT_DIM + 2) * EMBED + 3 * EMBED * EMBED)
+        + 2 * MAX_SLOTS * EMBED
+        + 2 * EMBED * EMBED
+        + 2 * EMBED * FEATURES
+        + FEATURES * FEATURES
+        + 2 * (FEATURES * HEAD_HIDDEN + HEAD_HIDDEN * HEAD_HIDDEN)
+        + HEAD_HIDDEN * (ACTION_DIM + 1));
 /// A slot is attended to when its normalised relative position is shorter than this.
 pub const ACTIVE_RADIUS: f32 = 4.0;
 

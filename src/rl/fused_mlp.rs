@@ -90,6 +90,13 @@ pub fn flat_from_state_dict(sd: &StateDict) -> Result<Vec<f32>, StateDictError> 
     Ok(flat)
 }
 
+/// Each SB3 tensor's name and range in the flat vector.
+pub fn tensor_ranges() -> impl Iterator<Item = (&'static str, std::ops::Range<usize>)> {
+    TENSORS
+        .iter()
+        .map(|&(name, s, at)| (name, at..at + s[0] * s[1]))
+}
+
 /// The SB3 state dict of flat parameters.
 pub fn state_dict_from_flat(flat: &[f32]) -> StateDict {
     assert_eq!(flat.len(), N_PARAMS, "not the flat MLP");

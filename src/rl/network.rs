@@ -8,11 +8,13 @@ use super::policy::{self, ACTION_DIM, ActorCritic};
 use super::sarl::{self, Sarl};
 use super::state_dict::{StateDict, StateDictError};
 use crate::obs::OBS_DIM;
+use burn::module::{Module, ModuleMapper};
 use burn::store::{ApplyResult, ModuleSnapshot, ModuleStore};
 use burn::tensor::{Device, Tensor, TensorData};
 
-/// Which network.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which network; in a run configuration `[ppo] network = "mlp" | "sarl" | "ds_rnn"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Architecture {
     /// SB3 `MlpPolicy`: separate 64×64 tanh trunks.
     Mlp,
@@ -159,7 +161,34 @@ impl Network {
         })
     }
 
-    /// The MLP, if this is one (training is MLP-only for now).
+    /// The state-independent log σ `[5]`.
+    pub fn log_std(&self) -> Tensor<1> {
+        match self {
+            Self::Mlp(n) => n.log_std.val(),
+            Self::Sarl(n) => n.log_std.val(),
+            Self::DsRnn(n) => n.log_std.val(),
+        }
+    }
+
+    /// Maps every parameter tensor (burn's [`ModuleMapper`]), e.g. to gradients.
+    pub fn map_params<M: ModuleMapper>(self, mapper: &mut M) -> Self {
+        match self {
+            Self::Mlp(n) => Self::Mlp(n.map(mapper)),
+            Self::Sarl(n) => Self::Sarl(n.map(mapper)),
+            Self::DsRnn(n) => Self::DsRnn(n.map(mapper)),
+        }
+    }
+
+    /// The network with autodiff and training state enabled (burn's [`Module::train`]).
+    pub fn train(self) -> Self {
+        match self {
+            Self::Mlp(n) => Self::Mlp(n.train()),
+            Self::Sarl(n) => Self::Sarl(n.train()),
+            Self::DsRnn(n) => Self::DsRnn(n.train()),
+        }
+    }
+
+    /// The MLP, if this is one.
     pub fn into_mlp(self) -> Option<ActorCritic> {
         match self {
             Self::Mlp(n) => Some(n),

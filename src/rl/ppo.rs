@@ -13,23 +13,26 @@
 //!
 //! Each minibatch's gradient is computed data-parallel over `update_shards` shards
 //! ([`super::data_parallel`]); the default learner is the fused MLP ([`super::fused_mlp`]),
-//! `learner = "burn"` runs the same loss through burn's autodiff.
+//! `learner = "burn"` runs the same loss through burn's autodiff, for any network
+//! ([`super::burn_grad`]). The parameters are one flat vector ([`super::param_layout`]).
 
 use super::adam::{Adam, AdamFileError, clip_global_norm};
-use super::burn_grad::BurnMlpGrad;
-use super::data_parallel::{LossCoefs, ShardGrad, Worker, with_team};
+use super::burn_grad::learner_for;
+use super::data_parallel::{LossCoefs, Worker, with_team};
 #[cfg(test)]
 use super::data_parallel::{Minibatch, minibatch_grad};
-use super::fused_mlp::{self, FusedMlpGrad};
 use super::gaussian::HALF_LN_2PI;
 use super::init::orthogonal;
+use super::network::Network;
+use super::param_layout::ParamLayout;
 use super::policy::{ACTION_DIM, ActorCritic, HIDDEN, Tanh};
-use super::ppo_config::{Learner, PpoConfig};
+use super::ppo_config::PpoConfig;
 use super::rollout::Rollout;
 use super::state_dict::{NamedTensor, StateDict};
 use crate::obs::OBS_DIM;
 use burn::tensor::{Device, Tensor};
 use rand::seq::SliceRandom;
+use std::sync::Arc;
 
 /// Diagnostics of one update (SB3's `train/*` names).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -50,8 +53,9 @@ pub struct UpdateStats {
 
 /// The learner: the network's flat parameters, Adam, and one worker per shard.
 pub struct Ppo {
-    /// Flat parameters ([`fused_mlp`] layout).
+    /// Flat parameters ([`ParamLayout`]).
     pub params: Vec<f32>,
+    layout: Arc<ParamLayout>,
     adam: Adam,
     workers: Vec<Worker>,
     grad: Vec<f32>,
@@ -109,21 +113,17 @@ pub fn initial_state_dict(cfg: &PpoConfig, rng: &mut impl rand::Rng) -> StateDic
 impl Ppo {
     /// A learner starting from `model`; `device` runs the burn learner and holds the
     /// inference copies [PPO-2].
-    pub fn new(model: &ActorCritic, cfg: PpoConfig, device: &Device) -> Self {
-        let params = fused_mlp::flat_from_state_dict(&model.to_sb3_state_dict())
-            .expect("ActorCritic is the SB3 MLP");
+    pub fn new(model: &Network, cfg: PpoConfig, device: &Device) -> Self {
+        let layout = Arc::new(ParamLayout::of(model.architecture()));
+        let params = layout.flat_from_network(model);
         let workers = (0..cfg.update_shards.max(1))
-            .map(|_| {
-                Worker::new(match cfg.learner {
-                    Learner::Fused => Box::new(FusedMlpGrad::default()) as Box<dyn ShardGrad>,
-                    Learner::Burn => Box::new(BurnMlpGrad::new(device)),
-                })
-            })
+            .map(|_| Worker::new(learner_for(&layout, cfg.learner, device)))
             .collect();
         Self {
             adam: Adam::new(params.len(), cfg.learning_rate as f32, cfg.adam_eps as f32),
             grad: vec![0.0; params.len()],
             params,
+            layout,
             workers,
             adv: Vec::new(),
             device: device.clone(),
@@ -131,18 +131,19 @@ impl Ppo {
         }
     }
 
-    /// The network as a burn module, for checkpoints and evaluation.
-    pub fn inference_model(&self) -> ActorCritic {
-        ActorCritic::from_sb3_state_dict(
-            &fused_mlp::state_dict_from_flat(&self.params),
-            &self.device,
-        )
-        .expect("the flat layout is the SB3 MLP")
+    /// The flat layout of the parameters.
+    pub fn layout(&self) -> &ParamLayout {
+        &self.layout
+    }
+
+    /// The network as a burn module, for rollouts, checkpoints and evaluation.
+    pub fn inference_model(&self) -> Network {
+        self.layout.network_from_flat(&self.params, &self.device)
     }
 
     /// The state-independent log σ.
     pub fn log_std(&self) -> &[f32] {
-        &self.params[fused_mlp::LOG_STD..]
+        &self.params[self.layout.log_std()]
     }
 
     /// Saves the optimiser state (for `--resume`).
@@ -265,10 +266,22 @@ pub struct LossInputs {
     pub returns: Tensor<1>,
 }
 
-/// PPO's loss terms on a burn [`ActorCritic`] (the autodiff learner and the tests).
+/// PPO's loss terms on a burn [`ActorCritic`] (the MLP's autodiff learner and the tests); its
+/// tanh goes through the sigmoid, as the update has always computed it.
 pub fn ppo_losses(model: &ActorCritic, x: LossInputs, clip_range: f64) -> Losses {
-    let (mu, v) = model.forward_with(x.obs, Tanh::ViaSigmoid); // [b, 5], [b, 1]
-    let log_std = model.log_std.val(); // [5]
+    let (mu, v) = model.forward_with(x.obs.clone(), Tanh::ViaSigmoid); // [b, 5], [b, 1]
+    ppo_losses_of(mu, v, model.log_std.val(), x, clip_range)
+}
+
+/// PPO's loss terms given the network's outputs on `x.obs`: μ `[b, 5]`, V `[b, 1]` and
+/// log σ `[5]` (any network).
+pub fn ppo_losses_of(
+    mu: Tensor<2>,
+    v: Tensor<2>,
+    log_std: Tensor<1>,
+    x: LossInputs,
+    clip_range: f64,
+) -> Losses {
     let ls = log_std.clone().unsqueeze::<2>(); // [1, 5]
     let diff = x.actions - mu; // [b, 5]
     let inv_var = ls.clone().mul_scalar(-2.0).exp(); // [1, 5]
@@ -299,9 +312,12 @@ pub fn ppo_losses(model: &ActorCritic, x: LossInputs, clip_range: f64) -> Losses
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::data_parallel::{Shard, ShardStats};
+    use crate::rl::burn_grad::BurnGrad;
+    use crate::rl::data_parallel::{Shard, ShardGrad, ShardStats};
+    use crate::rl::fused_mlp;
     use crate::rl::fused_mlp::{N_PARAMS, Workspace};
     use crate::rl::gaussian;
+    use crate::rl::network::Architecture;
     use burn::tensor::TensorData;
     use rand::{RngExt, SeedableRng};
 
@@ -442,7 +458,11 @@ mod tests {
         let mut fused = vec![0.0; N_PARAMS];
         let sf = fused_mlp::loss_grad(&flat, &shard, coefs, &mut ws, &mut fused);
         let mut burn = vec![0.0; N_PARAMS];
-        let sb = BurnMlpGrad::new(&Device::flex()).loss_grad(&flat, &shard, coefs, &mut burn);
+        let sb = BurnGrad::new(
+            Arc::new(ParamLayout::of(Architecture::Mlp)),
+            &Device::flex(),
+        )
+        .loss_grad(&flat, &shard, coefs, &mut burn);
         assert!(
             sf.clipped > 3 && sf.clipped < b - 3,
             "clipped {}",
@@ -486,7 +506,7 @@ mod tests {
                 update_shards: shards,
                 ..PpoConfig::default()
             };
-            let mut ppo = Ppo::new(&model, cfg, &Device::flex());
+            let mut ppo = Ppo::new(&model.clone().into(), cfg, &Device::flex());
             let mb = Minibatch {
                 rollout: &rollout,
                 idx: &idx,
@@ -532,7 +552,7 @@ mod tests {
                 n_epochs: 2,
                 ..PpoConfig::default()
             };
-            let mut ppo = Ppo::new(&model, cfg, &Device::flex());
+            let mut ppo = Ppo::new(&model.clone().into(), cfg, &Device::flex());
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()

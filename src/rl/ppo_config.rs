@@ -1,6 +1,7 @@
 //! Every PPO and training hyper-parameter, one documented field each, with the paper's values
 //! as defaults (SPEC §10.2, §4.4–§4.5, §10.5).
 
+use super::network::Architecture;
 use serde::{Deserialize, Serialize};
 
 /// PPO hyper-parameters (SB3 2.7.1 `PPO` as the authors ran it).
@@ -42,16 +43,18 @@ pub struct PpoConfig {
     pub update_shards: usize,
     /// Which implementation computes the gradients.
     pub learner: Learner,
+    /// The actor-critic trained: `"mlp"` (SPEC §10.1), `"sarl"` (§11.3) or `"ds_rnn"` (§11.4).
+    pub network: Architecture,
 }
 
 /// The gradient implementation of the PPO update (the same loss either way).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Learner {
-    /// The MLP's hand-written forward and backward pass ([`super::fused_mlp`]).
+    /// The MLP's hand-written forward and backward pass ([`super::fused_mlp`]); MLP only.
     #[default]
     Fused,
-    /// burn's autodiff on the [`super::policy::ActorCritic`] module.
+    /// burn's autodiff on the network's module ([`super::burn_grad`]); any network.
     Burn,
 }
 
@@ -75,6 +78,7 @@ impl Default for PpoConfig {
             ortho_init: true,
             update_shards: 2,
             learner: Learner::Fused,
+            network: Architecture::Mlp,
         }
     }
 }
@@ -101,8 +105,45 @@ pub struct TrainConfig {
     pub best_window: usize,
     /// Episodes needed before a best checkpoint can be written.
     pub best_min_episodes: usize,
-    /// Steps between best-rule checks (≥ 1000, i.e. every 16 VecEnv steps with 64 envs).
+    /// Steps between best-rule checks (≥ 1000, i.e. every 16 VecEnv steps with 64 envs), when
+    /// `best_check = "interval"`.
     pub best_check_every: u64,
+    /// When the best rule runs (each baseline's callback, SPEC §10.5).
+    pub best_check: BestCheck,
+}
+
+/// When the best-checkpoint rule of SPEC §10.5 looks at the rolling safe success.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BestCheck {
+    /// Whenever ≥ `best_check_every` transitions have passed since the last check
+    /// (`run_social.SocialNavCallback`: PSS variants and Baseline).
+    #[default]
+    Interval,
+    /// At the 2 %-progress prints, the 1st, 3rd, 5th … percent of `total_timesteps`
+    /// (`train_baselines.BaselineCallback`: SARL; every SARL best step is an odd multiple of
+    /// 120 k of 12 M).
+    Progress,
+    /// After every VecEnv step (`train_dsrnn.DSRNNCallback`: DS-RNN).
+    EveryStep,
+}
+
+/// The first progress print, in percent of the run ([`BestCheck::Progress`]).
+pub const PROGRESS_FIRST_PERCENT: u64 = 1;
+/// Percent between progress prints ([`BestCheck::Progress`]).
+pub const PROGRESS_STEP_PERCENT: u64 = 2;
+
+/// The first progress print strictly after `last` transitions of a `total`-transition run:
+/// `total·(1 + 2j)/100` for the smallest such j (SPEC §10.5, SARL).
+pub fn next_progress_check(last: u64, total: u64) -> u64 {
+    let at = |j: u64| total * (PROGRESS_FIRST_PERCENT + PROGRESS_STEP_PERCENT * j) / 100;
+    // NOTE: j from a division, then a step forward past rounding; a few iterations at most.
+    let step = (total * PROGRESS_STEP_PERCENT / 100).max(1);
+    let mut j = last.saturating_sub(at(0)) / step;
+    while at(j) <= last {
+        j += 1;
+    }
+    at(j)
 }
 
 impl Default for TrainConfig {
@@ -118,6 +159,25 @@ impl Default for TrainConfig {
             best_window: 100,
             best_min_episodes: 20,
             best_check_every: 1000,
+            best_check: BestCheck::Interval,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progress_checks_fall_on_odd_percents() {
+        let total = 12_000_000;
+        assert_eq!(next_progress_check(0, total), 120_000);
+        assert_eq!(next_progress_check(119_999, total), 120_000);
+        assert_eq!(next_progress_check(120_000, total), 360_000);
+        assert_eq!(next_progress_check(120_064, total), 360_000);
+        // SARL s9's best model was written at 8.28 M = 69 % of 12 M
+        assert_eq!(next_progress_check(8_100_000, total), 8_280_000);
+        assert_eq!(next_progress_check(total, total), 12_120_000);
+        assert_eq!(next_progress_check(0, 10), 1, "tiny runs still check");
     }
 }

@@ -101,6 +101,66 @@ mod tests {
     }
 
     #[test]
+    fn attention_configs_match_spec() {
+        use crate::rl::network::Architecture;
+        use crate::rl::ppo_config::{BestCheck, Learner};
+        for (file, name, arch, check, window) in [
+            (
+                "sarl.toml",
+                "SARL",
+                Architecture::Sarl,
+                BestCheck::Progress,
+                200,
+            ),
+            (
+                "ds_rnn.toml",
+                "DS_RNN",
+                Architecture::DsRnn,
+                BestCheck::EveryStep,
+                100,
+            ),
+        ] {
+            let c = asset(file);
+            assert_eq!(c.name, name);
+            assert_eq!(c.ppo.network, arch);
+            assert_eq!(c.ppo.learner, Learner::Burn);
+            // SPEC §10.2: the MLP's PPO settings, the learner and network aside
+            let ppo = crate::rl::ppo_config::PpoConfig {
+                network: Architecture::Mlp,
+                learner: Learner::Fused,
+                ..c.ppo.clone()
+            };
+            assert_eq!(ppo, crate::rl::ppo_config::PpoConfig::default(), "{file}");
+            // r_env only (SPEC §11.3, §11.4)
+            assert_eq!(beta3(&c.reward.beta3, 0), 0.0);
+            assert_eq!(beta3(&c.reward.beta3, 12_000_000), 0.0);
+            assert_eq!(c.reward.collision_penalty, 0.0);
+            assert_eq!((c.train.min_active, c.train.max_active), (11, 16));
+            assert_eq!(c.train.scenario_mix, "random:0.5,circle:0.5");
+            assert_eq!(c.train.total_timesteps, 12_000_000);
+            assert_eq!((c.train.best_check, c.train.best_window), (check, window));
+        }
+        assert_eq!(
+            asset("baseline.toml").ppo.network,
+            Architecture::Mlp,
+            "default: mlp"
+        );
+    }
+
+    #[test]
+    fn an_unknown_network_is_one_line_naming_it() {
+        let dir = std::env::temp_dir().join(format!("throng-cfg-net-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("net.toml");
+        std::fs::write(&p, "name = \"x\"\n[ppo]\nnetwork = \"transformer\"\n").unwrap();
+        let err = RunConfig::load(&p).unwrap_err().to_string();
+        assert!(
+            err.contains("transformer") && err.contains("sarl") && !err.contains('\n'),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn unknown_keys_are_rejected_with_the_file_name() {
         let dir = std::env::temp_dir().join(format!("throng-cfg-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

@@ -40,6 +40,24 @@ pub const FEATURES: usize = 64;
 pub const UNMASKED_SLOTS: usize = 16;
 /// The score penalty per unit of missing gate.
 pub const GATE_PENALTY: f32 = -1e9;
+/// FLOPs of one sample's forward pass (multiply-adds count 2): the per-slot layers ×24, the
+/// three attention contractions, the encoders, the fusion and the heads.
+pub const FORWARD_FLOPS: usize = 2
+    * (MAX_SLOTS
+        * (SLOT_DIM * GATE_HIDDEN
+            + GATE_HIDDEN
+            + (EGO_DIM + SLOT_DIM) * EMBED
+            + 2 * EMBED * EMBED)
+        + 3 * MAX_SLOTS * EMBED
+        + EGO_DIM * EMBED
+        + SCALAR_DIM * SCALAR_EMBED
+        + (2 * EMBED + SCALAR_EMBED) * FUSION_HIDDEN
+        + FUSION_HIDDEN * FEATURES
+        + 2 * FEATURES * FEATURES
+        + FEATURES * (ACTION_DIM + 1));
+/// State-dict tensors that are buffers, not parameters: fixed, never trained (the optimiser
+/// does not see them).
+pub const BUFFERS: [&str; 1] = ["features_extractor.hard_mask"];
 
 /// The SARL actor-critic: shared extractor, one-layer pi and vf heads, free log-std.
 #[derive(Module, Debug)]

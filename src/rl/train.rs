@@ -14,13 +14,16 @@
 use super::DeviceKind;
 use super::checkpoint::{Checkpoint, CheckpointMeta, FORMAT_VERSION, OBS_LAYOUT};
 use super::error::CheckpointError;
-use super::fused_mlp::{self, Workspace};
 use super::gaussian;
 use super::metrics_log::open_metrics;
-use super::policy::{ACTION_DIM, ARCH, ActorCritic};
-use super::ppo::{Ppo, UpdateStats, initial_state_dict};
+use super::network::{Architecture, Network};
+use super::policy::ACTION_DIM;
+use super::ppo::{Ppo, UpdateStats};
+use super::ppo_config::{BestCheck, Learner, next_progress_check};
 use super::rollout::{Rollout, explained_variance, gae_advantages};
+use super::rollout_net::RolloutNet;
 use super::run_config::RunConfig;
+use super::sb3_init::initial_network;
 use crate::env::{EnvConfig, EnvError, VecEnv, scenario_mix};
 use crate::obs::{OBS_DIM, ObsNormalizer};
 use crate::reward::beta3;
@@ -256,6 +259,14 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
     Ok(configs)
 }
 
+/// The `[ppo] network` key of an architecture.
+fn network_key(arch: Architecture) -> String {
+    serde_json::to_value(arch)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_else(|| arch.name().to_string())
+}
+
 /// The optimiser state inside `periodic/`.
 const OPTIMIZER_FILE: &str = "adam.bin";
 
@@ -294,6 +305,12 @@ pub fn train(
                 .into(),
         ));
     }
+    if p.learner == Learner::Fused && p.network != Architecture::Mlp {
+        return Err(TrainError::Config(format!(
+            "[ppo] learner = \"fused\" exists only for the MLP; set learner = \"burn\" to train network = \"{}\"",
+            network_key(p.network)
+        )));
+    }
     let device = opts.device.device();
     let configs = training_env_configs(cfg)?;
     let mut state = TrainerState::default();
@@ -310,16 +327,17 @@ pub fn train(
         let text = std::fs::read_to_string(periodic.join("trainer.toml")).map_err(io(&periodic))?;
         state = toml::from_str(&text)
             .map_err(|e| TrainError::Config(format!("periodic/trainer.toml: {}", e.message())))?;
+        if ck.net.architecture() != p.network {
+            return Err(TrainError::Config(format!(
+                "periodic/ holds a {} network but the config trains network = \"{}\"; resume with the same config",
+                network_key(ck.net.architecture()),
+                network_key(p.network)
+            )));
+        }
         ck.net
-            .into_mlp()
-            .ok_or_else(|| CheckpointError::NotACheckpoint {
-                path: periodic.clone(),
-                reason: "training resumes only MLP checkpoints".into(),
-            })?
     } else {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(opts.seed, 1));
-        ActorCritic::from_sb3_state_dict(&initial_state_dict(p, &mut rng), &device)
-            .map_err(CheckpointError::from)?
+        initial_network(p.network, p, &mut rng, &device).map_err(CheckpointError::from)?
     };
     let mut ppo = Ppo::new(&model, p.clone(), &device);
     if opts.resume {
@@ -365,6 +383,7 @@ pub fn train(
 impl Trainer<'_> {
     fn run(&mut self, on_progress: &mut dyn FnMut(&Progress)) -> Result<TrainSummary, TrainError> {
         let p = self.cfg.ppo.clone();
+        let device = self.opts.device.device();
         let total = self.cfg.train.total_timesteps;
         let n_envs = p.n_envs;
         let metrics_path = self.opts.out.join("metrics.csv");
@@ -403,19 +422,17 @@ impl Trainer<'_> {
             let update = self.state.updates + 1;
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(self.opts.seed, 2 * update as u64));
             let started = Instant::now();
-            // NOTE: the rollout's network is the learner's own fused forward pass (the same
-            // function the update differentiates); checkpoints get a burn copy.
-            let params = self.ppo.params.clone();
+            // NOTE: for the MLP the rollout's network is the learner's own fused forward pass
+            // (the same function the update differentiates); checkpoints get a burn copy.
+            let mut net = RolloutNet::new(self.ppo.layout(), &self.ppo.params, &device);
+            let mut tv_net = RolloutNet::new(self.ppo.layout(), &self.ppo.params, &device);
             let ls = self.ppo.log_std().to_vec();
-            let mut ws = Workspace::default();
-            let mut tv_ws = Workspace::default();
             rollout.clear();
             let mut last_dones = vec![false; n_envs];
             let (mut actions, mut clipped, mut log_probs) = (Vec::new(), Vec::new(), Vec::new());
             let (mut next_obs_n, mut term) = (Vec::new(), Vec::new());
             for _ in 0..p.n_steps {
-                fused_mlp::forward(&params, &obs_n, &mut ws);
-                let (mu, values) = (&ws.mu[..n_envs * ACTION_DIM], &ws.v[..n_envs]);
+                let (mu, values) = net.forward(&obs_n);
                 actions.clear();
                 clipped.clear();
                 log_probs.clear();
@@ -445,9 +462,9 @@ impl Trainer<'_> {
                         .collect();
                     term.clear();
                     self.normalizer.normalize_into(&terminal, &mut term);
-                    fused_mlp::forward(&params, &term, &mut tv_ws);
+                    let (_, tv) = tv_net.forward(&term);
                     for (k, &e) in truncated.iter().enumerate() {
-                        rewards[e] += (p.gamma * tv_ws.v[k] as f64) as f32;
+                        rewards[e] += (p.gamma * tv[k] as f64) as f32;
                     }
                 }
                 for (e, last_done) in last_dones.iter_mut().enumerate() {
@@ -479,8 +496,7 @@ impl Trainer<'_> {
                 episode_starts.clone_from(&last_dones);
                 self.best_rule()?;
             }
-            fused_mlp::forward(&params, &obs_n, &mut ws);
-            let last_values = ws.v[..n_envs].to_vec();
+            let last_values = net.forward(&obs_n).1.to_vec();
             let (adv, ret) =
                 gae_advantages(&rollout, &last_values, &last_dones, p.gamma, p.gae_lambda);
             let rollout_s = started.elapsed().as_secs_f64();
@@ -539,10 +555,23 @@ impl Trainer<'_> {
         )
     }
 
-    /// The reference's best rule (SPEC §10.5): every ≥ 1000 transitions, the mean safe success
-    /// of the last 100 training episodes; strictly better and ≥ 20 episodes → save `best/`.
+    /// The reference's best rule (SPEC §10.5): at each check ([`BestCheck`]: every ≥ 1000
+    /// transitions, at the odd-percent progress prints, or every VecEnv step) the mean safe
+    /// success of the last `best_window` training episodes; strictly better and
+    /// ≥ `best_min_episodes` episodes → save `best/`.
     fn best_rule(&mut self) -> Result<(), TrainError> {
-        if self.state.timesteps - self.state.last_check < self.cfg.train.best_check_every {
+        let t = &self.cfg.train;
+        let due = match t.best_check {
+            BestCheck::Interval => {
+                self.state.timesteps - self.state.last_check >= t.best_check_every
+            }
+            BestCheck::Progress => {
+                self.state.timesteps
+                    >= next_progress_check(self.state.last_check, t.total_timesteps)
+            }
+            BestCheck::EveryStep => true,
+        };
+        if !due {
             return Ok(());
         }
         self.state.last_check = self.state.timesteps;
@@ -565,13 +594,13 @@ impl Trainer<'_> {
         Ok(())
     }
 
-    fn checkpoint(&self, model: &ActorCritic, source: &str) -> Checkpoint {
+    fn checkpoint(&self, model: &Network, source: &str) -> Checkpoint {
         Checkpoint {
-            net: model.clone().into(),
+            net: model.clone(),
             normalizer: self.normalizer.clone(),
             meta: CheckpointMeta {
                 format_version: FORMAT_VERSION,
-                architecture: ARCH.into(),
+                architecture: model.architecture().name().into(),
                 obs_layout: OBS_LAYOUT.into(),
                 obs_dim: OBS_DIM,
                 action_dim: ACTION_DIM,

@@ -1,0 +1,239 @@
+//! Where each trainable tensor of a network lives in one flat `f32` vector, the form Adam, the
+//! gradient shards and `adam.bin` work on.
+//!
+//! - MLP: the fused learner's layout ([`super::fused_mlp`]), unchanged, so MLP training and
+//!   its resumed runs stay bit-identical.
+//! - SARL, DS-RNN: the SB3 state dict in its name order (`BTreeMap`, PyTorch layout), without
+//!   the `pi_`/`vf_features_extractor` aliases (one shared extractor) and without buffers
+//!   (SARL's `hard_mask`), which are kept aside and put back when a network is rebuilt.
+
+use super::fused_mlp;
+use super::network::{Architecture, Network};
+use super::sarl;
+use super::sb3_layers::{EXTRACTOR_ALIASES, put_extractor_aliases};
+use super::state_dict::{NamedTensor, StateDict, StateDictError, take};
+use burn::tensor::Device;
+use std::ops::Range;
+
+/// One tensor of the layout.
+#[derive(Clone, Debug)]
+struct Slot {
+    name: String,
+    shape: Vec<usize>,
+    at: usize,
+}
+
+/// The flat parameter layout of one architecture.
+#[derive(Clone, Debug)]
+pub struct ParamLayout {
+    arch: Architecture,
+    /// Empty for the MLP (its layout is [`fused_mlp`]'s).
+    slots: Vec<Slot>,
+    /// Buffers, put back into every rebuilt state dict.
+    fixed: StateDict,
+    n: usize,
+}
+
+fn is_alias(name: &str) -> bool {
+    EXTRACTOR_ALIASES.iter().any(|a| name.starts_with(a))
+}
+
+fn buffers(arch: Architecture) -> &'static [&'static str] {
+    match arch {
+        Architecture::Sarl => &sarl::BUFFERS,
+        Architecture::Mlp | Architecture::DsRnn => &[],
+    }
+}
+
+impl ParamLayout {
+    /// The layout of `arch`, read off a freshly built network's state dict.
+    pub fn of(arch: Architecture) -> Self {
+        if arch == Architecture::Mlp {
+            return Self {
+                arch,
+                slots: Vec::new(),
+                fixed: StateDict::new(),
+                n: fused_mlp::N_PARAMS,
+            };
+        }
+        let template = Network::new(arch, &Device::flex()).to_sb3_state_dict();
+        let mut slots = Vec::new();
+        let mut fixed = StateDict::new();
+        let mut n = 0;
+        for (name, t) in template {
+            if is_alias(&name) {
+                continue;
+            }
+            if buffers(arch).contains(&name.as_str()) {
+                fixed.insert(name, t);
+                continue;
+            }
+            let len = t.values.len();
+            slots.push(Slot {
+                name,
+                shape: t.shape,
+                at: n,
+            });
+            n += len;
+        }
+        Self {
+            arch,
+            slots,
+            fixed,
+            n,
+        }
+    }
+
+    /// The architecture.
+    pub fn architecture(&self) -> Architecture {
+        self.arch
+    }
+
+    /// Trainable parameters.
+    pub fn n_params(&self) -> usize {
+        self.n
+    }
+
+    /// Where `log_std` is.
+    pub fn log_std(&self) -> Range<usize> {
+        if self.arch == Architecture::Mlp {
+            return fused_mlp::LOG_STD..fused_mlp::N_PARAMS;
+        }
+        self.range("log_std")
+            .expect("invariant: every network has a log_std")
+    }
+
+    /// Where the tensor `name` (SB3 name) is, if it is trainable.
+    pub fn range(&self, name: &str) -> Option<Range<usize>> {
+        self.slots
+            .iter()
+            .find(|s| s.name == name)
+            .map(|s| s.at..s.at + s.shape.iter().product::<usize>())
+    }
+
+    /// The trainable tensors' SB3 names and ranges, in layout order (empty for the MLP).
+    pub fn tensors(&self) -> impl Iterator<Item = (&str, Range<usize>)> {
+        self.slots.iter().map(|s| {
+            (
+                s.name.as_str(),
+                s.at..s.at + s.shape.iter().product::<usize>(),
+            )
+        })
+    }
+
+    /// The flat parameters of a state dict of this architecture (aliases, if present, must be
+    /// equal and are dropped; buffers are ignored).
+    ///
+    /// # Errors
+    /// A tensor is missing, has another shape or holds a non-finite value.
+    pub fn flat_from_state_dict(&self, sd: &StateDict) -> Result<Vec<f32>, StateDictError> {
+        if self.arch == Architecture::Mlp {
+            return fused_mlp::flat_from_state_dict(sd);
+        }
+        let mut sd = sd.clone();
+        let mut flat = vec![0.0; self.n];
+        for s in &self.slots {
+            let t = take(&mut sd, &s.name, &s.shape, self.arch.name())?;
+            flat[s.at..s.at + t.values.len()].copy_from_slice(&t.values);
+        }
+        Ok(flat)
+    }
+
+    /// The SB3 state dict (aliases and buffers included) of flat parameters.
+    pub fn state_dict_from_flat(&self, flat: &[f32]) -> StateDict {
+        assert_eq!(flat.len(), self.n, "flat vector of another layout");
+        if self.arch == Architecture::Mlp {
+            return fused_mlp::state_dict_from_flat(flat);
+        }
+        let mut sd = self.fixed.clone();
+        for s in &self.slots {
+            let len: usize = s.shape.iter().product();
+            sd.insert(
+                s.name.clone(),
+                NamedTensor {
+                    shape: s.shape.clone(),
+                    values: flat[s.at..s.at + len].to_vec(),
+                },
+            );
+        }
+        put_extractor_aliases(&mut sd);
+        sd
+    }
+
+    /// The flat parameters of a network of this architecture.
+    ///
+    /// # Panics
+    /// `net` is another architecture (a bug in the caller).
+    pub fn flat_from_network(&self, net: &Network) -> Vec<f32> {
+        assert_eq!(net.architecture(), self.arch, "network of another layout");
+        self.gather(&net.to_sb3_state_dict())
+    }
+
+    /// Copies the trainable tensors of `sd` (names and shapes of this layout, any values,
+    /// NaN included: gradients) into a flat vector.
+    ///
+    /// # Panics
+    /// A tensor of the layout is missing or has another size (a bug in the caller).
+    pub fn gather(&self, sd: &StateDict) -> Vec<f32> {
+        let mut flat = vec![0.0; self.n];
+        if self.arch == Architecture::Mlp {
+            for (name, range) in fused_mlp::tensor_ranges() {
+                flat[range].copy_from_slice(&sd[name].values);
+            }
+            return flat;
+        }
+        for s in &self.slots {
+            let t = &sd[&s.name];
+            flat[s.at..s.at + t.values.len()].copy_from_slice(&t.values);
+        }
+        flat
+    }
+
+    /// The network of flat parameters on `device`.
+    pub fn network_from_flat(&self, flat: &[f32], device: &Device) -> Network {
+        Network::from_sb3_state_dict(self.arch, &self.state_dict_from_flat(flat), device)
+            .expect("invariant: the layout's state dict fits its network")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layouts_count_the_trainable_parameters() {
+        // SPEC §11.4: DS-RNN has 84 939 parameters.
+        assert_eq!(ParamLayout::of(Architecture::DsRnn).n_params(), 84_939);
+        let sarl = ParamLayout::of(Architecture::Sarl);
+        assert!(sarl.range("features_extractor.hard_mask").is_none());
+        assert!(sarl.range("pi_features_extractor.W_a.weight").is_none());
+        assert_eq!(
+            ParamLayout::of(Architecture::Mlp).n_params(),
+            fused_mlp::N_PARAMS
+        );
+    }
+
+    #[test]
+    fn flat_round_trips_every_network() {
+        let device = Device::flex();
+        for arch in Architecture::ALL {
+            let layout = ParamLayout::of(arch);
+            let net = Network::new(arch, &device);
+            let flat = layout.flat_from_network(&net);
+            assert_eq!(flat.len(), layout.n_params());
+            let back = layout.network_from_flat(&flat, &device);
+            assert!(
+                back.to_sb3_state_dict() == net.to_sb3_state_dict(),
+                "{arch}"
+            );
+            assert_eq!(
+                layout
+                    .flat_from_state_dict(&net.to_sb3_state_dict())
+                    .unwrap(),
+                flat
+            );
+            let ls = &flat[layout.log_std()];
+            assert_eq!(ls, &[0.0; 5], "{arch}: log_std found");
+        }
+    }
+}

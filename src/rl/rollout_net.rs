@@ -1,0 +1,73 @@
+//! The network a rollout samples from: the learner's parameters frozen for one update. The
+//! MLP runs the fused forward pass (the function the update differentiates, so MLP training
+//! stays bit-identical); the other networks run their burn module on the plain device.
+
+use super::fused_mlp::{self, Workspace};
+use super::network::{Architecture, Network};
+use super::param_layout::ParamLayout;
+use super::policy::ACTION_DIM;
+use crate::obs::OBS_DIM;
+use burn::tensor::{Device, Tensor, TensorData};
+
+/// μ and V of batches of normalised observations, for one update's rollout.
+#[expect(
+    clippy::large_enum_variant,
+    reason = "two per update, built once each; a box would only add an indirection"
+)]
+pub enum RolloutNet {
+    /// The fused MLP over flat parameters.
+    Fused {
+        /// [`fused_mlp`] layout.
+        params: Vec<f32>,
+        /// Activations.
+        ws: Workspace,
+    },
+    /// A burn module.
+    Module {
+        /// The network.
+        net: Network,
+        /// Its device.
+        device: Device,
+        /// μ of the last batch `[B, 5]`.
+        mu: Vec<f32>,
+        /// V of the last batch `[B]`.
+        v: Vec<f32>,
+    },
+}
+
+impl RolloutNet {
+    /// The rollout network of `params` in `layout`.
+    pub fn new(layout: &ParamLayout, params: &[f32], device: &Device) -> Self {
+        match layout.architecture() {
+            Architecture::Mlp => Self::Fused {
+                params: params.to_vec(),
+                ws: Workspace::default(),
+            },
+            _ => Self::Module {
+                net: layout.network_from_flat(params, device),
+                device: device.clone(),
+                mu: Vec::new(),
+                v: Vec::new(),
+            },
+        }
+    }
+
+    /// μ `[B, 5]` and V `[B]` of `obs_n` `[B, 115]` (row-major).
+    pub fn forward(&mut self, obs_n: &[f32]) -> (&[f32], &[f32]) {
+        let b = obs_n.len() / OBS_DIM;
+        match self {
+            Self::Fused { params, ws } => {
+                fused_mlp::forward(params, obs_n, ws);
+                (&ws.mu[..b * ACTION_DIM], &ws.v[..b])
+            }
+            Self::Module { net, device, mu, v } => {
+                let x =
+                    Tensor::<2>::from_data(TensorData::new(obs_n.to_vec(), [b, OBS_DIM]), &*device);
+                let (m, val) = net.forward(x);
+                *mu = m.into_data().try_to_vec::<f32>().unwrap_or_default();
+                *v = val.into_data().try_to_vec::<f32>().unwrap_or_default();
+                (&mu[..], &v[..])
+            }
+        }
+    }
+}

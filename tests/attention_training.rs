@@ -1,0 +1,132 @@
+//! SARL and DS-RNN train through the generic (burn autodiff) learner: a run cut after one
+//! update and resumed from `periodic/` equals the uninterrupted run bit for bit, the
+//! checkpoints hold the configured network, and training moved its parameters.
+
+use rand::SeedableRng;
+use throng::rl::DeviceKind;
+use throng::rl::checkpoint::Checkpoint;
+use throng::rl::network::Architecture;
+use throng::rl::run_config::RunConfig;
+use throng::rl::sb3_init::initial_network;
+use throng::rl::train::{TrainOptions, train};
+
+fn tiny(network: &str, best_check: &str) -> RunConfig {
+    toml::from_str(&format!(
+        "name = \"tiny\"\n[ppo]\nnetwork = \"{network}\"\nlearner = \"burn\"\nn_envs = 2\nn_steps = 32\n\
+         batch_size = 32\nn_epochs = 2\n[train]\ntotal_timesteps = 192\ncheckpoint_every = 64\n\
+         n_slots = 4\nmin_active = 2\nmax_active = 4\nbest_check = \"{best_check}\"\nbest_min_episodes = 1\n"
+    ))
+    .unwrap()
+}
+
+fn opts(dir: &std::path::Path, name: &str) -> TrainOptions {
+    TrainOptions {
+        seed: 3,
+        out: dir.join(name),
+        device: DeviceKind::Flex,
+        resume: false,
+        max_updates: None,
+        write: true,
+        stop: Default::default(),
+    }
+}
+
+fn metrics_without_timings(p: &std::path::Path) -> Vec<String> {
+    std::fs::read_to_string(p)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| !(2..=4).contains(i))
+                .map(|(_, c)| c)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect()
+}
+
+fn resumed_equals_straight(network: &str, best_check: &str, arch: Architecture) {
+    let cfg = tiny(network, best_check);
+    let base = std::env::temp_dir().join(format!("throng-attn-{network}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    train(&cfg, &opts(&base, "straight"), &mut |_| {}).unwrap();
+    let cut = TrainOptions {
+        max_updates: Some(1),
+        ..opts(&base, "resumed")
+    };
+    train(&cfg, &cut, &mut |_| {}).unwrap();
+    let resumed = TrainOptions {
+        resume: true,
+        ..opts(&base, "resumed")
+    };
+    train(&cfg, &resumed, &mut |_| {}).unwrap();
+    let a = metrics_without_timings(&base.join("straight/metrics.csv"));
+    let b = metrics_without_timings(&base.join("resumed/metrics.csv"));
+    assert_eq!(a.len(), 4, "header + 3 updates");
+    assert_eq!(a, b, "{network}: resumed metrics differ");
+    let device = DeviceKind::Flex.device();
+    let fa = Checkpoint::load(&base.join("straight/final"), &device).unwrap();
+    let fb = Checkpoint::load(&base.join("resumed/final"), &device).unwrap();
+    assert_eq!(fa.net.architecture(), arch);
+    assert!(
+        fa.net.to_sb3_state_dict() == fb.net.to_sb3_state_dict(),
+        "{network}: resumed final weights differ"
+    );
+    // the run changed the network it started from (the seed's init, SPEC §11.3 ortho init)
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(0);
+    let other = initial_network(arch, &cfg.ppo, &mut rng, &device).unwrap();
+    assert!(fa.net.to_sb3_state_dict() != other.to_sb3_state_dict());
+    let obs = vec![[0.3f32; 115]];
+    assert_eq!(fa.act_batch(&obs, &device), fb.act_batch(&obs, &device));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn sarl_resumed_run_equals_an_uninterrupted_one() {
+    resumed_equals_straight("sarl", "progress", Architecture::Sarl);
+}
+
+#[test]
+fn ds_rnn_resumed_run_equals_an_uninterrupted_one() {
+    resumed_equals_straight("ds_rnn", "every_step", Architecture::DsRnn);
+}
+
+#[test]
+fn the_fused_learner_is_refused_for_attention_networks() {
+    let mut cfg = tiny("sarl", "interval");
+    cfg.ppo.learner = throng::rl::ppo_config::Learner::Fused;
+    let dir = std::env::temp_dir().join(format!("throng-attn-fused-{}", std::process::id()));
+    let err = train(&cfg, &opts(&dir, "x"), &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("learner = \"burn\"") && !err.contains('\n'),
+        "{err}"
+    );
+}
+
+#[test]
+fn resuming_with_another_network_is_one_error_line() {
+    let dir = std::env::temp_dir().join(format!("throng-attn-mismatch-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cfg = tiny("ds_rnn", "interval");
+    let cut = TrainOptions {
+        max_updates: Some(1),
+        ..opts(&dir, "run")
+    };
+    train(&cfg, &cut, &mut |_| {}).unwrap();
+    let other = tiny("sarl", "interval");
+    let resumed = TrainOptions {
+        resume: true,
+        ..opts(&dir, "run")
+    };
+    let err = train(&other, &resumed, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("ds_rnn") && err.contains("sarl") && !err.contains('\n'),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
