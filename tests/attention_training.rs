@@ -94,7 +94,7 @@ fn ds_rnn_resumed_run_equals_an_uninterrupted_one() {
 
 #[test]
 fn the_fused_learner_is_refused_for_attention_networks() {
-    let mut cfg = tiny("sarl", "interval");
+    let mut cfg = tiny("ds_rnn", "interval");
     cfg.ppo.learner = throng::rl::ppo_config::Learner::Fused;
     let dir = std::env::temp_dir().join(format!("throng-attn-fused-{}", std::process::id()));
     let err = train(&cfg, &opts(&dir, "x"), &mut |_| {})

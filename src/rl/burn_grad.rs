@@ -130,7 +130,7 @@ impl ShardGrad for BurnGrad {
     }
 }
 
-/// The learner of a network: the fused MLP where configured, burn's autodiff otherwise.
+/// The learner of a network: the fused MLP or SARL where configured, burn's autodiff otherwise.
 pub fn learner_for(
     layout: &Arc<ParamLayout>,
     learner: super::ppo_config::Learner,
@@ -139,6 +139,9 @@ pub fn learner_for(
     match (layout.architecture(), learner) {
         (Architecture::Mlp, super::ppo_config::Learner::Fused) => {
             Box::new(super::fused_mlp::FusedMlpGrad::default())
+        }
+        (Architecture::Sarl, super::ppo_config::Learner::Fused) => {
+            Box::new(super::fused_sarl::FusedSarlGrad::new(layout))
         }
         _ => Box::new(BurnGrad::new(layout.clone(), device)),
     }

@@ -12,7 +12,7 @@
 //! ```
 
 use super::data_parallel::{LossCoefs, Shard, ShardGrad, ShardStats};
-use super::gaussian::HALF_LN_2PI;
+use super::head_grad::head_loss_grad;
 use super::kernels::{Mat, add_bias, bias_tanh, column_sums, matmul, tanh_backward};
 use super::policy::{ACTION_DIM as A, ARCH, HIDDEN as H};
 use super::state_dict::{NamedTensor, StateDict, StateDictError, take};
@@ -208,48 +208,15 @@ pub fn loss_grad(
     assert_eq!(grad.len(), N_PARAMS, "gradient buffer of another network");
     let b = s.returns.len();
     forward(p, s.obs, ws);
-    let log_std = &p[LOG_STD..N_PARAMS];
-    let inv_var: [f32; A] = std::array::from_fn(|k| (-2.0 * log_std[k]).exp());
-    let ls_sum: f32 = log_std.iter().sum();
-    let mut d_log_std = [0.0f32; A];
-    let mut st = ShardStats::default();
-    let (lo, hi) = (1.0 - c.clip_range, 1.0 + c.clip_range);
-    for i in 0..b {
-        let (mu, a) = (&ws.mu[i * A..(i + 1) * A], &s.actions[i * A..(i + 1) * A]);
-        let diff: [f32; A] = std::array::from_fn(|k| a[k] - mu[k]);
-        // [PPO-9] log π(a) of the stored raw action
-        let quad: f32 = (0..A).map(|k| diff[k] * diff[k] * inv_var[k]).sum();
-        let lp = -0.5 * quad - ls_sum - (HALF_LN_2PI * A as f64) as f32;
-        let log_ratio = lp - s.old_log_probs[i];
-        let r = log_ratio.exp();
-        let adv = s.advantages[i];
-        // [PPO-5] the min picks r·Â where it is the smaller term, and inside the clip range
-        // both terms are r·Â; elsewhere the clipped term has no gradient.
-        let (pg1, pg2) = (adv * r, adv * r.clamp(lo, hi));
-        st.policy_loss -= f64::from(pg1.min(pg2));
-        let g_r = if pg1 <= pg2 || (lo..=hi).contains(&r) {
-            adv
-        } else {
-            0.0
-        };
-        let d_lp = -s.weight * g_r * r;
-        for k in 0..A {
-            let z = diff[k] * inv_var[k];
-            ws.dmu[i * A + k] = d_lp * z;
-            d_log_std[k] += d_lp * (diff[k] * z - 1.0);
-        }
-        // [PPO-6] unclipped value loss
-        let err = ws.v[i] - s.returns[i];
-        st.value_loss += f64::from(err * err);
-        ws.dv[i] = c.vf_coef * s.weight * 2.0 * err;
-        let l = f64::from(log_ratio);
-        st.approx_kl += (l.exp() - 1.0) - l;
-        st.clipped += usize::from((l.exp() - 1.0).abs() > f64::from(c.clip_range));
-    }
-    if s.entropy {
-        // [PPO-7] H = Σ (½ + ½ ln 2π + log σ): ∂(−c_H·H)/∂ log σ = −c_H
-        d_log_std.iter_mut().for_each(|d| *d -= c.ent_coef);
-    }
+    let (st, d_log_std) = head_loss_grad(
+        &ws.mu[..b * A],
+        &ws.v[..b],
+        &p[LOG_STD..N_PARAMS],
+        s,
+        c,
+        &mut ws.dmu[..b * A],
+        &mut ws.dv[..b],
+    );
     grad[LOG_STD..N_PARAMS].copy_from_slice(&d_log_std);
     backward(p, s.obs, b, ws, grad);
     st

@@ -104,11 +104,12 @@ mod tests {
     fn attention_configs_match_spec() {
         use crate::rl::network::Architecture;
         use crate::rl::ppo_config::{BestCheck, Learner};
-        for (file, name, arch, check, window) in [
+        for (file, name, arch, learner, check, window) in [
             (
                 "sarl.toml",
                 "SARL",
                 Architecture::Sarl,
+                Learner::Fused,
                 BestCheck::Progress,
                 200,
             ),
@@ -116,6 +117,7 @@ mod tests {
                 "ds_rnn.toml",
                 "DS_RNN",
                 Architecture::DsRnn,
+                Learner::Burn,
                 BestCheck::EveryStep,
                 100,
             ),
@@ -123,7 +125,7 @@ mod tests {
             let c = asset(file);
             assert_eq!(c.name, name);
             assert_eq!(c.ppo.network, arch);
-            assert_eq!(c.ppo.learner, Learner::Burn);
+            assert_eq!(c.ppo.learner, learner);
             // SPEC §10.2: the MLP's PPO settings, the learner and network aside
             let ppo = crate::rl::ppo_config::PpoConfig {
                 network: Architecture::Mlp,

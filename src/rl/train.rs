@@ -305,9 +305,9 @@ pub fn train(
                 .into(),
         ));
     }
-    if p.learner == Learner::Fused && p.network != Architecture::Mlp {
+    if p.learner == Learner::Fused && p.network == Architecture::DsRnn {
         return Err(TrainError::Config(format!(
-            "[ppo] learner = \"fused\" exists only for the MLP; set learner = \"burn\" to train network = \"{}\"",
+            "[ppo] learner = \"fused\" exists only for the MLP and SARL; set learner = \"burn\" to train network = \"{}\"",
             network_key(p.network)
         )));
     }

@@ -1,0 +1,715 @@
+//! SARL's forward pass and PPO backward pass written out by hand over the flat parameters of
+//! [`ParamLayout`] (SPEC §11.3): the same network and loss as [`Sarl`](super::sarl::Sarl) with
+//! [`ppo_losses_of`](super::ppo::ppo_losses_of), which is the oracle of its gradient test, in
+//! few large products (every per-slot layer one `[B·24, ·]` gemm) and no allocation once the
+//! workspace is sized.
+//!
+//! Backward through the attention, per sample (α = softmax(score), N = Σ g_k Z_k,
+//! T = max(1, Σ g_k), m = N/T, P = −1e9):
+//! ```text
+//! crowd = Σ α_k Z_k        → ∂α_k = ∂crowd·Z_k,  ∂Z_k += α_k ∂crowd
+//! α = softmax(score)       → ∂score_k = α_k (∂α_k − Σ_j α_j ∂α_j)
+//! score_k = m·WZ_k + (1 − g_k)P → ∂m = Σ ∂score_k WZ_k,  ∂WZ_k = ∂score_k m,  ∂g_k += −P ∂score_k
+//! m = N/T                  → ∂Z_k += g_k ∂m/T,  ∂g_k += Z_k·∂m/T − [Σg > 1] (m·∂m)/T
+//! ```
+
+use super::data_parallel::{LossCoefs, Shard, ShardGrad, ShardStats};
+use super::head_grad::head_loss_grad;
+use super::kernels::{Mat, add_bias, bias_tanh, column_sums, matmul, multiversion, tanh_backward};
+use super::network::Architecture;
+use super::param_layout::ParamLayout;
+use super::policy::ACTION_DIM as A;
+use super::sarl::{
+    EMBED as E, FEATURES as F, FUSION_HIDDEN as FH, GATE_HIDDEN as GH, GATE_PENALTY,
+    SCALAR_EMBED as SE, UNMASKED_SLOTS,
+};
+use crate::obs::OBS_DIM;
+use crate::obs::layout::{EGO_DIM, MAX_SLOTS as K, SCALAR_DIM, SCALARS, SLOT_DIM, SLOTS};
+
+/// Width of `[e, S_k]`, the pairwise encoder's input.
+const PAIR_IN: usize = EGO_DIM + SLOT_DIM;
+/// Width of the fusion's input `[relu(ego), crowd, relu(scalars)]`.
+const FIN: usize = 2 * E + SE;
+
+/// A Linear layer inside the flat vector: weight `[o, i]` (PyTorch layout) and bias `[o]`.
+#[derive(Clone, Copy, Debug)]
+struct Lin {
+    w: usize,
+    b: Option<usize>,
+    i: usize,
+    o: usize,
+}
+
+impl Lin {
+    fn of(layout: &ParamLayout, prefix: &str, i: usize, o: usize) -> Self {
+        let w = layout
+            .range(&format!("{prefix}.weight"))
+            .expect("invariant: the SARL layout holds every layer");
+        assert_eq!(w.len(), o * i, "{prefix}: shape");
+        Self {
+            w: w.start,
+            b: layout.range(&format!("{prefix}.bias")).map(|r| r.start),
+            i,
+            o,
+        }
+    }
+
+    fn weight<'a>(&self, p: &'a [f32]) -> Mat<'a> {
+        Mat::rows(&p[self.w..self.w + self.o * self.i], self.o, self.i, self.i)
+    }
+
+    /// `y[n, o] = x[n, i]·Wᵀ` (row strides `ldx`, `ldy`); the bias is the caller's (fused
+    /// with the activation).
+    fn product(&self, p: &[f32], x: &[f32], n: usize, ldx: usize, y: &mut [f32], ldy: usize) {
+        matmul(
+            y,
+            ldy,
+            Mat::rows(x, n, self.i, ldx),
+            self.weight(p).t(),
+            false,
+        );
+    }
+
+    /// `y[n, o] = x[n, i]·Wᵀ + b`.
+    fn affine(&self, p: &[f32], x: &[f32], n: usize, ldx: usize, y: &mut [f32], ldy: usize) {
+        self.product(p, x, n, ldx, y, ldy);
+        if let Some(b) = self.b {
+            add_bias(y, ldy, &p[b..b + self.o]);
+        }
+    }
+
+    /// `∂W = ∂yᵀ·x`, `∂b = Σ_n ∂y` into `g`.
+    fn backward_weights(
+        &self,
+        x: &[f32],
+        n: usize,
+        ldx: usize,
+        dy: &[f32],
+        ldd: usize,
+        g: &mut [f32],
+    ) {
+        matmul(
+            &mut g[self.w..self.w + self.o * self.i],
+            self.i,
+            Mat::rows(dy, n, self.o, ldd).t(),
+            Mat::rows(x, n, self.i, ldx),
+            false,
+        );
+        if let Some(b) = self.b {
+            column_sums(&mut g[b..b + self.o], dy, ldd, n);
+        }
+    }
+
+    /// `∂x = ∂y·W` (or `+=` with `accumulate`).
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "a strided gemm: two views and a flag"
+    )]
+    fn backward_input(
+        &self,
+        p: &[f32],
+        dy: &[f32],
+        n: usize,
+        ldd: usize,
+        dx: &mut [f32],
+        ldx: usize,
+        accumulate: bool,
+    ) {
+        matmul(
+            dx,
+            ldx,
+            Mat::rows(dy, n, self.o, ldd),
+            self.weight(p),
+            accumulate,
+        );
+    }
+}
+
+multiversion! {
+    /// `z ← relu(z + bias)` on the first `bias.len()` columns of each row (stride `ld`).
+    fn bias_relu(z: &mut [f32], ld: usize, bias: &[f32]) {
+        for row in z.chunks_mut(ld) {
+            for (x, b) in row.iter_mut().zip(bias) {
+                *x = (*x + *b).max(0.0);
+            }
+        }
+    }
+}
+
+multiversion! {
+    /// `d ← d·[h > 0]` on the first `cols` columns of each row (stride `ld`): back through relu.
+    fn relu_backward(d: &mut [f32], h: &[f32], ld: usize, cols: usize) {
+        for (dr, hr) in d.chunks_mut(ld).zip(h.chunks(ld)) {
+            let c = cols.min(dr.len());
+            for (g, y) in dr[..c].iter_mut().zip(hr) {
+                *g = if *y > 0.0 { *g } else { 0.0 };
+            }
+        }
+    }
+}
+
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Where SARL's layers are in the flat vector.
+#[derive(Clone, Debug)]
+pub struct SarlParams {
+    gate1: Lin,
+    gate2: Lin,
+    pair1: Lin,
+    pair2: Lin,
+    w_a: Lin,
+    ego: Lin,
+    scalar: Lin,
+    fusion1: Lin,
+    fusion2: Lin,
+    pi1: Lin,
+    action: Lin,
+    vf1: Lin,
+    value: Lin,
+    log_std: std::ops::Range<usize>,
+}
+
+impl SarlParams {
+    /// The offsets of SARL's layout.
+    ///
+    /// # Panics
+    /// `layout` is not SARL's (a bug in the caller).
+    pub fn of(layout: &ParamLayout) -> Self {
+        assert_eq!(
+            layout.architecture(),
+            Architecture::Sarl,
+            "not the SARL layout"
+        );
+        let fx = |n: &str| format!("features_extractor.{n}");
+        let l = |name: &str, i, o| Lin::of(layout, name, i, o);
+        Self {
+            gate1: l(&fx("gate_net.0"), SLOT_DIM, GH),
+            gate2: l(&fx("gate_net.2"), GH, 1),
+            pair1: l(&fx("pairwise_encoder.0"), PAIR_IN, E),
+            pair2: l(&fx("pairwise_encoder.2"), E, E),
+            w_a: l(&fx("W_a"), E, E),
+            ego: l(&fx("ego_encoder.0"), EGO_DIM, E),
+            scalar: l(&fx("scalar_encoder.0"), SCALAR_DIM, SE),
+            fusion1: l(&fx("fusion.0"), FIN, FH),
+            fusion2: l(&fx("fusion.2"), FH, F),
+            pi1: l("mlp_extractor.policy_net.0", F, F),
+            action: l("action_net", F, A),
+            vf1: l("mlp_extractor.value_net.0", F, F),
+            value: l("value_net", F, 1),
+            log_std: layout.log_std(),
+        }
+    }
+}
+
+/// Activations and gradients of up to `cap` samples.
+#[derive(Clone, Debug, Default)]
+pub struct SarlWorkspace {
+    cap: usize,
+    s_in: Vec<f32>,
+    p_in: Vec<f32>,
+    hg: Vec<f32>,
+    graw: Vec<f32>,
+    g: Vec<f32>,
+    hp: Vec<f32>,
+    z: Vec<f32>,
+    wz: Vec<f32>,
+    total: Vec<f32>,
+    m: Vec<f32>,
+    alpha: Vec<f32>,
+    fin: Vec<f32>,
+    f1: Vec<f32>,
+    feat: Vec<f32>,
+    pi: Vec<f32>,
+    vf: Vec<f32>,
+    /// μ of the last forward pass, `[B, 5]`.
+    pub mu: Vec<f32>,
+    /// V of the last forward pass, `[B]`.
+    pub v: Vec<f32>,
+    dmu: Vec<f32>,
+    dv: Vec<f32>,
+    dpi: Vec<f32>,
+    dvf: Vec<f32>,
+    dfeat: Vec<f32>,
+    df1: Vec<f32>,
+    dfin: Vec<f32>,
+    dwz: Vec<f32>,
+    dz: Vec<f32>,
+    dg: Vec<f32>,
+    dhp: Vec<f32>,
+    da: Vec<f32>,
+    dhg: Vec<f32>,
+}
+
+impl SarlWorkspace {
+    fn reserve(&mut self, n: usize) {
+        if n <= self.cap {
+            return;
+        }
+        self.cap = n;
+        let nk = n * K;
+        for (buf, len) in [
+            (&mut self.s_in, nk * SLOT_DIM),
+            (&mut self.p_in, nk * PAIR_IN),
+            (&mut self.hg, nk * GH),
+            (&mut self.graw, nk),
+            (&mut self.g, nk),
+            (&mut self.hp, nk * E),
+            (&mut self.z, nk * E),
+            (&mut self.wz, nk * E),
+            (&mut self.total, n),
+            (&mut self.m, n * E),
+            (&mut self.alpha, nk),
+            (&mut self.fin, n * FIN),
+            (&mut self.f1, n * FH),
+            (&mut self.feat, n * F),
+            (&mut self.pi, n * F),
+            (&mut self.vf, n * F),
+            (&mut self.mu, n * A),
+            (&mut self.v, n),
+            (&mut self.dmu, n * A),
+            (&mut self.dv, n),
+            (&mut self.dpi, n * F),
+            (&mut self.dvf, n * F),
+            (&mut self.dfeat, n * F),
+            (&mut self.df1, n * FH),
+            (&mut self.dfin, n * FIN),
+            (&mut self.dwz, nk * E),
+            (&mut self.dz, nk * E),
+            (&mut self.dg, nk),
+            (&mut self.dhp, nk * E),
+            (&mut self.da, nk),
+            (&mut self.dhg, nk * GH),
+        ] {
+            buf.resize(len, 0.0);
+        }
+    }
+}
+
+/// μ `[B, 5]` and V `[B]` of normalised observations `obs` `[B, 115]` (into `ws.mu`, `ws.v`).
+pub fn forward(l: &SarlParams, p: &[f32], obs: &[f32], ws: &mut SarlWorkspace) {
+    let n = obs.len() / OBS_DIM;
+    let nk = n * K;
+    ws.reserve(n);
+    for bi in 0..n {
+        let o = &obs[bi * OBS_DIM..(bi + 1) * OBS_DIM];
+        for k in 0..K {
+            let s = &o[SLOTS + k * SLOT_DIM..SLOTS + (k + 1) * SLOT_DIM];
+            let r = bi * K + k;
+            ws.s_in[r * SLOT_DIM..(r + 1) * SLOT_DIM].copy_from_slice(s);
+            let pin = &mut ws.p_in[r * PAIR_IN..(r + 1) * PAIR_IN];
+            pin[..EGO_DIM].copy_from_slice(&o[..EGO_DIM]);
+            pin[EGO_DIM..].copy_from_slice(s);
+        }
+    }
+    // gates g_k = σ(gate_net(S_k))·hard_mask_k   [B·24]
+    l.gate1.product(p, &ws.s_in, nk, SLOT_DIM, &mut ws.hg, GH);
+    bias_relu(&mut ws.hg[..nk * GH], GH, bias(p, l.gate1));
+    l.gate2.affine(p, &ws.hg, nk, GH, &mut ws.graw, 1);
+    for r in 0..nk {
+        // the logistic as torch computes it (SPEC §11.3: one ulp of a gate is 1e3 logits)
+        let s = 1.0 / (1.0 + (-ws.graw[r]).exp());
+        ws.graw[r] = s;
+        ws.g[r] = if r % K < UNMASKED_SLOTS { s } else { 0.0 };
+    }
+    // Z_k = pairwise_encoder([e, S_k])   [B·24, 64]
+    l.pair1.product(p, &ws.p_in, nk, PAIR_IN, &mut ws.hp, E);
+    bias_relu(&mut ws.hp[..nk * E], E, bias(p, l.pair1));
+    l.pair2.affine(p, &ws.hp, nk, E, &mut ws.z, E);
+    // m = Σ g_k Z_k / max(1, Σ g_k); score_k = m·W_a Z_k + (1 − g_k)·(−1e9);
+    // α = softmax(score); crowd = Σ α_k Z_k
+    gated_mean_all(n, &ws.g, &ws.z, &mut ws.total, &mut ws.m);
+    l.w_a.product(p, &ws.z, nk, E, &mut ws.wz, E);
+    attend_all(n, &ws.g, &ws.z, &ws.wz, &ws.m, &mut ws.alpha, &mut ws.fin);
+    // fusion of [relu(ego_encoder(e)), crowd, relu(scalar_encoder(c))]
+    l.ego.product(p, obs, n, OBS_DIM, &mut ws.fin, FIN);
+    bias_relu(&mut ws.fin, FIN, bias(p, l.ego));
+    l.scalar
+        .product(p, &obs[SCALARS..], n, OBS_DIM, &mut ws.fin[2 * E..], FIN);
+    bias_relu(&mut ws.fin[2 * E..], FIN, bias(p, l.scalar));
+    l.fusion1.product(p, &ws.fin, n, FIN, &mut ws.f1, FH);
+    bias_relu(&mut ws.f1[..n * FH], FH, bias(p, l.fusion1));
+    l.fusion2.product(p, &ws.f1, n, FH, &mut ws.feat, F);
+    bias_relu(&mut ws.feat[..n * F], F, bias(p, l.fusion2));
+    // heads: tanh(policy_net.0) → action_net, tanh(value_net.0) → value_net
+    l.pi1.product(p, &ws.feat, n, F, &mut ws.pi, F);
+    bias_tanh(&mut ws.pi[..n * F], F, bias(p, l.pi1));
+    l.action.affine(p, &ws.pi, n, F, &mut ws.mu, A);
+    l.vf1.product(p, &ws.feat, n, F, &mut ws.vf, F);
+    bias_tanh(&mut ws.vf[..n * F], F, bias(p, l.vf1));
+    l.value.affine(p, &ws.vf, n, F, &mut ws.v, 1);
+}
+
+multiversion! {
+    /// Per sample: `T = max(1, Σ_k g_k)` into `total` `[B]`, `m = Σ_k g_k Z_k / T` into `m`
+    /// `[B, 64]` (SARL's gated mean, [`super::sarl::gated_mean`]).
+    fn gated_mean_all(n: usize, g: &[f32], z: &[f32], total: &mut [f32], m: &mut [f32]) {
+        for bi in 0..n {
+            let g = &g[bi * K..(bi + 1) * K];
+            let t = g.iter().sum::<f32>().max(1.0);
+            total[bi] = t;
+            let m = &mut m[bi * E..(bi + 1) * E];
+            m.fill(0.0);
+            for (k, gk) in g.iter().enumerate() {
+                let z = &z[(bi * K + k) * E..(bi * K + k + 1) * E];
+                m.iter_mut().zip(z).for_each(|(a, zz)| *a += gk * zz);
+            }
+            m.iter_mut().for_each(|a| *a /= t);
+        }
+    }
+}
+
+multiversion! {
+    /// Per sample: the scores `m·WZ_k + (1 − g_k)·(−1e9)`, α = their softmax (into `alpha`
+    /// `[B, 24]`) and `crowd = Σ_k α_k Z_k` into columns 64..128 of `fin` `[B, 160]`.
+    fn attend_all(n: usize, g: &[f32], z: &[f32], wz: &[f32], m: &[f32], alpha: &mut [f32], fin: &mut [f32]) {
+        for bi in 0..n {
+            let m = &m[bi * E..(bi + 1) * E];
+            let alpha = &mut alpha[bi * K..(bi + 1) * K];
+            for (k, a) in alpha.iter_mut().enumerate() {
+                let r = bi * K + k;
+                *a = dot(m, &wz[r * E..(r + 1) * E]) + (1.0 - g[r]) * GATE_PENALTY;
+            }
+            let max = alpha.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            alpha.iter_mut().for_each(|a| *a = (*a - max).exp());
+            let sum: f32 = alpha.iter().sum();
+            alpha.iter_mut().for_each(|a| *a /= sum);
+            let crowd = &mut fin[bi * FIN + E..bi * FIN + 2 * E];
+            crowd.fill(0.0);
+            for (k, a) in alpha.iter().enumerate() {
+                let z = &z[(bi * K + k) * E..(bi * K + k + 1) * E];
+                crowd.iter_mut().zip(z).for_each(|(c, zz)| *c += a * zz);
+            }
+        }
+    }
+}
+
+multiversion! {
+    /// Back through crowd, softmax, scores and the gated mean (module docs): `dz` `[B·24, 64]`
+    /// gets ∂Z except the W_a path (added by its gemm), `dwz` ∂(W_a Z), `dg` ∂g.
+    #[expect(clippy::too_many_arguments, reason = "the attention's saved activations")]
+    fn attention_backward_all(
+        n: usize,
+        dfin: &[f32],
+        alpha: &[f32],
+        m: &[f32],
+        z: &[f32],
+        wz: &[f32],
+        g: &[f32],
+        total: &[f32],
+        dz: &mut [f32],
+        dwz: &mut [f32],
+        dg: &mut [f32]
+    ) {
+        for bi in 0..n {
+            let dcrowd = &dfin[bi * FIN + E..bi * FIN + 2 * E];
+            let alpha = &alpha[bi * K..(bi + 1) * K];
+            let m = &m[bi * E..(bi + 1) * E];
+            let mut dalpha = [0.0f32; K];
+            for k in 0..K {
+                let r = bi * K + k;
+                dalpha[k] = dot(dcrowd, &z[r * E..(r + 1) * E]);
+                let dz = &mut dz[r * E..(r + 1) * E];
+                dz.iter_mut().zip(dcrowd).for_each(|(d, c)| *d = alpha[k] * c);
+            }
+            let sdot: f32 = alpha.iter().zip(&dalpha).map(|(a, d)| a * d).sum();
+            let mut dm = [0.0f32; E];
+            for k in 0..K {
+                let r = bi * K + k;
+                let dscore = alpha[k] * (dalpha[k] - sdot);
+                let wz = &wz[r * E..(r + 1) * E];
+                dm.iter_mut().zip(wz).for_each(|(d, w)| *d += dscore * w);
+                let dwz = &mut dwz[r * E..(r + 1) * E];
+                dwz.iter_mut().zip(m).for_each(|(d, mm)| *d = dscore * mm);
+                dg[r] = -GATE_PENALTY * dscore;
+            }
+            let t = total[bi];
+            let g_sum: f32 = g[bi * K..(bi + 1) * K].iter().sum();
+            let dt = if g_sum > 1.0 { -dot(m, &dm) / t } else { 0.0 };
+            for k in 0..K {
+                let r = bi * K + k;
+                let gk = g[r];
+                dg[r] += dot(&z[r * E..(r + 1) * E], &dm) / t + dt;
+                let dz = &mut dz[r * E..(r + 1) * E];
+                dz.iter_mut().zip(&dm).for_each(|(d, x)| *d += gk * x / t);
+            }
+        }
+    }
+}
+
+fn bias(p: &[f32], l: Lin) -> &[f32] {
+    let b = l.b.expect("invariant: this layer has a bias");
+    &p[b..b + l.o]
+}
+
+/// The PPO loss of one shard and its gradient with respect to every SARL parameter (into
+/// `grad`, the layout's length); see [`super::head_grad`] for the loss.
+pub fn loss_grad(
+    l: &SarlParams,
+    p: &[f32],
+    s: &Shard<'_>,
+    c: LossCoefs,
+    ws: &mut SarlWorkspace,
+    grad: &mut [f32],
+) -> ShardStats {
+    let n = s.returns.len();
+    let nk = n * K;
+    forward(l, p, s.obs, ws);
+    let (st, d_log_std) = head_loss_grad(
+        &ws.mu[..n * A],
+        &ws.v[..n],
+        &p[l.log_std.clone()],
+        s,
+        c,
+        &mut ws.dmu[..n * A],
+        &mut ws.dv[..n],
+    );
+    grad[l.log_std.clone()].copy_from_slice(&d_log_std);
+    // heads
+    l.action.backward_weights(&ws.pi, n, F, &ws.dmu, A, grad);
+    l.action
+        .backward_input(p, &ws.dmu, n, A, &mut ws.dpi, F, false);
+    tanh_backward(&mut ws.dpi[..n * F], &ws.pi[..n * F], F, F);
+    l.pi1.backward_weights(&ws.feat, n, F, &ws.dpi, F, grad);
+    l.pi1
+        .backward_input(p, &ws.dpi, n, F, &mut ws.dfeat, F, false);
+    l.value.backward_weights(&ws.vf, n, F, &ws.dv, 1, grad);
+    l.value
+        .backward_input(p, &ws.dv, n, 1, &mut ws.dvf, F, false);
+    tanh_backward(&mut ws.dvf[..n * F], &ws.vf[..n * F], F, F);
+    l.vf1.backward_weights(&ws.feat, n, F, &ws.dvf, F, grad);
+    l.vf1
+        .backward_input(p, &ws.dvf, n, F, &mut ws.dfeat, F, true);
+    // fusion
+    relu_backward(&mut ws.dfeat[..n * F], &ws.feat, F, F);
+    l.fusion2
+        .backward_weights(&ws.f1, n, FH, &ws.dfeat, F, grad);
+    l.fusion2
+        .backward_input(p, &ws.dfeat, n, F, &mut ws.df1, FH, false);
+    relu_backward(&mut ws.df1[..n * FH], &ws.f1, FH, FH);
+    l.fusion1
+        .backward_weights(&ws.fin, n, FIN, &ws.df1, FH, grad);
+    l.fusion1
+        .backward_input(p, &ws.df1, n, FH, &mut ws.dfin, FIN, false);
+    relu_backward(&mut ws.dfin[..n * FIN], &ws.fin, FIN, E);
+    l.ego
+        .backward_weights(s.obs, n, OBS_DIM, &ws.dfin, FIN, grad);
+    relu_backward(&mut ws.dfin[2 * E..n * FIN], &ws.fin[2 * E..], FIN, SE);
+    l.scalar
+        .backward_weights(&s.obs[SCALARS..], n, OBS_DIM, &ws.dfin[2 * E..], FIN, grad);
+    // attention (module docs)
+    attention_backward_all(
+        n,
+        &ws.dfin,
+        &ws.alpha,
+        &ws.m,
+        &ws.z,
+        &ws.wz,
+        &ws.g,
+        &ws.total,
+        &mut ws.dz,
+        &mut ws.dwz,
+        &mut ws.dg,
+    );
+    l.w_a.backward_weights(&ws.z, nk, E, &ws.dwz, E, grad);
+    l.w_a.backward_input(p, &ws.dwz, nk, E, &mut ws.dz, E, true);
+    // pairwise encoder
+    l.pair2.backward_weights(&ws.hp, nk, E, &ws.dz, E, grad);
+    l.pair2
+        .backward_input(p, &ws.dz, nk, E, &mut ws.dhp, E, false);
+    relu_backward(&mut ws.dhp[..nk * E], &ws.hp, E, E);
+    l.pair1
+        .backward_weights(&ws.p_in, nk, PAIR_IN, &ws.dhp, E, grad);
+    // gates: g = σ(a)·mask
+    for r in 0..nk {
+        let s = ws.graw[r];
+        let mask = if r % K < UNMASKED_SLOTS { 1.0 } else { 0.0 };
+        ws.da[r] = ws.dg[r] * mask * s * (1.0 - s);
+    }
+    l.gate2.backward_weights(&ws.hg, nk, GH, &ws.da, 1, grad);
+    l.gate2
+        .backward_input(p, &ws.da, nk, 1, &mut ws.dhg, GH, false);
+    relu_backward(&mut ws.dhg[..nk * GH], &ws.hg, GH, GH);
+    l.gate1
+        .backward_weights(&ws.s_in, nk, SLOT_DIM, &ws.dhg, GH, grad);
+    st
+}
+
+/// The fused SARL as a [`ShardGrad`].
+#[derive(Clone, Debug)]
+pub struct FusedSarlGrad {
+    params: SarlParams,
+    n: usize,
+    ws: SarlWorkspace,
+}
+
+impl FusedSarlGrad {
+    /// The learner of SARL's `layout`.
+    pub fn new(layout: &ParamLayout) -> Self {
+        Self {
+            params: SarlParams::of(layout),
+            n: layout.n_params(),
+            ws: SarlWorkspace::default(),
+        }
+    }
+}
+
+impl ShardGrad for FusedSarlGrad {
+    fn n_params(&self) -> usize {
+        self.n
+    }
+
+    fn loss_grad(
+        &mut self,
+        params: &[f32],
+        shard: &Shard<'_>,
+        coefs: LossCoefs,
+        grad: &mut [f32],
+    ) -> ShardStats {
+        loss_grad(&self.params, params, shard, coefs, &mut self.ws, grad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::burn_grad::BurnGrad;
+    use crate::rl::gaussian;
+    use crate::rl::ppo_config::PpoConfig;
+    use crate::rl::sb3_init::initial_sb3_state_dict;
+    use burn::tensor::{Device, Tensor, TensorData};
+    use rand::{RngExt, SeedableRng};
+    use std::sync::Arc;
+
+    fn setup(seed: u64) -> (Arc<ParamLayout>, Vec<f32>, Vec<f32>) {
+        let layout = Arc::new(ParamLayout::of(Architecture::Sarl));
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let sd = initial_sb3_state_dict(Architecture::Sarl, &PpoConfig::default(), &mut rng);
+        let mut p = layout.flat_from_state_dict(&sd).unwrap();
+        // non-zero biases and heads, so every term is exercised
+        for x in p.iter_mut() {
+            *x += rng.random_range(-0.05..0.05);
+        }
+        let b = 37;
+        let obs: Vec<f32> = (0..b * OBS_DIM)
+            .map(|_| rng.random_range(-2.0..2.0))
+            .collect();
+        (layout, p, obs)
+    }
+
+    #[test]
+    fn forward_matches_the_burn_module() {
+        let (layout, p, obs) = setup(1);
+        let dev = Device::flex();
+        let net = layout.network_from_flat(&p, &dev);
+        let b = obs.len() / OBS_DIM;
+        let (mu, v) = net.forward(Tensor::from_data(
+            TensorData::new(obs.clone(), [b, OBS_DIM]),
+            &dev,
+        ));
+        let (mu, v) = (
+            mu.into_data().try_to_vec::<f32>().unwrap(),
+            v.into_data().try_to_vec::<f32>().unwrap(),
+        );
+        let mut ws = SarlWorkspace::default();
+        forward(&SarlParams::of(&layout), &p, &obs, &mut ws);
+        for (x, y) in mu.iter().zip(&ws.mu).chain(v.iter().zip(&ws.v)) {
+            assert!((x - y).abs() < 1e-4 * (1.0 + x.abs()), "{x} vs {y}");
+        }
+    }
+
+    /// Gates far apart make α one-hot, so the gate layers get no gradient (SPEC §11.3 quirk);
+    /// with `tie_gates` (gate_net.2's weight zero) all gates are equal, the penalty cancels and
+    /// the gradient reaches them.
+    fn gradient_equals_burn_autodiff(tie_gates: bool) -> Vec<String> {
+        let (layout, mut p, obs) = setup(2);
+        if tie_gates {
+            let r = layout
+                .range("features_extractor.gate_net.2.weight")
+                .unwrap();
+            p[r].fill(0.0);
+        }
+        let b = obs.len() / OBS_DIM;
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
+        let mut v =
+            |n: usize, r: f32| -> Vec<f32> { (0..n).map(|_| rng.random_range(-r..r)).collect() };
+        let (act, shift, adv, ret) = (v(b * A, 1.5), v(b, 0.4), v(b, 2.0), v(b, 1.0));
+        let mut ws = SarlWorkspace::default();
+        let params = SarlParams::of(&layout);
+        forward(&params, &p, &obs, &mut ws);
+        let ls = &p[layout.log_std()];
+        let old: Vec<f32> = (0..b)
+            .map(|i| {
+                (gaussian::log_prob(&act[i * A..(i + 1) * A], &ws.mu[i * A..(i + 1) * A], ls)
+                    - f64::from(shift[i])) as f32
+            })
+            .collect();
+        let shard = Shard {
+            obs: &obs,
+            actions: &act,
+            old_log_probs: &old,
+            advantages: &adv,
+            returns: &ret,
+            weight: 1.0 / b as f32,
+            entropy: true,
+        };
+        let c = LossCoefs::of(&PpoConfig::default());
+        let mut fused = vec![0.0; layout.n_params()];
+        let sf = loss_grad(&params, &p, &shard, c, &mut ws, &mut fused);
+        let mut burn = vec![0.0; layout.n_params()];
+        let sb = BurnGrad::new(layout.clone(), &Device::flex()).loss_grad(&p, &shard, c, &mut burn);
+        assert!(
+            sf.clipped > 3 && sf.clipped < b - 3,
+            "clipped {}",
+            sf.clipped
+        );
+        assert_eq!(sf.clipped, sb.clipped);
+        assert!((sf.policy_loss - sb.policy_loss).abs() < 1e-4 * b as f64);
+        assert!((sf.value_loss - sb.value_loss).abs() < 1e-4 * b as f64);
+        let mut zero = Vec::new();
+        for (name, r) in layout.tensors() {
+            // NOTE: with tied gates ∂/∂(gate bias) = 1e9·Σ_k ∂score_k·σ' where Σ_k ∂score_k = 0
+            // exactly: what is left is f32 rounding times 1e9, different in every implementation.
+            if tie_gates && name == "features_extractor.gate_net.2.bias" {
+                continue;
+            }
+            let scale = burn[r.clone()]
+                .iter()
+                .map(|g| g.abs())
+                .fold(0.0f32, f32::max);
+            let worst = fused[r.clone()]
+                .iter()
+                .zip(&burn[r.clone()])
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0f32, f32::max);
+            assert!(
+                worst <= 2e-3 * scale + 1e-7,
+                "{name}: {worst} vs scale {scale}"
+            );
+            if scale == 0.0 {
+                zero.push(name.to_string());
+            }
+        }
+        zero
+    }
+
+    #[test]
+    fn gradient_equals_burn_autodiff_with_one_hot_attention() {
+        let zero = gradient_equals_burn_autodiff(false);
+        // a one-hot α passes nothing back through the scores: W_a and the gates get nothing
+        assert!(
+            zero.iter()
+                .all(|n| n.contains("gate_net") || n.contains("W_a")),
+            "{zero:?}"
+        );
+        assert!(zero.len() <= 5, "{zero:?}");
+    }
+
+    #[test]
+    fn gradient_equals_burn_autodiff_through_tied_gates() {
+        let zero = gradient_equals_burn_autodiff(true);
+        // gate_net.0 sits behind gate_net.2's zero weight
+        assert!(zero.iter().all(|n| n.contains("gate_net.0")), "{zero:?}");
+    }
+}
