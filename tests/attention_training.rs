@@ -11,8 +11,12 @@ use throng::rl::sb3_init::initial_network;
 use throng::rl::train::{TrainOptions, train};
 
 fn tiny(network: &str, best_check: &str) -> RunConfig {
+    tiny_with(network, best_check, "fused")
+}
+
+fn tiny_with(network: &str, best_check: &str, learner: &str) -> RunConfig {
     toml::from_str(&format!(
-        "name = \"tiny\"\n[ppo]\nnetwork = \"{network}\"\nlearner = \"burn\"\nn_envs = 2\nn_steps = 32\n\
+        "name = \"tiny\"\n[ppo]\nnetwork = \"{network}\"\nlearner = \"{learner}\"\nn_envs = 2\nn_steps = 32\n\
          batch_size = 32\nn_epochs = 2\n[train]\ntotal_timesteps = 192\ncheckpoint_every = 64\n\
          n_slots = 4\nmin_active = 2\nmax_active = 4\nbest_check = \"{best_check}\"\nbest_min_episodes = 1\n"
     ))
@@ -92,18 +96,42 @@ fn ds_rnn_resumed_run_equals_an_uninterrupted_one() {
     resumed_equals_straight("ds_rnn", "every_step", Architecture::DsRnn);
 }
 
+/// The first update's losses (column 5: policy, 6: value) of `learner`.
+fn first_update_losses(network: &str, learner: &str) -> (f64, f64) {
+    let mut cfg = tiny_with(network, "interval", learner);
+    cfg.train.total_timesteps = 64;
+    let base = std::env::temp_dir().join(format!(
+        "throng-attn-{network}-{learner}-{}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&base);
+    train(&cfg, &opts(&base, "run"), &mut |_| {}).unwrap();
+    let text = std::fs::read_to_string(base.join("run/metrics.csv")).unwrap();
+    let row: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap())
+        .collect();
+    let _ = std::fs::remove_dir_all(&base);
+    (row[5], row[6])
+}
+
 #[test]
-fn the_fused_learner_is_refused_for_attention_networks() {
-    let mut cfg = tiny("ds_rnn", "interval");
-    cfg.ppo.learner = throng::rl::ppo_config::Learner::Fused;
-    let dir = std::env::temp_dir().join(format!("throng-attn-fused-{}", std::process::id()));
-    let err = train(&cfg, &opts(&dir, "x"), &mut |_| {})
-        .unwrap_err()
-        .to_string();
-    assert!(
-        err.contains("learner = \"burn\"") && !err.contains('\n'),
-        "{err}"
-    );
+fn fused_and_autodiff_learners_agree_on_an_update() {
+    for network in ["sarl", "ds_rnn"] {
+        let (pf, vf) = first_update_losses(network, "fused");
+        let (pb, vb) = first_update_losses(network, "burn");
+        assert!(
+            (pf - pb).abs() <= 1e-3 * pb.abs().max(1e-3),
+            "{network}: policy {pf} vs {pb}"
+        );
+        assert!(
+            (vf - vb).abs() <= 1e-3 * vb.abs(),
+            "{network}: value {vf} vs {vb}"
+        );
+    }
 }
 
 #[test]

@@ -130,7 +130,8 @@ impl ShardGrad for BurnGrad {
     }
 }
 
-/// The learner of a network: the fused MLP or SARL where configured, burn's autodiff otherwise.
+/// The learner of a network: its fused forward/backward pass with `learner = "fused"`, burn's
+/// autodiff with `"burn"`.
 pub fn learner_for(
     layout: &Arc<ParamLayout>,
     learner: super::ppo_config::Learner,
@@ -142,6 +143,9 @@ pub fn learner_for(
         }
         (Architecture::Sarl, super::ppo_config::Learner::Fused) => {
             Box::new(super::fused_sarl::FusedSarlGrad::new(layout))
+        }
+        (Architecture::DsRnn, super::ppo_config::Learner::Fused) => {
+            Box::new(super::fused_ds_rnn::FusedDsRnnGrad::new(layout))
         }
         _ => Box::new(BurnGrad::new(layout.clone(), device)),
     }

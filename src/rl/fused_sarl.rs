@@ -14,8 +14,9 @@
 //! ```
 
 use super::data_parallel::{LossCoefs, Shard, ShardGrad, ShardStats};
+use super::fused_layers::{Lin, bias, bias_relu, dot, relu_backward};
 use super::head_grad::head_loss_grad;
-use super::kernels::{Mat, add_bias, bias_tanh, column_sums, matmul, multiversion, tanh_backward};
+use super::kernels::{bias_tanh, multiversion, tanh_backward};
 use super::network::Architecture;
 use super::param_layout::ParamLayout;
 use super::policy::ACTION_DIM as A;
@@ -30,127 +31,6 @@ use crate::obs::layout::{EGO_DIM, MAX_SLOTS as K, SCALAR_DIM, SCALARS, SLOT_DIM,
 const PAIR_IN: usize = EGO_DIM + SLOT_DIM;
 /// Width of the fusion's input `[relu(ego), crowd, relu(scalars)]`.
 const FIN: usize = 2 * E + SE;
-
-/// A Linear layer inside the flat vector: weight `[o, i]` (PyTorch layout) and bias `[o]`.
-#[derive(Clone, Copy, Debug)]
-struct Lin {
-    w: usize,
-    b: Option<usize>,
-    i: usize,
-    o: usize,
-}
-
-impl Lin {
-    fn of(layout: &ParamLayout, prefix: &str, i: usize, o: usize) -> Self {
-        let w = layout
-            .range(&format!("{prefix}.weight"))
-            .expect("invariant: the SARL layout holds every layer");
-        assert_eq!(w.len(), o * i, "{prefix}: shape");
-        Self {
-            w: w.start,
-            b: layout.range(&format!("{prefix}.bias")).map(|r| r.start),
-            i,
-            o,
-        }
-    }
-
-    fn weight<'a>(&self, p: &'a [f32]) -> Mat<'a> {
-        Mat::rows(&p[self.w..self.w + self.o * self.i], self.o, self.i, self.i)
-    }
-
-    /// `y[n, o] = x[n, i]·Wᵀ` (row strides `ldx`, `ldy`); the bias is the caller's (fused
-    /// with the activation).
-    fn product(&self, p: &[f32], x: &[f32], n: usize, ldx: usize, y: &mut [f32], ldy: usize) {
-        matmul(
-            y,
-            ldy,
-            Mat::rows(x, n, self.i, ldx),
-            self.weight(p).t(),
-            false,
-        );
-    }
-
-    /// `y[n, o] = x[n, i]·Wᵀ + b`.
-    fn affine(&self, p: &[f32], x: &[f32], n: usize, ldx: usize, y: &mut [f32], ldy: usize) {
-        self.product(p, x, n, ldx, y, ldy);
-        if let Some(b) = self.b {
-            add_bias(y, ldy, &p[b..b + self.o]);
-        }
-    }
-
-    /// `∂W = ∂yᵀ·x`, `∂b = Σ_n ∂y` into `g`.
-    fn backward_weights(
-        &self,
-        x: &[f32],
-        n: usize,
-        ldx: usize,
-        dy: &[f32],
-        ldd: usize,
-        g: &mut [f32],
-    ) {
-        matmul(
-            &mut g[self.w..self.w + self.o * self.i],
-            self.i,
-            Mat::rows(dy, n, self.o, ldd).t(),
-            Mat::rows(x, n, self.i, ldx),
-            false,
-        );
-        if let Some(b) = self.b {
-            column_sums(&mut g[b..b + self.o], dy, ldd, n);
-        }
-    }
-
-    /// `∂x = ∂y·W` (or `+=` with `accumulate`).
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "a strided gemm: two views and a flag"
-    )]
-    fn backward_input(
-        &self,
-        p: &[f32],
-        dy: &[f32],
-        n: usize,
-        ldd: usize,
-        dx: &mut [f32],
-        ldx: usize,
-        accumulate: bool,
-    ) {
-        matmul(
-            dx,
-            ldx,
-            Mat::rows(dy, n, self.o, ldd),
-            self.weight(p),
-            accumulate,
-        );
-    }
-}
-
-multiversion! {
-    /// `z ← relu(z + bias)` on the first `bias.len()` columns of each row (stride `ld`).
-    fn bias_relu(z: &mut [f32], ld: usize, bias: &[f32]) {
-        for row in z.chunks_mut(ld) {
-            for (x, b) in row.iter_mut().zip(bias) {
-                *x = (*x + *b).max(0.0);
-            }
-        }
-    }
-}
-
-multiversion! {
-    /// `d ← d·[h > 0]` on the first `cols` columns of each row (stride `ld`): back through relu.
-    fn relu_backward(d: &mut [f32], h: &[f32], ld: usize, cols: usize) {
-        for (dr, hr) in d.chunks_mut(ld).zip(h.chunks(ld)) {
-            let c = cols.min(dr.len());
-            for (g, y) in dr[..c].iter_mut().zip(hr) {
-                *g = if *y > 0.0 { *g } else { 0.0 };
-            }
-        }
-    }
-}
-
-fn dot(a: &[f32], b: &[f32]) -> f32 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
 
 /// Where SARL's layers are in the flat vector.
 #[derive(Clone, Debug)]
@@ -436,11 +316,6 @@ multiversion! {
             }
         }
     }
-}
-
-fn bias(p: &[f32], l: Lin) -> &[f32] {
-    let b = l.b.expect("invariant: this layer has a bias");
-    &p[b..b + l.o]
 }
 
 /// The PPO loss of one shard and its gradient with respect to every SARL parameter (into

@@ -7,6 +7,8 @@ pub mod checkpoint;
 pub mod data_parallel;
 pub mod ds_rnn;
 pub mod error;
+pub mod fused_ds_rnn;
+pub mod fused_layers;
 pub mod fused_mlp;
 pub mod fused_sarl;
 pub mod gaussian;

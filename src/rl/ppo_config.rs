@@ -51,8 +51,8 @@ pub struct PpoConfig {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Learner {
-    /// A hand-written forward and backward pass: the MLP's ([`super::fused_mlp`]) or SARL's
-    /// ([`super::fused_sarl`]).
+    /// The network's hand-written forward and backward pass ([`super::fused_mlp`],
+    /// [`super::fused_sarl`], [`super::fused_ds_rnn`]).
     #[default]
     Fused,
     /// burn's autodiff on the network's module ([`super::burn_grad`]); any network.

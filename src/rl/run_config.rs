@@ -117,7 +117,7 @@ mod tests {
                 "ds_rnn.toml",
                 "DS_RNN",
                 Architecture::DsRnn,
-                Learner::Burn,
+                Learner::Fused,
                 BestCheck::EveryStep,
                 100,
             ),
@@ -129,7 +129,6 @@ mod tests {
             // SPEC §10.2: the MLP's PPO settings, the learner and network aside
             let ppo = crate::rl::ppo_config::PpoConfig {
                 network: Architecture::Mlp,
-                learner: Learner::Fused,
                 ..c.ppo.clone()
             };
             assert_eq!(ppo, crate::rl::ppo_config::PpoConfig::default(), "{file}");

@@ -19,7 +19,7 @@ use super::metrics_log::open_metrics;
 use super::network::{Architecture, Network};
 use super::policy::ACTION_DIM;
 use super::ppo::{Ppo, UpdateStats};
-use super::ppo_config::{BestCheck, Learner, next_progress_check};
+use super::ppo_config::{BestCheck, next_progress_check};
 use super::rollout::{Rollout, explained_variance, gae_advantages};
 use super::rollout_net::RolloutNet;
 use super::run_config::RunConfig;
@@ -304,12 +304,6 @@ pub fn train(
             "[ppo] n_envs, n_steps, batch_size, n_epochs and update_shards must be at least 1"
                 .into(),
         ));
-    }
-    if p.learner == Learner::Fused && p.network == Architecture::DsRnn {
-        return Err(TrainError::Config(format!(
-            "[ppo] learner = \"fused\" exists only for the MLP and SARL; set learner = \"burn\" to train network = \"{}\"",
-            network_key(p.network)
-        )));
     }
     let device = opts.device.device();
     let configs = training_env_configs(cfg)?;
