@@ -1,10 +1,14 @@
-//! The network a rollout samples from: the learner's parameters frozen for one update. The
-//! MLP runs the fused forward pass (the function the update differentiates, so MLP training
-//! stays bit-identical); the other networks run their burn module on the plain device.
+//! The network a rollout samples from: the learner's parameters frozen for one update. With
+//! `learner = "fused"` it is the fused forward pass (the function the update differentiates, so
+//! the first epoch's ratios start at exactly 1 and MLP training stays bit-identical); with
+//! `"burn"` the MLP still runs its fused pass and the other networks their burn module.
 
+use super::fused_ds_rnn::{self, DsRnnParams, DsRnnWorkspace};
 use super::fused_mlp::{self, Workspace};
+use super::fused_sarl::{self, SarlParams, SarlWorkspace};
 use super::network::{Architecture, Network};
 use super::param_layout::ParamLayout;
+use super::ppo_config::Learner;
 use super::policy::ACTION_DIM;
 use crate::obs::OBS_DIM;
 use burn::tensor::{Device, Tensor, TensorData};
@@ -22,6 +26,24 @@ pub enum RolloutNet {
         /// Activations.
         ws: Workspace,
     },
+    /// The fused SARL.
+    FusedSarl {
+        /// The layout's offsets.
+        layers: SarlParams,
+        /// Flat parameters.
+        params: Vec<f32>,
+        /// Activations.
+        ws: SarlWorkspace,
+    },
+    /// The fused DS-RNN.
+    FusedDsRnn {
+        /// The layout's offsets.
+        layers: DsRnnParams,
+        /// Flat parameters.
+        params: Vec<f32>,
+        /// Activations.
+        ws: DsRnnWorkspace,
+    },
     /// A burn module.
     Module {
         /// The network.
@@ -36,14 +58,24 @@ pub enum RolloutNet {
 }
 
 impl RolloutNet {
-    /// The rollout network of `params` in `layout`.
-    pub fn new(layout: &ParamLayout, params: &[f32], device: &Device) -> Self {
-        match layout.architecture() {
-            Architecture::Mlp => Self::Fused {
+    /// The rollout network of `params` in `layout` for `learner`.
+    pub fn new(layout: &ParamLayout, params: &[f32], learner: Learner, device: &Device) -> Self {
+        match (layout.architecture(), learner) {
+            (Architecture::Mlp, _) => Self::Fused {
                 params: params.to_vec(),
                 ws: Workspace::default(),
             },
-            _ => Self::Module {
+            (Architecture::Sarl, Learner::Fused) => Self::FusedSarl {
+                layers: SarlParams::of(layout),
+                params: params.to_vec(),
+                ws: SarlWorkspace::default(),
+            },
+            (Architecture::DsRnn, Learner::Fused) => Self::FusedDsRnn {
+                layers: DsRnnParams::of(layout),
+                params: params.to_vec(),
+                ws: DsRnnWorkspace::default(),
+            },
+            (_, Learner::Burn) => Self::Module {
                 net: layout.network_from_flat(params, device),
                 device: device.clone(),
                 mu: Vec::new(),
@@ -58,6 +90,14 @@ impl RolloutNet {
         match self {
             Self::Fused { params, ws } => {
                 fused_mlp::forward(params, obs_n, ws);
+                (&ws.mu[..b * ACTION_DIM], &ws.v[..b])
+            }
+            Self::FusedSarl { layers, params, ws } => {
+                fused_sarl::forward(layers, params, obs_n, ws);
+                (&ws.mu[..b * ACTION_DIM], &ws.v[..b])
+            }
+            Self::FusedDsRnn { layers, params, ws } => {
+                fused_ds_rnn::forward(layers, params, obs_n, ws);
                 (&ws.mu[..b * ACTION_DIM], &ws.v[..b])
             }
             Self::Module { net, device, mu, v } => {

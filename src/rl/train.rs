@@ -418,8 +418,9 @@ impl Trainer<'_> {
             let started = Instant::now();
             // NOTE: for the MLP the rollout's network is the learner's own fused forward pass
             // (the same function the update differentiates); checkpoints get a burn copy.
-            let mut net = RolloutNet::new(self.ppo.layout(), &self.ppo.params, &device);
-            let mut tv_net = RolloutNet::new(self.ppo.layout(), &self.ppo.params, &device);
+            let (layout, params) = (self.ppo.layout(), &self.ppo.params);
+            let mut net = RolloutNet::new(layout, params, p.learner, &device);
+            let mut tv_net = RolloutNet::new(layout, params, p.learner, &device);
             let ls = self.ppo.log_std().to_vec();
             rollout.clear();
             let mut last_dones = vec![false; n_envs];
