@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates assets/results/AGENT/ (AGENT = pss_social | baseline | pss_only): the agent trained
+# Regenerates assets/results/AGENT/ (AGENT = pss_social | baseline | pss_only | sarl | ds_rnn): the agent trained
 # by throng with the paper's protocol for the five seeds (runs already in RUNS are reused), each
 # run's best/ and final/ evaluated on validation layouts (seeds 1–5, disjoint from the paper's
 # five) and on the paper's test protocol (its own layout seed, N = 11…23); summarise.py then
@@ -9,16 +9,21 @@
 # THRONG=path/to/throng runs that binary instead of `cargo run --release` (e.g. while editing).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-agent="${1:?usage: regenerate.sh pss_social|baseline|pss_only [runs folder]}"
+agent="${1:?usage: regenerate.sh pss_social|baseline|pss_only|sarl|ds_rnn [runs folder]}"
 config="assets/configs/$agent.toml"
-[ -f "$config" ] || { echo "error: no $config; use pss_social, baseline or pss_only" >&2; exit 2; }
+[ -f "$config" ] || { echo "error: no $config; use pss_social, baseline, pss_only, sarl or ds_rnn" >&2; exit 2; }
 runs="${2:-runs/$agent}"
 here="assets/results/$agent"
 mkdir -p "$here"
 throng() { if [ -n "${THRONG:-}" ]; then "$THRONG" "$@"; else cargo run --release --quiet -- "$@"; fi; }
 for s in 9 10 42 123 456; do
+  envs=()
+  # SPEC §11.4: the authors' DS-RNN ran 32 envs for seeds 42, 123 and 456
+  if [ "$agent" = ds_rnn ] && [[ " 42 123 456 " == *" $s "* ]]; then envs=(--n-envs 32); fi
+  resume=()
+  [ -f "$runs/seed_$s/periodic/checkpoint.toml" ] && resume=(--resume)
   [ -f "$runs/seed_$s/final/checkpoint.toml" ] ||
-    throng train --config "$config" --seed "$s" --out "$runs/seed_$s"
+    throng train --config "$config" --seed "$s" --out "$runs/seed_$s" "${envs[@]}" "${resume[@]}"
   for c in best final; do
     throng eval --policy "$runs/seed_$s/$c" --name "seed${s}_$c" --seeds 1,2,3,4,5 \
       --out "results/${agent}_val/seed${s}_$c" > /dev/null

@@ -18,6 +18,8 @@ PAPER = {
     "pss_social": ("PSS_Social", "results_random.csv"),
     "baseline": ("Baseline", "pss_ablation_random_results.csv"),
     "pss_only": ("PSS_Only_V0", "pss_ablation_random_results.csv"),
+    "sarl": ("SARL", "results_random.csv"),
+    "ds_rnn": ("DS_RNN", "results_random.csv"),
 }
 METRICS = [
     ("safe_success_rate", "Safe success %", 100.0, 1),
