@@ -1,6 +1,7 @@
-//! SARL and DS-RNN train through the generic (burn autodiff) learner: a run cut after one
+//! SARL and DS-RNN train (fused learners, and burn autodiff as their check): a run cut after one
 //! update and resumed from `periodic/` equals the uninterrupted run bit for bit, the
-//! checkpoints hold the configured network, and training moved its parameters.
+//! checkpoints hold the configured network, training moved its parameters, it does not depend
+//! on the thread count, and the fused and autodiff learners agree on an update.
 
 use rand::SeedableRng;
 use throng::rl::DeviceKind;
@@ -157,4 +158,37 @@ fn resuming_with_another_network_is_one_error_line() {
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn attention_training_is_the_same_on_one_or_three_threads() {
+    for network in ["sarl", "ds_rnn"] {
+        let cfg = tiny(network, "every_step");
+        let base = std::env::temp_dir().join(format!(
+            "throng-attn-threads-{network}-{}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&base);
+        for (threads, name) in [(1, "one"), (3, "three")] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| train(&cfg, &opts(&base, name), &mut |_| {}))
+                .unwrap();
+        }
+        assert_eq!(
+            metrics_without_timings(&base.join("one/metrics.csv")),
+            metrics_without_timings(&base.join("three/metrics.csv")),
+            "{network}"
+        );
+        let device = DeviceKind::Flex.device();
+        let a = Checkpoint::load(&base.join("one/final"), &device).unwrap();
+        let b = Checkpoint::load(&base.join("three/final"), &device).unwrap();
+        assert!(
+            a.net.to_sb3_state_dict() == b.net.to_sb3_state_dict(),
+            "{network}"
+        );
+        let _ = std::fs::remove_dir_all(&base);
+    }
 }

@@ -1,7 +1,8 @@
 //! PPO's update (SB3 2.7.1 `PPO.train`, in the spirit of CleanRL's single file: every detail
 //! visible). Implementation details followed, each marked `[PPO-n]` where it happens:
-//! 1. orthogonal init, gains √2 (hidden), 0.01 (actor head), 1 (value head), zero biases;
-//!    state-independent log σ initialised to 0;
+//! 1. orthogonal init, gains √2 (hidden, and SARL's and DS-RNN's extractor layers:
+//!    [`super::sb3_init`]), 0.01 (actor head), 1 (value head), zero biases; state-independent
+//!    log σ initialised to 0;
 //! 2. Adam, ε = 1e-5, constant learning rate;
 //! 3. every epoch a fresh random permutation of the whole rollout, split in minibatches;
 //! 4. advantages normalised per minibatch with the sample std (torch's default), + 1e-8;

@@ -8,8 +8,8 @@ use super::fused_mlp::{self, Workspace};
 use super::fused_sarl::{self, SarlParams, SarlWorkspace};
 use super::network::{Architecture, Network};
 use super::param_layout::ParamLayout;
-use super::ppo_config::Learner;
 use super::policy::ACTION_DIM;
+use super::ppo_config::Learner;
 use crate::obs::OBS_DIM;
 use burn::tensor::{Device, Tensor, TensorData};
 
