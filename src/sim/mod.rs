@@ -14,9 +14,11 @@
 pub mod components;
 pub mod contact;
 pub mod math;
+pub mod obstacles;
 pub mod physics;
 pub mod resources;
 pub mod rng;
+pub mod scenario_file;
 pub mod scenarios;
 pub mod steering;
 mod world;

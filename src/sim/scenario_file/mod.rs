@@ -1,0 +1,45 @@
+//! Scenario files (`schema = "throng.scenario/1"`): an arena with static obstacles, named
+//! regions, the robot's start and goal, and pedestrian groups with routes, read from TOML.
+//!
+//! Loading runs in three stages, each failing with one line that names the key:
+//! 1. [`schema`]: serde reads the TOML, unknown keys rejected;
+//! 2. [`validate`]: values checked, polygons normalised counter-clockwise, regions and goals
+//!    checked against the arena and the obstacles;
+//! 3. a trial of [`sample_layout`] on a few seeds, so a crowd that cannot be placed within
+//!    `max_sampling_tries` fails at load, never silently at run time.
+//!
+//! The built-in scenarios (`sim::scenarios`) do not go through here: their draw order is the
+//! reference's and stays as it is.
+
+pub mod error;
+mod model;
+mod sampling;
+pub mod schema;
+mod validate;
+
+pub use error::ScenarioFileError;
+pub use model::{
+    Arena, MAX_FILE_PEDESTRIANS, OnGoal, PedGroup, Place, Region, RegionKind, RobotSpec,
+    ScenarioFile, Target,
+};
+pub use sampling::{FileLayout, PedPlan, SamplingFailure, sample_layout};
+pub use validate::parse_scenario;
+
+use std::path::Path;
+
+/// Reads, validates and trial-samples a scenario file.
+///
+/// # Errors
+/// The file cannot be read, or fails one of the checks in the module docs.
+pub fn load_scenario_file(path: &Path) -> Result<ScenarioFile, ScenarioFileError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioFileError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_scenario(&text, path)
+}
+
+/// Whether a `--scenario` value names a file rather than a built-in scenario.
+pub fn is_scenario_path(value: &str) -> bool {
+    value.ends_with(".toml") || value.contains('/') || value.contains('\\')
+}

@@ -1,0 +1,225 @@
+//! The TOML schema `throng.scenario/1`, as serde reads it: every table denies unknown keys,
+//! so a typo is an error naming the key, never a silently ignored setting.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// The schema tag every file must carry.
+pub const SCHEMA: &str = "throng.scenario/1";
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScenario {
+    /// Must be [`SCHEMA`].
+    pub schema: String,
+    /// Name used in result CSVs and recordings.
+    pub name: String,
+    /// Steps before truncation.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u32,
+    /// The arena box.
+    pub arena: RawArena,
+    /// `[[obstacle]]` tables.
+    #[serde(default, rename = "obstacle")]
+    pub obstacles: Vec<RawObstacle>,
+    /// `[region.NAME]` tables.
+    #[serde(default, rename = "region")]
+    pub regions: BTreeMap<String, RawRegion>,
+    /// The robot.
+    pub robot: RawRobot,
+    /// `[[ped_group]]` tables.
+    #[serde(default, rename = "ped_group")]
+    pub ped_groups: Vec<RawPedGroup>,
+    /// Sampling settings.
+    #[serde(default)]
+    pub validation: RawValidation,
+}
+
+fn default_max_steps() -> u32 {
+    100
+}
+
+/// `[arena]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawArena {
+    /// Lower-left corner `[x, y]`, m.
+    pub min: [f32; 2],
+    /// Upper-right corner `[x, y]`, m.
+    pub max: [f32; 2],
+    /// Whether the bounds are collidable walls (four segments); they always clamp centres.
+    #[serde(default)]
+    pub walls: bool,
+}
+
+/// One `[[obstacle]]`.
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum RawObstacle {
+    /// A disc.
+    Circle {
+        /// `[x, y]`, m.
+        center: [f32; 2],
+        /// m.
+        radius: f32,
+    },
+    /// A rotated rectangle.
+    Box {
+        /// `[x, y]`, m.
+        center: [f32; 2],
+        /// `[hx, hy]`, m.
+        half_extents: [f32; 2],
+        /// Counter-clockwise rotation, rad.
+        #[serde(default)]
+        angle: f32,
+    },
+    /// A chain of segments, or a solid polygon when `closed`.
+    Polyline {
+        /// `[[x, y], …]`, m.
+        points: Vec<[f32; 2]>,
+        /// Joins last to first and fills the inside.
+        #[serde(default)]
+        closed: bool,
+    },
+}
+
+/// One `[region.NAME]`.
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum RawRegion {
+    /// Axis-aligned box, uniform sampling.
+    Box {
+        /// `[x, y]`, m.
+        min: [f32; 2],
+        /// `[x, y]`, m.
+        max: [f32; 2],
+    },
+    /// Disc, uniform sampling (by rejection in its bounding box).
+    Circle {
+        /// `[x, y]`, m.
+        center: [f32; 2],
+        /// m.
+        radius: f32,
+    },
+    /// One point.
+    Point {
+        /// `[x, y]`, m.
+        at: [f32; 2],
+    },
+}
+
+/// `{ region = "NAME" }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionRef {
+    /// A key of `[region]`.
+    pub region: String,
+}
+
+/// `[x, y]` or `{ region = "NAME" }`.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum RawPlace {
+    /// A fixed point.
+    Point([f32; 2]),
+    /// Sampled in a region.
+    Region(RegionRef),
+}
+
+/// `[robot]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRobot {
+    /// m (the reference's 0.15 by default).
+    #[serde(default = "default_radius")]
+    pub radius: f32,
+    /// Start.
+    pub start: RawPlace,
+    /// Goal.
+    pub goal: RawPlace,
+    /// Sampled goals lie farther than this from the start, m.
+    #[serde(default)]
+    pub min_start_goal_distance: f32,
+}
+
+fn default_radius() -> f32 {
+    0.15
+}
+
+fn default_speed() -> f64 {
+    0.5
+}
+
+/// `count = n` or `count = [lo, hi]` (drawn per episode, inclusive).
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum RawCount {
+    /// Exactly n.
+    Fixed(u32),
+    /// U{lo..=hi}.
+    Range([u32; 2]),
+}
+
+/// One `[[ped_group]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPedGroup {
+    /// Group name (for messages and recordings).
+    pub name: String,
+    /// How many.
+    pub count: RawCount,
+    /// `sfm` (default) or `orca`.
+    #[serde(default = "default_model")]
+    pub model: String,
+    /// Where they spawn.
+    pub spawn: RegionRef,
+    /// Where they go (exclusive with `waypoints`).
+    #[serde(default)]
+    pub goal: Option<RegionRef>,
+    /// The points they visit in order (exclusive with `goal`).
+    #[serde(default)]
+    pub waypoints: Option<Vec<[f32; 2]>>,
+    /// `stop` (default), `respawn` or `loop`.
+    #[serde(default = "default_on_goal")]
+    pub on_goal: String,
+    /// Desired speed, m/s.
+    #[serde(default = "default_speed")]
+    pub speed: f64,
+    /// Body radius, m.
+    #[serde(default = "default_radius")]
+    pub radius: f32,
+}
+
+fn default_model() -> String {
+    "sfm".into()
+}
+
+fn default_on_goal() -> String {
+    "stop".into()
+}
+
+/// `[validation]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawValidation {
+    /// Extra free space between spawned bodies and around obstacles, m.
+    #[serde(default)]
+    pub spawn_clearance: f32,
+    /// Candidates drawn per body before the file is rejected.
+    #[serde(default = "default_tries")]
+    pub max_sampling_tries: usize,
+}
+
+impl Default for RawValidation {
+    fn default() -> Self {
+        Self {
+            spawn_clearance: 0.0,
+            max_sampling_tries: default_tries(),
+        }
+    }
+}
+
+fn default_tries() -> usize {
+    100
+}
