@@ -5,8 +5,10 @@ use crate::obs::ObsConfig;
 use crate::obs::layout::MAX_SLOTS;
 use crate::reward::RewardConfig;
 use crate::sim::rng::RngMode;
+use crate::sim::scenario_file::{MAX_FILE_PEDESTRIANS, ScenarioFile};
 use crate::sim::scenarios::{MAX_PEDESTRIANS, Scenario};
 use crate::sim::steering::PedestrianModel;
+use std::sync::Arc;
 
 /// Everything that defines one environment.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,6 +29,8 @@ pub struct EnvConfig {
     pub rng: RngMode,
     /// Pedestrian steering (the reference: SFM).
     pub pedestrians: PedestrianModel,
+    /// A scenario file; when set it replaces `scenario` and sets slots, steps and steering.
+    pub file: Option<Arc<ScenarioFile>>,
 }
 
 impl EnvConfig {
@@ -41,7 +45,27 @@ impl EnvConfig {
             reward: RewardConfig::default(),
             rng: RngMode::Reference,
             pedestrians: PedestrianModel::Sfm,
+            file: None,
         }
+    }
+
+    /// The evaluation env of a scenario file: its largest crowd as slots (counts drawn per
+    /// episode inside them), its `max_steps` and its pedestrians' model.
+    pub fn from_file(file: Arc<ScenarioFile>) -> Self {
+        Self {
+            n_slots: file.max_pedestrians(),
+            max_steps: file.max_steps,
+            pedestrians: file.pedestrian_model(),
+            file: Some(file),
+            ..Self::evaluation(Scenario::Random, 0)
+        }
+    }
+
+    /// The scenario's name: the file's `name`, or the built-in scenario's.
+    pub fn scenario_name(&self) -> &str {
+        self.file
+            .as_ref()
+            .map_or(self.scenario.name(), |f| f.name.as_str())
     }
 
     /// The training env of SPEC §4.4: 16 slots, N ~ U{11..16}.
@@ -55,11 +79,27 @@ impl EnvConfig {
 
     /// Checks the configuration; unlike the reference, nothing falls back silently.
     pub fn validate(&self) -> Result<(), EnvError> {
-        if self.n_slots > MAX_PEDESTRIANS {
+        // NOTE: file scenarios may hold more bodies than slots: the 24 nearest are observed.
+        let max = if self.file.is_some() {
+            MAX_FILE_PEDESTRIANS
+        } else {
+            MAX_PEDESTRIANS
+        };
+        if self.n_slots > max {
             return Err(EnvError::TooManyPedestrians {
                 n: self.n_slots,
-                max: MAX_PEDESTRIANS,
+                max,
             });
+        }
+        if self.file.is_some() {
+            return if self.obs.slots.k_cap > MAX_SLOTS {
+                Err(EnvError::KCapTooLarge {
+                    k_cap: self.obs.slots.k_cap,
+                    max: MAX_SLOTS,
+                })
+            } else {
+                Ok(())
+            };
         }
         if let Some((min, max)) = self.density
             && (min > max

@@ -26,6 +26,12 @@ pub struct StepInfo {
     pub episode_collisions: usize,
     /// Steps so far this episode.
     pub episode_steps: u32,
+    /// Obstacles in contact with the robot this step (file scenarios; 0 otherwise).
+    pub obstacle_collisions: usize,
+    /// Smallest robot–obstacle surface clearance this step, m (+inf without obstacles).
+    pub min_obstacle_clearance: f32,
+    /// Σ obstacle contacts so far this episode.
+    pub episode_obstacle_collisions: usize,
 }
 
 /// One environment step.
@@ -55,7 +61,7 @@ impl Step {
 pub enum Outcome {
     /// Goal reached without any contact.
     SafeSuccess,
-    /// Goal reached with at least one contact step.
+    /// Goal reached with at least one contact step (pedestrian or obstacle).
     SuccessWithCollision,
     /// Step limit reached.
     Timeout,
@@ -64,7 +70,10 @@ pub enum Outcome {
 impl Outcome {
     /// The outcome of an episode whose last step is `last`.
     pub fn of(last: &StepInfo) -> Self {
-        match (last.goal_reached, last.episode_collisions) {
+        match (
+            last.goal_reached,
+            last.episode_collisions + last.episode_obstacle_collisions,
+        ) {
             (true, 0) => Self::SafeSuccess,
             (true, _) => Self::SuccessWithCollision,
             (false, _) => Self::Timeout,

@@ -7,7 +7,7 @@ use crate::obs::{self, CurrentObservation, Observation};
 use crate::reward::{self, PssState, RewardTerms};
 use crate::sim::physics::action_force;
 use crate::sim::resources::{
-    ContactReport, EpisodeParams, EpisodeStatus, RobotCommand, WorldParams,
+    ContactReport, EpisodeParams, EpisodeStatus, ObstacleReport, RobotCommand, WorldParams,
 };
 use crate::sim::rng::{EnvRng, RngPosition, ScenarioRng};
 use crate::sim::scenarios::parking_spot;
@@ -40,6 +40,7 @@ pub struct CrowdEnv {
     rng_seed: u64,
     active: usize,
     episode_collisions: usize,
+    episode_obstacle_collisions: usize,
 }
 
 /// Everything that defines a [`CrowdEnv`] mid-episode, for exact checkpoints (`--resume`).
@@ -84,6 +85,9 @@ impl CrowdEnv {
         world.insert_resource(RewardTerms::default());
         world.insert_resource(PssState::default());
         let entities = sim::spawn_crowd(&mut world, config.n_slots);
+        if let Some(file) = &config.file {
+            sim::build_file_world(&mut world, &entities, file);
+        }
 
         let mut step_schedule = sim::build_step_schedule();
         step_schedule.configure_sets(EnvSystems::Observe.after(SimSystems::Bookkeeping));
@@ -104,6 +108,7 @@ impl CrowdEnv {
             config,
             active: 0,
             episode_collisions: 0,
+            episode_obstacle_collisions: 0,
         })
     }
 
@@ -121,6 +126,17 @@ impl CrowdEnv {
             self.rng_seed = seed;
         }
         let n_slots = self.config.n_slots;
+        if let Some(file) = self.config.file.clone() {
+            let fl = sim::sample_file_layout(&file, &mut self.rng);
+            let active = fl.layout.ped_pos.len();
+            let parked: Vec<_> = (active..n_slots)
+                .map(|slot| parking_spot(slot, &mut self.rng))
+                .collect();
+            sim::apply_layout(&mut self.world, &self.entities, &fl.layout, &parked);
+            let radius = self.world.resource::<WorldParams>().agent_radius;
+            sim::routes::apply_routes(&mut self.world, &self.entities, &fl, radius);
+            return self.start_episode(active);
+        }
         let active = match self.config.density {
             Some((min, max)) => {
                 let lo = min.max(1) as i64;
@@ -159,6 +175,7 @@ impl CrowdEnv {
     fn start_episode(&mut self, active: usize) -> Observation {
         self.active = active;
         self.episode_collisions = 0;
+        self.episode_obstacle_collisions = 0;
         self.world.insert_resource(PssState::default());
         self.observe_schedule.run(&mut self.world);
         self.world.resource::<CurrentObservation>().0
@@ -179,6 +196,8 @@ impl CrowdEnv {
         self.world.insert_resource(command);
         self.step_schedule.run(&mut self.world);
         let status = *self.world.resource::<EpisodeStatus>();
+        let obstacles = self.world.resource::<ObstacleReport>().clone();
+        self.episode_obstacle_collisions += obstacles.collisions;
         let contacts = self.world.resource::<ContactReport>();
         self.episode_collisions += contacts.collisions;
         let snap = self.world.resource::<sim::resources::CrowdSnapshot>();
@@ -193,6 +212,9 @@ impl CrowdEnv {
             active_count: self.active,
             episode_collisions: self.episode_collisions,
             episode_steps: self.world.resource::<sim::resources::SimClock>().step,
+            obstacle_collisions: obstacles.collisions,
+            min_obstacle_clearance: obstacles.min_clearance,
+            episode_obstacle_collisions: self.episode_obstacle_collisions,
         };
         Step {
             obs: self.world.resource::<CurrentObservation>().0,
@@ -257,6 +279,14 @@ impl CrowdEnv {
     /// The post-step snapshot (robot, goal, pedestrians by slot).
     pub fn snapshot(&self) -> &sim::resources::CrowdSnapshot {
         self.world.resource::<sim::resources::CrowdSnapshot>()
+    }
+
+    /// The static obstacles of a file scenario, in file order (empty for built-in scenarios).
+    pub fn obstacles(&self) -> &[sim::obstacles::Obstacle] {
+        self.config
+            .file
+            .as_ref()
+            .map_or(&[], |f| f.obstacle_bodies())
     }
 
     /// The ECS world, read-only (for oracle policies and recordings).

@@ -36,6 +36,10 @@ pub struct EpisodeRecord {
     pub straight_line: f64,
     /// Steps with a pedestrian inside d_P.
     pub personal_space_steps: u32,
+    /// Σ_t robot–obstacle contacts (file scenarios; 0 otherwise).
+    pub obstacle_collisions: usize,
+    /// min_t robot–obstacle surface clearance, m (+inf without obstacles).
+    pub min_obstacle_clearance: f32,
 }
 
 impl EpisodeRecord {
@@ -97,6 +101,8 @@ impl EpisodeRecorder {
                 path_length: 0.0,
                 straight_line: (goal - start).as_dvec2().length(),
                 personal_space_steps: 0,
+                obstacle_collisions: 0,
+                min_obstacle_clearance: f32::INFINITY,
             },
         }
     }
@@ -118,6 +124,10 @@ impl EpisodeRecorder {
         self.last_action = Some(action);
         r.steps += 1;
         r.collisions += step.info.collisions;
+        r.obstacle_collisions += step.info.obstacle_collisions;
+        r.min_obstacle_clearance = r
+            .min_obstacle_clearance
+            .min(step.info.min_obstacle_clearance);
         r.min_dist = r.min_dist.min(step.info.min_dist);
         r.freezing_steps += u32::from(step.info.freezing);
         r.personal_space_steps += u32::from(step.info.min_dist < PERSONAL_SPACE);
@@ -206,6 +216,8 @@ mod tests {
             path_length: 2.0,
             straight_line: 1.0,
             personal_space_steps: 3,
+            obstacle_collisions: 0,
+            min_obstacle_clearance: f32::INFINITY,
         }
     }
 

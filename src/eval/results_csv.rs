@@ -123,6 +123,8 @@ pub fn write_episodes(path: &Path, cells: &[CellResult]) -> Result<(), EvalError
             "time_in_personal_space",
             "min_clearance",
             "avg_speed",
+            "obstacle_collisions",
+            "min_obstacle_clearance",
         ])
         .map_err(csv_err(path))?;
         for c in cells {
@@ -143,6 +145,8 @@ pub fn write_episodes(path: &Path, cells: &[CellResult]) -> Result<(), EvalError
                     py_float(e.time_in_personal_space()),
                     py_float(e.min_clearance()),
                     py_float(e.avg_speed()),
+                    e.obstacle_collisions.to_string(),
+                    py_float(e.min_obstacle_clearance as f64),
                 ])
                 .map_err(csv_err(path))?;
             }

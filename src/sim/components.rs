@@ -51,3 +51,8 @@ pub struct NativeAction(pub [f32; 5]);
 /// Total force on a body this step in N, f64 as MPE's `p_force` (SPEC §1.4).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Force(pub DVec2);
+
+/// Desired speed v0 of a pedestrian in m/s, when its scenario file gives one; pedestrians
+/// without it use `SfmParams::desired_speed` (the reference's 0.5).
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct DesiredSpeed(pub f64);

@@ -5,24 +5,32 @@
 //! 1. [`SimSystems::Steer`]: pedestrian steering on the pre-step state (SFM, SPEC §3, or the
 //!    ORCA option);
 //! 2. [`SimSystems::Act`]: the robot's command becomes its native action;
-//! 3. [`SimSystems::Forces`]: action forces, then soft contact forces (SPEC §1.2);
+//! 3. [`SimSystems::Forces`]: action forces, then soft contact forces (SPEC §1.2), then
+//!    obstacle contact forces (file scenarios);
 //! 4. [`SimSystems::Integrate`]: explicit Euler, position first;
 //! 5. [`SimSystems::Boundaries`]: NaN guard, then the ±2 clamp of active agents (SPEC §1.3);
-//! 6. [`SimSystems::Contact`]: robot–pedestrian contacts via parry2d;
-//! 7. [`SimSystems::Bookkeeping`]: step count, termination flags, the post-step snapshot.
+//! 6. [`SimSystems::Contact`]: robot–pedestrian, then robot–obstacle contacts via parry2d;
+//! 7. [`SimSystems::Bookkeeping`]: step count, termination flags, pedestrian routes (file
+//!    scenarios), the post-step snapshot.
+//!
+//! Systems for file scenarios (obstacles, routes) find nothing to do in the reference
+//! scenarios, so the reference's arithmetic and draw order are untouched.
 
 pub mod components;
 pub mod contact;
+mod file_world;
 pub mod math;
 pub mod obstacles;
 pub mod physics;
 pub mod resources;
 pub mod rng;
+pub mod routes;
 pub mod scenario_file;
 pub mod scenarios;
 pub mod steering;
 mod world;
 
+pub use file_world::{build_file_world, sample_file_layout};
 pub use world::{SimEntities, WorldState, apply_layout, read_state, spawn_crowd, write_state};
 
 use bevy_ecs::prelude::*;
@@ -84,15 +92,29 @@ pub fn build_step_schedule() -> Schedule {
             .chain()
             .in_set(SimSystems::Steer),
         physics::apply_robot_command.in_set(SimSystems::Act),
-        (physics::apply_action_forces, physics::apply_soft_contacts)
+        (
+            physics::apply_action_forces,
+            physics::apply_soft_contacts,
+            physics::apply_obstacle_contacts,
+        )
             .chain()
             .in_set(SimSystems::Forces),
         physics::integrate_motion.in_set(SimSystems::Integrate),
         (physics::guard_non_finite, physics::clamp_to_arena)
             .chain()
             .in_set(SimSystems::Boundaries),
-        contact::detect_collisions.in_set(SimSystems::Contact),
-        (advance_clock, update_episode_status, snapshot_crowd)
+        (
+            contact::detect_collisions,
+            contact::detect_obstacle_collisions,
+        )
+            .chain()
+            .in_set(SimSystems::Contact),
+        (
+            advance_clock,
+            update_episode_status,
+            routes::advance_routes,
+            snapshot_crowd,
+        )
             .chain()
             .in_set(SimSystems::Bookkeeping),
     ));
@@ -105,7 +127,12 @@ pub fn build_observe_schedule() -> Schedule {
     schedule.set_build_settings(strict_build_settings());
     schedule.configure_sets((SimSystems::Contact, SimSystems::Bookkeeping).chain());
     schedule.add_systems((
-        contact::detect_collisions.in_set(SimSystems::Contact),
+        (
+            contact::detect_collisions,
+            contact::detect_obstacle_collisions,
+        )
+            .chain()
+            .in_set(SimSystems::Contact),
         snapshot_crowd.in_set(SimSystems::Bookkeeping),
     ));
     schedule
@@ -175,6 +202,7 @@ pub fn insert_default_resources(world: &mut World) {
     world.insert_resource(resources::RobotCommand::default());
     world.insert_resource(SimClock::default());
     world.insert_resource(ContactReport::default());
+    world.insert_resource(resources::ObstacleReport::default());
     world.insert_resource(EpisodeStatus::default());
     world.insert_resource(CrowdSnapshot::default());
 }

@@ -132,3 +132,32 @@ impl CrowdSnapshot {
         self.ped_active.iter().filter(|a| **a).count()
     }
 }
+
+/// The box active centres are clamped into, when a scenario file sets one; without it the
+/// reference's `±arena_clamp` square applies (SPEC §1.3).
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct ArenaBounds {
+    /// Lower-left corner, m.
+    pub min: Vec2,
+    /// Upper-right corner, m.
+    pub max: Vec2,
+}
+
+/// What the robot–obstacle query found after the step (file scenarios; empty otherwise).
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct ObstacleReport {
+    /// Obstacles the robot's disc overlaps this step.
+    pub collisions: usize,
+    /// Smallest robot–obstacle surface clearance, m (negative while overlapping; +inf without
+    /// obstacles).
+    pub min_clearance: f32,
+}
+
+impl Default for ObstacleReport {
+    fn default() -> Self {
+        Self {
+            collisions: 0,
+            min_clearance: f32::INFINITY,
+        }
+    }
+}

@@ -397,6 +397,8 @@ mod tests {
             path_length: 1.0,
             straight_line: 1.0,
             personal_space_steps: 0,
+            obstacle_collisions: 0,
+            min_obstacle_clearance: f32::INFINITY,
         }
     }
 

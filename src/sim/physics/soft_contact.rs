@@ -1,6 +1,6 @@
 //! MPE's soft contact force (SPEC §1.2 step 2, `World.get_collision_force`).
 
-use crate::sim::components::{AgentIndex, Force, Position};
+use crate::sim::components::{AgentIndex, Force, Position, Radius};
 use crate::sim::math::norm_f32;
 use crate::sim::resources::WorldParams;
 use bevy_ecs::prelude::*;
@@ -30,38 +30,44 @@ pub fn contact_force_pair(delta: Vec2, d_min: f32, k: f32, c: f32) -> Vec2 {
 }
 
 /// Adds the pairwise contact force to every agent, pairs (a, b), a < b, in MPE order, each f32
-/// force added to the f64 total (SPEC §1.4).
+/// force added to the f64 total (SPEC §1.4). `d_min` is the pair's radius sum, 0.3 for the
+/// reference's equal radii (`0.15 + 0.15` is the same f32 as `2·0.15`).
 pub fn apply_soft_contacts(
     params: Res<WorldParams>,
-    mut bodies: Query<(&AgentIndex, &Position, &mut Force)>,
+    mut bodies: Query<(&AgentIndex, &Position, &Radius, &mut Force)>,
     mut pos: Local<Vec<Vec2>>,
+    mut rad: Local<Vec<f32>>,
     mut acc: Local<Vec<DVec2>>,
 ) {
     let n = bodies.iter().len();
     pos.clear();
     pos.resize(n, Vec2::ZERO);
+    rad.clear();
+    rad.resize(n, params.agent_radius);
     acc.clear();
     acc.resize(n, DVec2::ZERO);
-    for (idx, p, f) in &bodies {
+    for (idx, p, r, f) in &bodies {
         pos[idx.0] = p.0;
+        rad[idx.0] = r.0;
         acc[idx.0] = f.0;
     }
-    let d_min = 2.0 * params.agent_radius;
+    let r_max = rad.iter().copied().fold(0.0f32, f32::max);
     // NOTE: beyond d_min + 0.11 the softplus exp(−110) underflows f32 to exactly 0, so skipping
     // these pairs changes no bit. NaN positions still go through, as in the reference.
-    let reach = d_min + 110.0 * params.contact_margin;
+    let reach = 2.0 * r_max + 110.0 * params.contact_margin;
     for a in 0..n {
         for b in (a + 1)..n {
             let delta = pos[a] - pos[b];
             if delta.x.abs() > reach || delta.y.abs() > reach {
                 continue;
             }
+            let d_min = rad[a] + rad[b];
             let f = contact_force_pair(delta, d_min, params.contact_margin, params.contact_force);
             acc[a] = f.as_dvec2() + acc[a];
             acc[b] = (-f).as_dvec2() + acc[b];
         }
     }
-    for (idx, _, mut f) in &mut bodies {
+    for (idx, _, _, mut f) in &mut bodies {
         f.0 = acc[idx.0];
     }
 }

@@ -22,7 +22,9 @@ pub use model::{
     Arena, MAX_FILE_PEDESTRIANS, OnGoal, PedGroup, Place, Region, RegionKind, RobotSpec,
     ScenarioFile, Target,
 };
-pub use sampling::{FileLayout, PedPlan, SamplingFailure, sample_layout};
+pub use sampling::{
+    FileLayout, PedPlan, SamplingFailure, draw_free, goal_is_free, sample_layout, spawn_is_free,
+};
 pub use validate::parse_scenario;
 
 use std::path::Path;

@@ -7,4 +7,7 @@ pub use orca::{
     OrcaAgent, OrcaParams, PedestrianModel, orca_velocity, steer_pedestrians_orca,
     velocity_to_native_action,
 };
-pub use sfm::{SfmAgent, SfmParams, force_to_native_action, social_force, steer_pedestrians_sfm};
+pub use sfm::{
+    ObstacleForceParams, SfmAgent, SfmParams, clip_force, force_to_native_action, obstacle_force,
+    obstacles_force, social_force, social_force_unclipped, steer_pedestrians_sfm,
+};

@@ -6,7 +6,7 @@
 //! option, by pedestrians ([`PedestrianModel::Orca`], CrowdNav-style crowds).
 
 use crate::sim::components::{
-    Active, AgentIndex, Goal, NativeAction, Pedestrian, Position, Velocity,
+    Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Velocity,
 };
 use bevy_ecs::prelude::*;
 use glam::{DVec2, Vec2};
@@ -366,13 +366,20 @@ impl std::str::FromStr for PedestrianModel {
 /// active pedestrians (the option [`PedestrianModel::Orca`]).
 pub fn steer_pedestrians_orca(
     params: Res<OrcaParams>,
-    agents: Query<(&AgentIndex, &Position, &Velocity, &Goal, Has<Active>)>,
+    agents: Query<(
+        &AgentIndex,
+        &Position,
+        &Velocity,
+        &Goal,
+        Has<Active>,
+        Option<&DesiredSpeed>,
+    )>,
     goals: Query<&Position>,
     mut peds: Query<(&AgentIndex, &mut NativeAction, Has<Active>), With<Pedestrian>>,
     mut scratch: Local<Vec<(usize, OrcaAgent)>>,
 ) {
     scratch.clear();
-    for (idx, pos, vel, goal, active) in &agents {
+    for (idx, pos, vel, goal, active, speed) in &agents {
         if !active {
             continue;
         }
@@ -380,7 +387,8 @@ pub fn steer_pedestrians_orca(
         let to_goal = g - pos.0;
         let d = to_goal.length();
         let pref = if d > 1e-5 {
-            to_goal / d * params.ped_pref_speed.min(d / params.time_step)
+            let v0 = speed.map_or(params.ped_pref_speed, |s| s.0 as f32);
+            to_goal / d * v0.min(d / params.time_step)
         } else {
             Vec2::ZERO
         };

@@ -2,8 +2,9 @@
 //! by the SFM robot baseline.
 
 use crate::sim::components::{
-    Active, AgentIndex, Goal, NativeAction, Pedestrian, Position, Velocity,
+    Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Velocity,
 };
+use crate::sim::obstacles::Obstacle;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
@@ -66,6 +67,11 @@ pub struct SfmAgent {
 /// ```
 /// `agents` holds every world agent in MPE order (robot, active and inactive pedestrians).
 pub fn social_force(i: usize, agents: &[SfmAgent], params: &SfmParams) -> DVec2 {
+    clip_force(social_force_unclipped(i, agents, params), params)
+}
+
+/// [`social_force`] before the norm clip, so that obstacle repulsion can join the sum first.
+pub fn social_force_unclipped(i: usize, agents: &[SfmAgent], params: &SfmParams) -> DVec2 {
     let me = agents[i];
     let to_goal = me.goal - me.pos;
     let dist = (to_goal.x * to_goal.x + to_goal.y * to_goal.y).sqrt();
@@ -90,11 +96,60 @@ pub fn social_force(i: usize, agents: &[SfmAgent], params: &SfmParams) -> DVec2 
     }
     f.x += wall_force(me.pos.x, params);
     f.y += wall_force(me.pos.y, params);
+    f
+}
+
+/// The SFM's clip `|F| ≤ force_clip` (2), by norm.
+pub fn clip_force(f: DVec2, params: &SfmParams) -> DVec2 {
     let norm = (f.x * f.x + f.y * f.y).sqrt();
     if norm > params.force_clip {
-        f = params.force_clip * f / norm;
+        params.force_clip * f / norm
+    } else {
+        f
     }
-    f
+}
+
+/// Repulsion of static obstacles in file scenarios; the defaults are the reference's soft
+/// wall constants, so an obstacle pushes as the arena wall of SPEC §3 does.
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct ObstacleForceParams {
+    /// A_o, amplitude (the reference wall's `sfm_k_obs`, 2.0).
+    pub repulsion: f64,
+    /// B_o, length scale, m (the reference wall's 0.4).
+    pub range: f64,
+    /// Surface distance beyond which an obstacle is ignored, m (A_o·exp(−1.5/0.4) ≈ 0.047).
+    pub cutoff: f64,
+}
+
+impl Default for ObstacleForceParams {
+    fn default() -> Self {
+        Self {
+            repulsion: 2.0,
+            range: 0.4,
+            cutoff: 1.5,
+        }
+    }
+}
+
+/// Force of one obstacle on an agent whose centre lies `d` from its closest surface point
+/// (parry2d point projection; negative inside), along the outward unit `normal`:
+/// ```text
+/// F_o = A_o·exp(−max(d, 1e-6)/B_o)·n     for d < cutoff, else 0
+/// ```
+/// the form of the reference's wall term with the surface distance in place of `W − x`.
+pub fn obstacle_force(d: f64, normal: DVec2, p: &ObstacleForceParams) -> DVec2 {
+    if d >= p.cutoff {
+        return DVec2::ZERO;
+    }
+    p.repulsion * (-d.max(1e-6) / p.range).exp() * normal
+}
+
+/// Sum of [`obstacle_force`] over `obstacles` (file order) at `pos`.
+pub fn obstacles_force(pos: DVec2, obstacles: &[&Obstacle], p: &ObstacleForceParams) -> DVec2 {
+    obstacles.iter().fold(DVec2::ZERO, |f, o| {
+        let pr = o.project(pos.as_vec2());
+        f + obstacle_force(pr.distance as f64, pr.normal.as_dvec2(), p)
+    })
 }
 
 /// Soft-wall force along one axis at coordinate `x` (SPEC §3): active within `m` of `±W`.
@@ -129,13 +184,33 @@ pub fn force_to_native_action(f: DVec2) -> [f32; 5] {
 /// Sets every active pedestrian's native action from the social force on the pre-step state;
 /// inactive pedestrians get the zero action (SPEC §3). The robot and parked slots take part in
 /// the sums, as in the reference.
+///
+/// In file scenarios a pedestrian's [`DesiredSpeed`] replaces v0, and every obstacle adds its
+/// [`obstacle_force`] before the clip; without obstacles nothing is added, so the reference's
+/// arithmetic is unchanged.
 pub fn steer_pedestrians_sfm(
     params: Res<SfmParams>,
+    obstacle_params: Option<Res<ObstacleForceParams>>,
+    obstacles: Query<&Obstacle>,
     agents: Query<(&AgentIndex, &Position, &Velocity, &Goal)>,
     goals: Query<&Position>,
-    mut peds: Query<(&AgentIndex, &mut NativeAction, Has<Active>), With<Pedestrian>>,
+    mut peds: Query<
+        (
+            &AgentIndex,
+            &mut NativeAction,
+            Has<Active>,
+            Option<&DesiredSpeed>,
+        ),
+        With<Pedestrian>,
+    >,
     mut scratch: Local<Vec<SfmAgent>>,
 ) {
+    let mut obstacle_list: Vec<&Obstacle> = obstacles.iter().collect();
+    obstacle_list.sort_by_key(|o| o.index);
+    let default_obstacle_params = ObstacleForceParams::default();
+    let op = obstacle_params
+        .as_deref()
+        .unwrap_or(&default_obstacle_params);
     scratch.clear();
     scratch.resize(agents.iter().len(), SfmAgent::default());
     for (idx, pos, vel, goal) in &agents {
@@ -146,12 +221,27 @@ pub fn steer_pedestrians_sfm(
             goal: goal.as_dvec2(),
         };
     }
-    for (idx, mut action, active) in &mut peds {
-        action.0 = if active {
-            force_to_native_action(social_force(idx.0, &scratch, &params))
-        } else {
-            [0.0; 5]
+    for (idx, mut action, active, speed) in &mut peds {
+        if !active {
+            action.0 = [0.0; 5];
+            continue;
+        }
+        let own;
+        let p = match speed {
+            Some(s) => {
+                own = SfmParams {
+                    desired_speed: s.0,
+                    ..(*params).clone()
+                };
+                &own
+            }
+            None => &*params,
         };
+        let mut f = social_force_unclipped(idx.0, &scratch, p);
+        if !obstacle_list.is_empty() {
+            f += obstacles_force(scratch[idx.0].pos, &obstacle_list, op);
+        }
+        action.0 = force_to_native_action(clip_force(f, p));
     }
 }
 
@@ -194,6 +284,16 @@ mod tests {
         let a = lone(DVec2::ZERO, DVec2::new(-5.0, 0.0), DVec2::new(1.0, 0.0));
         let f = social_force(0, &a, &SfmParams::default());
         assert!((f.length() - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn obstacle_force_follows_the_exponential_and_stops_at_the_cutoff() {
+        let p = ObstacleForceParams::default();
+        let f = obstacle_force(0.4, DVec2::new(0.0, 1.0), &p);
+        assert!((f.y - 2.0 * (-1.0f64).exp()).abs() < 1e-12 && f.x == 0.0);
+        assert_eq!(obstacle_force(1.5, DVec2::X, &p), DVec2::ZERO);
+        // inside a shape the distance floor 1e-6 gives the full amplitude
+        assert!((obstacle_force(-0.1, DVec2::X, &p).x - 2.0).abs() < 1e-5);
     }
 
     #[test]

@@ -1,0 +1,55 @@
+//! Building a crowd world from a scenario file: its arena, obstacles, robot body and steering
+//! settings, and each episode's layout.
+
+use super::components::Radius;
+use super::obstacles::spawn_obstacles;
+use super::resources::ArenaBounds;
+use super::rng::{FastRng, ScenarioRng};
+use super::routes::ActiveScenario;
+use super::scenario_file::{FileLayout, ScenarioFile, sample_layout};
+use super::steering::{ObstacleForceParams, SfmParams};
+use super::world::SimEntities;
+use bevy_ecs::prelude::*;
+use std::sync::Arc;
+
+/// Sets up a world spawned by `spawn_crowd` for `file`: the arena clamp becomes the file's box,
+/// the reference's ±1.5 soft SFM wall is switched off (obstacles and `walls = true` take its
+/// place), obstacles become entities, and the robot gets the file's radius.
+pub fn build_file_world(world: &mut World, ents: &SimEntities, file: &Arc<ScenarioFile>) {
+    world.insert_resource(ArenaBounds {
+        min: file.arena.min,
+        max: file.arena.max,
+    });
+    world.insert_resource(SfmParams {
+        wall_repulsion: 0.0,
+        ..SfmParams::default()
+    });
+    world.insert_resource(ObstacleForceParams::default());
+    world.insert_resource(ActiveScenario(file.clone()));
+    spawn_obstacles(world, &file.obstacles);
+    world
+        .entity_mut(ents.robot)
+        .insert(Radius(file.robot.radius));
+}
+
+/// One episode's layout: whole layouts are drawn until one places every body (each body
+/// within `max_sampling_tries`), at most `max_sampling_tries` times. The load-time trial
+/// proved the file placeable, so the last resort, the trial's own layout, is reported on
+/// stderr rather than relaxed silently.
+pub fn sample_file_layout(file: &ScenarioFile, rng: &mut impl ScenarioRng) -> FileLayout {
+    for _ in 0..file.max_sampling_tries {
+        if let Ok(l) = sample_layout(file, rng) {
+            return l;
+        }
+    }
+    eprintln!(
+        "warning: {}: no layout placed every body in {} draws; using the load-time trial layout",
+        file.path.display(),
+        file.max_sampling_tries
+    );
+    sample_layout(file, &mut FastRng::new(0)).unwrap_or_else(|_| FileLayout {
+        layout: Default::default(),
+        peds: Vec::new(),
+        route_seed: 0,
+    })
+}
