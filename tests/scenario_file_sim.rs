@@ -1,0 +1,173 @@
+//! File scenarios in the simulator: obstacles push bodies out with the soft-contact law and
+//! count as their own collision kind, routes advance, large crowds observe 24 slots, and the
+//! same seed gives the same episode.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use throng::env::{CrowdEnv, EnvConfig};
+use throng::sim::scenario_file::{ScenarioFile, load_scenario_file, parse_scenario};
+
+fn shipped(name: &str) -> Arc<ScenarioFile> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/scenarios")
+        .join(name);
+    Arc::new(load_scenario_file(&p).unwrap_or_else(|e| panic!("{e}")))
+}
+
+fn env_of(file: Arc<ScenarioFile>, seed: u64) -> CrowdEnv {
+    CrowdEnv::new(EnvConfig::from_file(file), seed).unwrap()
+}
+
+/// Full throttle towards +x: native action (0, 0, 1, 0, 0).
+const EAST: [f32; 5] = [-1.0, -1.0, 1.0, -1.0, -1.0];
+
+#[test]
+fn robot_driven_into_a_wall_collides_and_is_held_out() {
+    let text = r#"
+schema = "throng.scenario/1"
+name = "wall"
+[arena]
+min = [-2.0, -2.0]
+max = [2.0, 2.0]
+[[obstacle]]
+kind = "box"
+center = [1.0, 0.0]
+half_extents = [0.25, 1.5]
+[robot]
+start = [0.0, 0.0]
+goal = [1.8, 0.0]
+"#;
+    let file = Arc::new(parse_scenario(text, Path::new("wall.toml")).unwrap());
+    let mut env = env_of(file, 1);
+    env.reset(None);
+    let (mut hits, mut deepest) = (0, f32::INFINITY);
+    for _ in 0..40 {
+        let s = env.step(&EAST);
+        hits += s.info.obstacle_collisions;
+        deepest = deepest.min(s.info.min_obstacle_clearance);
+        // the box spans x from 0.75 to 1.25: full throttle (2 m/s) sinks the disc in, as it
+        // would into another body, but the centre never crosses the middle
+        assert!(
+            env.snapshot().robot_pos.x < 1.0,
+            "{}",
+            env.snapshot().robot_pos
+        );
+    }
+    // without thrust the contact pushes the robot back out
+    let mut clearance = f32::NEG_INFINITY;
+    for _ in 0..20 {
+        clearance = env.step(&[-1.0; 5]).info.min_obstacle_clearance;
+    }
+    assert!(
+        clearance >= 0.0,
+        "still {clearance} m inside after 20 idle steps"
+    );
+    assert!(hits > 0, "pushing into the wall never counted a contact");
+    assert!(deepest < 0.0, "deepest clearance {deepest}");
+}
+
+#[test]
+fn pedestrians_stay_out_of_obstacles_in_every_shipped_scenario() {
+    for (name, crush) in [
+        ("doorway.toml", false),
+        ("corridor_pillars.toml", false),
+        ("crossing_flows.toml", false),
+        ("bottleneck_40.toml", true),
+    ] {
+        let file = shipped(name);
+        let bodies = file.obstacle_bodies().to_vec();
+        let mut env = env_of(file.clone(), 3);
+        env.reset(None);
+        let (mut worst, mut inside, mut samples) = (f32::INFINITY, 0usize, 0usize);
+        for _ in 0..file.max_steps {
+            let s = env.step(&[0.0; 5]);
+            assert!(
+                s.obs.iter().all(|x| x.is_finite()),
+                "{name}: non-finite obs"
+            );
+            let snap = env.snapshot();
+            for (j, p) in snap.ped_pos.iter().enumerate() {
+                if !snap.ped_active[j] {
+                    continue;
+                }
+                samples += 1;
+                let c = bodies
+                    .iter()
+                    .map(|o| o.clearance(*p, 0.15))
+                    .fold(f32::INFINITY, f32::min);
+                worst = worst.min(c);
+                inside += usize::from(c < -0.15);
+            }
+        }
+        if crush {
+            // NOTE: forty walkers pressing into a funnel compress the soft contacts (the MPE
+            // law is soft for agent pairs too); centres inside a jaw stay rare.
+            let frac = inside as f64 / samples as f64;
+            assert!(
+                frac < 0.01,
+                "{name}: {frac} of pedestrian-steps inside an obstacle"
+            );
+        } else {
+            // NOTE: the soft law lets bodies overlap by centimetres (as agent pairs do in MPE).
+            assert!(
+                worst > -0.1,
+                "{name}: a pedestrian went {worst} m into an obstacle"
+            );
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_episode_other_seed_other_layout() {
+    let run = |seed| {
+        let mut env = env_of(shipped("crossing_flows.toml"), seed);
+        env.reset(None);
+        let mut trace = Vec::new();
+        for _ in 0..80 {
+            env.step(&EAST);
+            trace.extend(env.state().pos);
+        }
+        trace
+    };
+    assert_eq!(run(5), run(5));
+    assert_ne!(run(5), run(6));
+}
+
+#[test]
+fn respawning_flows_keep_walking() {
+    // Walkers that reach the far side reappear at rest in their spawn region: a jump of more
+    // than 1 m in one step (walking covers 0.05 m) into the spawn region is a respawn.
+    let file = shipped("crossing_flows.toml");
+    let mut env = env_of(file, 2);
+    env.reset(None);
+    let mut last = env.state().pos;
+    let mut respawns = 0;
+    for _ in 0..300 {
+        env.step(&[0.0; 5]);
+        let now = env.state().pos;
+        for k in 1..=8 {
+            // eastbound slots 0..8 spawn in the west box (x ≤ −1.0) and head east
+            if (now[k] - last[k]).length() > 1.0 {
+                assert!(now[k].x <= -1.0, "respawned at {}", now[k]);
+                assert!(env.state().goal[k].x >= 1.0);
+                respawns += 1;
+            }
+        }
+        last = now;
+    }
+    assert!(respawns > 0, "no eastbound walker respawned in 300 steps");
+}
+
+#[test]
+fn sixty_four_pedestrians_observe_24_slots() {
+    let file = shipped("plaza_64.toml");
+    assert_eq!(file.max_pedestrians(), 64);
+    let mut env = env_of(file, 0);
+    let obs = env.reset(None);
+    assert_eq!(env.active_count(), 64);
+    assert_eq!(obs.len(), 115);
+    for _ in 0..20 {
+        let s = env.step(&EAST);
+        assert!(s.obs.iter().all(|x| x.is_finite()));
+    }
+}
