@@ -77,6 +77,7 @@ fn record(dir: &std::path::Path) -> (Rrd, Truth, throng::eval::EpisodeRecord) {
         policy: "orca".into(),
         agent: spec.name.clone(),
         scenario: cfg.scenario,
+        scenario_file: None,
         obs: cfg.obs,
         density: DENSITY,
         seed: SEED,

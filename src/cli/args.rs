@@ -252,6 +252,10 @@ pub struct BenchArgs {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// `bench env`: a scenario file whose crowd is resized to each of `--densities` (default:
+    /// the paper's random scenario).
+    #[arg(long)]
+    pub scenario: Option<String>,
 }
 
 /// `throng reproduce`.

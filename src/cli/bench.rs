@@ -60,10 +60,17 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
         bail!("--n-envs must be at least 1");
     }
     let pool = pool(args.threads)?;
+    let file = match &args.scenario {
+        Some(s) => super::scenario_arg::resolve_scenario(s)?.1,
+        None => None,
+    };
     let mut single = BTreeMap::new();
     let mut vec = BTreeMap::new();
     for &n in &args.densities {
-        let cfg = EnvConfig::evaluation(Scenario::Random, n);
+        let cfg = match &file {
+            Some(f) => EnvConfig::from_file(std::sync::Arc::new(f.with_pedestrians(n))),
+            None => EnvConfig::evaluation(Scenario::Random, n),
+        };
         let mut env = CrowdEnv::new(cfg.clone(), 42).with_context(|| format!("density {n}"))?;
         env.reset(None);
         let mut actions = ActionStream(7);
@@ -101,12 +108,21 @@ fn bench_env(args: &BenchArgs) -> anyhow::Result<()> {
         let out = serde_json::json!({
             "env_steps_per_s": { "single_thread": single, key: vec },
             "threads": threads,
+            "scenario": file.as_ref().map(|f| f.path.display().to_string()),
         });
         println!("{out}");
     } else {
-        println!(
-            "env-steps/s, random scenario, SFM pedestrians ({threads} threads for the VecEnv)"
+        let scenario = file.as_ref().map_or_else(
+            || "random scenario".to_string(),
+            |f| {
+                format!(
+                    "scenario file {} ({} obstacles)",
+                    f.path.display(),
+                    f.obstacles.len()
+                )
+            },
         );
+        println!("env-steps/s, {scenario}, SFM pedestrians ({threads} threads for the VecEnv)");
         println!(
             "{:>4} {:>14} {:>14}",
             "N",
@@ -326,6 +342,7 @@ fn bench_record(args: &BenchArgs) -> anyhow::Result<()> {
         policy: Baseline::Orca.key().to_string(),
         agent: spec.name.clone(),
         scenario: sweep.scenario,
+        scenario_file: None,
         obs: sweep.obs,
         density: RECORD_DENSITY,
         seed,

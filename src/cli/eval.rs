@@ -2,13 +2,13 @@
 
 use super::args::EvalArgs;
 use super::policies::{default_policy, resolve_policy};
+use super::scenario_arg::resolve_scenario;
 use crate::eval::plots::write_plots;
 use crate::eval::results_csv::{write_atomic, write_episodes, write_per_seed};
 use crate::eval::tables::summary_markdown;
 use crate::eval::{EvalError, PolicySpec, SweepConfig, run_sweep};
 use crate::obs::{KnnSlots, ObsConfig};
 use crate::rl::DeviceKind;
-use crate::sim::scenarios::Scenario;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -77,12 +77,7 @@ pub fn parse_list<T: std::str::FromStr>(flag: &str, text: &str) -> anyhow::Resul
 /// # Errors
 /// Bad arguments (one line each, before any work), or an output that cannot be written.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
-    let scenario: Scenario = args
-        .sweep
-        .env
-        .scenario
-        .parse()
-        .map_err(anyhow::Error::msg)?;
+    let (scenario, file) = resolve_scenario(&args.sweep.env.scenario)?;
     let device: DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
     let policies = if args.policies.is_empty() {
         vec![default_policy()]
@@ -90,8 +85,12 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         args.policies.clone()
     };
     let specs = policy_specs(&policies, &args.names, device)?;
+    let densities = parse_list("--densities", &args.sweep.densities)?;
     let cfg = SweepConfig {
-        densities: parse_list("--densities", &args.sweep.densities)?,
+        // NOTE: a scenario file fixes its own crowd; its largest count labels the one cell.
+        densities: file
+            .as_ref()
+            .map_or(densities, |f| vec![f.max_pedestrians()]),
         seeds: parse_list("--seeds", &args.sweep.seeds)?,
         episodes: args.sweep.episodes,
         scenario,
@@ -101,6 +100,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
                 sort_by_distance: !args.sweep.env.no_sort,
             },
         },
+        file,
     };
     cfg.validate()?;
     if args.record_failures {
@@ -126,11 +126,12 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
 
-    write_per_seed(&out.join("per_seed.csv"), &cells, scenario.name())?;
+    write_per_seed(&out.join("per_seed.csv"), &cells, cfg.scenario_name())?;
     write_episodes(&out.join("episodes.csv"), &cells)?;
     let header = format!(
-        "Scenario {scenario}, densities {:?}, seeds {:?}, {} episodes each; K-cap {}, {}; reference RNG. \
+        "Scenario {}, densities {:?}, seeds {:?}, {} episodes each; K-cap {}, {}; reference RNG. \
          Reproduce: `throng eval {}`",
+        cfg.scenario_name(),
         cfg.densities,
         cfg.seeds,
         cfg.episodes,

@@ -9,6 +9,7 @@ pub mod inspect;
 pub mod policies;
 pub mod record;
 pub mod reproduce;
+pub mod scenario_arg;
 pub mod train;
 
 use clap::Parser;

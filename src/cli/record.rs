@@ -3,9 +3,9 @@
 
 use super::args::RecordArgs;
 use super::eval::{parse_list, policy_specs, prepare_output};
+use super::scenario_arg::resolve_scenario;
 use crate::eval::{Baseline, SweepConfig};
 use crate::obs::{KnnSlots, ObsConfig};
-use crate::sim::scenarios::Scenario;
 use crate::viz::{EpisodeMeta, RecordRequest, record_cell};
 use anyhow::{Context, bail};
 use std::path::{Path, PathBuf};
@@ -42,9 +42,12 @@ pub fn sweep_config(
     k_cap: usize,
     no_sort: bool,
 ) -> anyhow::Result<SweepConfig> {
-    let scenario: Scenario = scenario.parse().map_err(anyhow::Error::msg)?;
+    let (scenario, file) = resolve_scenario(scenario)?;
     let cfg = SweepConfig {
-        densities,
+        // NOTE: a scenario file fixes its own crowd; its largest count labels the one cell.
+        densities: file
+            .as_ref()
+            .map_or(densities, |f| vec![f.max_pedestrians()]),
         seeds,
         episodes,
         scenario,
@@ -54,6 +57,7 @@ pub fn sweep_config(
                 sort_by_distance: !no_sort,
             },
         },
+        file,
     };
     // NOTE: the message already names the cause; stringified here so it prints once.
     cfg.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -94,6 +98,7 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
         args.env.k_cap,
         args.env.no_sort,
     )?;
+    let density = cfg.densities[0];
     let target = target(args.out.as_deref(), episodes.len())?;
     let folder = match &target {
         Target::File(p) => p
@@ -118,8 +123,9 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
                 policy: key.to_string(),
                 agent: spec.name().to_string(),
                 scenario: cfg.scenario,
+                scenario_file: cfg.file.as_ref().map(|f| f.path.clone()),
                 obs: cfg.obs,
-                density: args.density,
+                density,
                 seed: args.seed,
                 episode,
             };
@@ -132,7 +138,7 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
         .collect();
 
     let start = Instant::now();
-    let (_, written) = record_cell(spec.as_ref(), &cfg, args.density, args.seed, &requests)?;
+    let (_, written) = record_cell(spec.as_ref(), &cfg, density, args.seed, &requests)?;
     let secs = start.elapsed().as_secs_f64();
     for w in &written {
         println!(

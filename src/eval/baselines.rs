@@ -5,8 +5,9 @@ use super::policy::{Policy, PolicySpec};
 use crate::env::CrowdEnv;
 use crate::obs::Observation;
 use crate::sim::steering::{
-    OrcaAgent, OrcaParams, SfmAgent, SfmParams, force_to_native_action, orca_velocity,
-    social_force, velocity_to_native_action,
+    ObstacleForceParams, OrcaAgent, OrcaParams, SfmAgent, SfmParams, clip_force,
+    force_to_native_action, obstacles_force, orca_velocity, social_force, social_force_unclipped,
+    velocity_to_native_action,
 };
 use glam::Vec2;
 
@@ -77,7 +78,9 @@ impl Policy for OrcaPolicy {
 }
 
 /// The SFM robot (SPEC §11.2): the pedestrians' own social force on the robot with its real
-/// goal; pedestrians' goals are irrelevant (set to their positions).
+/// goal; pedestrians' goals are irrelevant (set to their positions). In a file scenario it
+/// uses that world's SFM constants (the ±1.5 soft wall off) and feels its obstacles as
+/// pedestrians do; `params` then applies only to the built-in scenarios.
 #[derive(Clone, Debug, Default)]
 pub struct SfmPolicy {
     /// SFM constants (the pedestrians').
@@ -101,6 +104,18 @@ impl Policy for SfmPolicy {
                     goal: p,
                 });
             }
+        }
+        if !env.obstacles().is_empty() || env.config().file.is_some() {
+            let world = env.world();
+            let params = world.resource::<SfmParams>();
+            let op = world
+                .get_resource::<ObstacleForceParams>()
+                .cloned()
+                .unwrap_or_default();
+            let obstacles: Vec<_> = env.obstacles().iter().collect();
+            let f = social_force_unclipped(0, &agents, params)
+                + obstacles_force(agents[0].pos, &obstacles, &op);
+            return force_to_native_action(clip_force(f, params)).map(|x| 2.0 * x - 1.0);
         }
         let force = if agents.len() == 1 {
             let to_goal = agents[0].goal - agents[0].pos;

@@ -7,8 +7,10 @@ use super::metrics::{CellMetrics, EpisodeRecord, EpisodeRecorder};
 use super::policy::{Policy, PolicySpec};
 use crate::env::{CrowdEnv, EnvConfig, Step};
 use crate::obs::ObsConfig;
+use crate::sim::scenario_file::ScenarioFile;
 use crate::sim::scenarios::Scenario;
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// The paper's densities (SPEC §12.1).
 pub const PAPER_DENSITIES: [usize; 6] = [11, 13, 15, 17, 19, 21];
@@ -28,6 +30,9 @@ pub struct SweepConfig {
     pub scenario: Scenario,
     /// Observation switches (the K-cap ablation).
     pub obs: ObsConfig,
+    /// A scenario file, replacing `scenario`; its crowd is fixed by the file, so each
+    /// "density" is only a label (the CLI passes the file's largest crowd).
+    pub file: Option<Arc<ScenarioFile>>,
 }
 
 impl Default for SweepConfig {
@@ -38,6 +43,7 @@ impl Default for SweepConfig {
             episodes: 100,
             scenario: Scenario::Random,
             obs: ObsConfig::default(),
+            file: None,
         }
     }
 }
@@ -65,12 +71,23 @@ impl SweepConfig {
         Ok(())
     }
 
-    /// The evaluation env at density `n`.
+    /// The evaluation env at density `n` (a scenario file's own crowd when one is set).
     pub fn env_config(&self, n: usize) -> EnvConfig {
+        let base = match &self.file {
+            Some(f) => EnvConfig::from_file(f.clone()),
+            None => EnvConfig::evaluation(self.scenario, n),
+        };
         EnvConfig {
             obs: self.obs,
-            ..EnvConfig::evaluation(self.scenario, n)
+            ..base
         }
+    }
+
+    /// The scenario's name for CSVs: the file's `name`, or the built-in scenario's.
+    pub fn scenario_name(&self) -> &str {
+        self.file
+            .as_ref()
+            .map_or(self.scenario.name(), |f| f.name.as_str())
     }
 }
 

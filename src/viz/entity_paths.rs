@@ -36,6 +36,8 @@ pub const WORLD: &str = "world";
 /// The arena's boxes (static): the random scenario's spawn and goal box ±1.1 m, the soft SFM
 /// wall ±1.5 m, the hard clamp of active agents ±2 m.
 pub const ARENA: &str = "world/arena";
+/// Static obstacles of a scenario file (static line strips, closed outlines for solids).
+pub const OBSTACLES: &str = "world/obstacles";
 /// The robot's goal.
 pub const GOAL: &str = "world/goal";
 

@@ -160,6 +160,14 @@ fn series_groups() -> [SeriesGroup; 6] {
 }
 
 impl EpisodeRecording {
+    /// The scenario as the recording names it: the file's path, or the built-in name.
+    fn scenario_name(&self) -> String {
+        self.meta.scenario_file.as_ref().map_or_else(
+            || self.meta.scenario.name().to_string(),
+            |f| f.display().to_string(),
+        )
+    }
+
     /// Encodes the recording as `.rrd` bytes. `record` (the sweep's metrics of this episode)
     /// goes into the metadata when given.
     ///
@@ -232,7 +240,7 @@ impl EpisodeRecording {
              **Arena:** spawn box ±{SPAWN_BOX} m (random scenario), soft SFM wall ±{} m, hard \
              clamp ±{} m.\n",
             m.replay_command(),
-            m.scenario.name(),
+            self.scenario_name(),
             s.obs.slots.k_cap,
             if s.obs.slots.sort_by_distance {
                 "distance-sorted"
@@ -267,7 +275,7 @@ impl EpisodeRecording {
             ("density", m.density.to_string()),
             ("seed", m.seed.to_string()),
             ("episode", m.episode.to_string()),
-            ("scenario", m.scenario.name().to_string()),
+            ("scenario", self.scenario_name()),
             ("outcome", outcome.to_string()),
             ("steps", self.steps().to_string()),
             ("replay", m.replay_command()),
@@ -290,32 +298,52 @@ impl EpisodeRecording {
         out.log_static(paths::WORLD, &flip)?;
         out.log_static(paths::OBS, &flip)?;
 
-        let mut boxes = vec![
-            (
-                s.clamp,
-                rgb(200, 200, 200),
-                format!("hard clamp ±{} m", s.clamp),
-            ),
-            (
-                s.wall,
-                Color::from_unmultiplied_rgba(240, 170, 60, 170),
-                format!("soft SFM wall ±{} m", s.wall),
-            ),
-        ];
-        if let Some(b) = s.spawn_box {
-            boxes.push((
-                b,
-                Color::from_unmultiplied_rgba(120, 200, 120, 130),
-                format!("spawn box ±{b} m"),
-            ));
+        if let Some((lo, hi)) = s.arena_box {
+            out.log_static(
+                paths::ARENA,
+                &Boxes2D::from_mins_and_sizes([lo], [[hi[0] - lo[0], hi[1] - lo[1]]])
+                    .with_colors([rgb(200, 200, 200)])
+                    .with_labels([format!("arena (clamp) {lo:?}..{hi:?}")])
+                    .with_radii([0.006]),
+            )?;
         }
-        out.log_static(
-            paths::ARENA,
-            &Boxes2D::from_half_sizes(boxes.iter().map(|b| (b.0, b.0)))
-                .with_colors(boxes.iter().map(|b| b.1))
-                .with_labels(boxes.iter().map(|b| b.2.clone()))
-                .with_radii([0.006]),
-        )?;
+        if !s.obstacles.is_empty() {
+            out.log_static(
+                paths::OBSTACLES,
+                &LineStrips2D::new(s.obstacles.iter().cloned())
+                    .with_colors([rgb(120, 120, 130)])
+                    .with_radii([0.02])
+                    .with_labels((0..s.obstacles.len()).map(|k| format!("obstacle[{k}]"))),
+            )?;
+        }
+        if s.arena_box.is_none() {
+            let mut boxes = vec![
+                (
+                    s.clamp,
+                    rgb(200, 200, 200),
+                    format!("hard clamp ±{} m", s.clamp),
+                ),
+                (
+                    s.wall,
+                    Color::from_unmultiplied_rgba(240, 170, 60, 170),
+                    format!("soft SFM wall ±{} m", s.wall),
+                ),
+            ];
+            if let Some(b) = s.spawn_box {
+                boxes.push((
+                    b,
+                    Color::from_unmultiplied_rgba(120, 200, 120, 130),
+                    format!("spawn box ±{b} m"),
+                ));
+            }
+            out.log_static(
+                paths::ARENA,
+                &Boxes2D::from_half_sizes(boxes.iter().map(|b| (b.0, b.0)))
+                    .with_colors(boxes.iter().map(|b| b.1))
+                    .with_labels(boxes.iter().map(|b| b.2.clone()))
+                    .with_radii([0.006]),
+            )?;
+        }
         out.log_static(
             paths::GOAL,
             &Points2D::new([s.robot_goal])
@@ -592,7 +620,7 @@ impl EpisodeRecording {
             m.density,
             m.seed,
             m.episode,
-            m.scenario.name()
+            self.scenario_name()
         );
         if let Some(r) = record {
             head.push_str(&format!(

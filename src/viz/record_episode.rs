@@ -54,6 +54,8 @@ pub struct EpisodeMeta {
     pub agent: String,
     /// Scenario of the sweep.
     pub scenario: Scenario,
+    /// The scenario file of the sweep, replacing `scenario` when set.
+    pub scenario_file: Option<PathBuf>,
     /// Observation switches of the sweep (K-cap, sorting).
     pub obs: ObsConfig,
     /// Pedestrians N.
@@ -76,7 +78,9 @@ impl EpisodeMeta {
             "throng record --policy {} --density {} --seed {} --episode {}",
             self.policy, self.density, self.seed, self.episode
         );
-        if self.scenario != Scenario::Random {
+        if let Some(f) = &self.scenario_file {
+            cmd.push_str(&format!(" --scenario {}", f.display()));
+        } else if self.scenario != Scenario::Random {
             cmd.push_str(&format!(" --scenario {}", self.scenario.name()));
         }
         let default = ObsConfig::default();
@@ -175,6 +179,9 @@ pub(super) struct Scene {
     pub(super) clamp: f32,
     pub(super) wall: f32,
     pub(super) spawn_box: Option<f32>,
+    /// A scenario file's arena box (min, max) and obstacle outlines, world frame.
+    pub(super) arena_box: Option<([f32; 2], [f32; 2])>,
+    pub(super) obstacles: Vec<Vec<[f32; 2]>>,
     pub(super) sensitivity: f64,
     pub(super) sfm: Option<SfmParams>,
     pub(super) obs: ObsConfig,
@@ -205,7 +212,17 @@ impl Scene {
             density_radius: 2.0 * pss.personal_space,
             clamp: wp.arena_clamp,
             wall: sfm.wall as f32,
-            spawn_box: (cfg.scenario == Scenario::Random).then_some(SPAWN_BOX),
+            spawn_box: (cfg.scenario == Scenario::Random && cfg.file.is_none())
+                .then_some(SPAWN_BOX),
+            arena_box: cfg
+                .file
+                .as_ref()
+                .map(|f| (arr(f.arena.min), arr(f.arena.max))),
+            obstacles: env
+                .obstacles()
+                .iter()
+                .map(|o| o.outline().into_iter().map(arr).collect())
+                .collect(),
             sensitivity: wp.sensitivity,
             sfm: (cfg.pedestrians == PedestrianModel::Sfm).then_some(sfm),
             obs: cfg.obs,
@@ -567,6 +584,7 @@ mod tests {
             policy: "orca".into(),
             agent: "ORCA".into(),
             scenario: Scenario::Random,
+            scenario_file: None,
             obs: ObsConfig::default(),
             density: 21,
             seed: 42,
@@ -583,5 +601,10 @@ mod tests {
                 .ends_with("--scenario circle --k-cap 24")
         );
         assert_eq!(meta.file_name(), "orca_n21_s42_e7.rrd");
+        meta.scenario_file = Some("assets/scenarios/doorway.toml".into());
+        assert!(
+            meta.replay_command()
+                .ends_with("--scenario assets/scenarios/doorway.toml --k-cap 24")
+        );
     }
 }

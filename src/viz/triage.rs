@@ -187,6 +187,7 @@ pub fn record_failures(
                         policy: policy.to_string(),
                         agent: spec.name().to_string(),
                         scenario: sweep.scenario,
+                        scenario_file: sweep.file.as_ref().map(|f| f.path.clone()),
                         obs: sweep.obs,
                         density: *density,
                         seed: *seed,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioFileError {
     /// The file cannot be read.
-    #[error("{}: cannot read the scenario file: {source}", .path.display())]
+    #[error("{}: cannot read the scenario file", .path.display())]
     Read {
         /// The file.
         path: PathBuf,

@@ -256,6 +256,38 @@ impl ScenarioFile {
             .map_or(PedestrianModel::Sfm, |g| g.model)
     }
 
+    /// The same scenario with `n` pedestrians in all, shared among the groups in proportion
+    /// to their largest counts (largest remainders first; counts fixed), for benchmarks that
+    /// sweep the crowd size. Not re-validated: a crowd too dense for its regions is reported
+    /// by the episode sampler.
+    pub fn with_pedestrians(&self, n: usize) -> Self {
+        let total = self.max_pedestrians().max(1);
+        let mut out = self.clone();
+        let shares: Vec<(usize, f64)> = self
+            .groups
+            .iter()
+            .map(|g| {
+                let exact = n as f64 * g.count.1 as f64 / total as f64;
+                (exact.floor() as usize, exact - exact.floor())
+            })
+            .collect();
+        let mut counts: Vec<usize> = shares.iter().map(|s| s.0).collect();
+        let mut order: Vec<usize> = (0..shares.len()).collect();
+        order.sort_by(|&a, &b| shares[b].1.total_cmp(&shares[a].1).then(a.cmp(&b)));
+        let missing = n.saturating_sub(counts.iter().sum());
+        for &g in order
+            .iter()
+            .cycle()
+            .take(if order.is_empty() { 0 } else { missing })
+        {
+            counts[g] += 1;
+        }
+        for (g, c) in out.groups.iter_mut().zip(counts) {
+            g.count = (c, c);
+        }
+        out
+    }
+
     /// The obstacles as parry2d bodies.
     pub fn obstacle_bodies(&self) -> &[Obstacle] {
         &self.bodies
