@@ -188,6 +188,7 @@ pub fn force_to_native_action(f: DVec2) -> [f32; 5] {
 /// In file scenarios a pedestrian's [`DesiredSpeed`] replaces v0, and every obstacle adds its
 /// [`obstacle_force`] before the clip; without obstacles nothing is added, so the reference's
 /// arithmetic is unchanged.
+#[expect(clippy::type_complexity, reason = "a system's queries are its signature")]
 pub fn steer_pedestrians_sfm(
     params: Res<SfmParams>,
     obstacle_params: Option<Res<ObstacleForceParams>>,
