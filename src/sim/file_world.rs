@@ -12,6 +12,9 @@ use super::world::SimEntities;
 use bevy_ecs::prelude::*;
 use std::sync::Arc;
 
+/// SFM pair cutoff of file scenarios, m (see `SfmParams::pair_cutoff`).
+pub const FILE_PAIR_CUTOFF: f64 = 3.0;
+
 /// Sets up a world spawned by `spawn_crowd` for `file`: the arena clamp becomes the file's box,
 /// the reference's ±1.5 soft SFM wall is switched off (obstacles and `walls = true` take its
 /// place), obstacles become entities, and the robot gets the file's radius.
@@ -22,6 +25,7 @@ pub fn build_file_world(world: &mut World, ents: &SimEntities, file: &Arc<Scenar
     });
     world.insert_resource(SfmParams {
         wall_repulsion: 0.0,
+        pair_cutoff: FILE_PAIR_CUTOFF,
         ..SfmParams::default()
     });
     world.insert_resource(ObstacleForceParams::default());

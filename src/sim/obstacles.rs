@@ -60,6 +60,7 @@ pub struct Obstacle {
     pub shape: ObstacleShape,
     query: QueryShape,
     pose: Pose,
+    aabb: (Vec2, Vec2),
 }
 
 #[derive(Clone, Debug)]
@@ -98,12 +99,32 @@ impl Obstacle {
                 )
             }
         };
-        Self {
+        let mut o = Self {
             index,
             shape,
             query,
             pose,
+            aabb: (Vec2::ZERO, Vec2::ZERO),
+        };
+        let outline = o.outline();
+        o.aabb = outline.iter().fold(
+            (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        if let ObstacleShape::Circle { center, radius } = &o.shape {
+            o.aabb = (
+                *center - Vec2::splat(*radius),
+                *center + Vec2::splat(*radius),
+            );
         }
+        o
+    }
+
+    /// A lower bound of the centre–surface distance from `p`: its distance to the shape's
+    /// bounding box (0 inside), for skipping far obstacles before the exact projection.
+    pub fn distance_lower_bound(&self, p: Vec2) -> f32 {
+        let (lo, hi) = self.aabb;
+        (lo - p).max(p - hi).max(Vec2::ZERO).length()
     }
 
     /// The closest surface point to `p` (parry2d point projection on the boundary, with the
@@ -283,6 +304,42 @@ mod tests {
             close(pr.distance, -0.2) && (pr.normal - Vec2::X).length() < 1e-5,
             "{pr:?}"
         );
+    }
+
+    #[test]
+    fn bounding_box_distance_never_exceeds_the_true_distance() {
+        let shapes = [
+            ObstacleShape::Circle {
+                center: Vec2::new(1.0, 0.0),
+                radius: 0.5,
+            },
+            ObstacleShape::Box {
+                center: Vec2::ZERO,
+                half_extents: Vec2::new(1.0, 0.2),
+                angle: 0.7,
+            },
+            ObstacleShape::Polyline {
+                points: vec![Vec2::new(-1.0, 0.0), Vec2::new(1.0, 1.0)],
+                closed: false,
+            },
+        ];
+        for s in shapes {
+            let o = Obstacle::new(0, s);
+            for k in 0..64 {
+                let a = k as f32 * 0.4;
+                let p = Vec2::new(a.cos(), a.sin()) * (0.2 + k as f32 * 0.07);
+                let d = o.project(p).distance.max(0.0);
+                assert!(o.distance_lower_bound(p) <= d + 1e-5, "{p} {d}");
+            }
+        }
+        let far = Obstacle::new(
+            0,
+            ObstacleShape::Circle {
+                center: Vec2::ZERO,
+                radius: 1.0,
+            },
+        );
+        assert!((far.distance_lower_bound(Vec2::new(4.0, 0.0)) - 3.0).abs() < 1e-6);
     }
 
     #[test]

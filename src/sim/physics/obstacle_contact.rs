@@ -39,6 +39,9 @@ pub fn apply_obstacle_contacts(
     let reach = 110.0 * params.contact_margin;
     for (pos, radius, mut force) in &mut bodies {
         for o in &list {
+            if o.distance_lower_bound(pos.0) - radius.0 > reach {
+                continue;
+            }
             let pr = o.project(pos.0);
             if pr.distance - radius.0 > reach {
                 continue;

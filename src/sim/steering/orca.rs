@@ -364,7 +364,10 @@ impl std::str::FromStr for PedestrianModel {
 
 /// Sets every active pedestrian's native action from an ORCA solve over the robot and the
 /// active pedestrians (the option [`PedestrianModel::Orca`]).
-#[expect(clippy::type_complexity, reason = "a system's queries are its signature")]
+#[expect(
+    clippy::type_complexity,
+    reason = "a system's queries are its signature"
+)]
 pub fn steer_pedestrians_orca(
     params: Res<OrcaParams>,
     agents: Query<(

@@ -29,6 +29,10 @@ pub struct SfmParams {
     pub wall_range: f64,
     /// Maximum force norm.
     pub force_clip: f64,
+    /// Per-axis separation beyond which an agent pair is skipped, m. The reference's 60·B =
+    /// 24 m drops only terms below 1e-26 (no bit changes); file scenarios use 3 m, dropping
+    /// terms below A·exp(−7.5) ≈ 1.7 mN, so large crowds skip most `exp` calls.
+    pub pair_cutoff: f64,
 }
 
 impl Default for SfmParams {
@@ -43,6 +47,7 @@ impl Default for SfmParams {
             wall_repulsion: 2.0,
             wall_range: 0.4,
             force_clip: 2.0,
+            pair_cutoff: 60.0 * 0.4,
         }
     }
 }
@@ -77,9 +82,9 @@ pub fn social_force_unclipped(i: usize, agents: &[SfmAgent], params: &SfmParams)
     let dist = (to_goal.x * to_goal.x + to_goal.y * to_goal.y).sqrt();
     let dir = if dist > 1e-6 { to_goal / dist } else { to_goal };
     let mut f = (params.desired_speed * dir - me.vel) / params.tau;
-    // NOTE: exp(−r/B) < 1e-26 beyond this range: too small to change an f64 sum of O(0.1) terms,
-    // so parked slots (≥ 200 m away) are skipped exactly.
-    let cutoff = 60.0 * params.repulsion_range;
+    // NOTE: with the default cutoff exp(−r/B) < 1e-26 beyond it: too small to change an f64
+    // sum of O(0.1) terms, so parked slots (≥ 200 m away) are skipped exactly.
+    let cutoff = params.pair_cutoff;
     for (j, other) in agents.iter().enumerate() {
         if j == i {
             continue;
@@ -147,6 +152,9 @@ pub fn obstacle_force(d: f64, normal: DVec2, p: &ObstacleForceParams) -> DVec2 {
 /// Sum of [`obstacle_force`] over `obstacles` (file order) at `pos`.
 pub fn obstacles_force(pos: DVec2, obstacles: &[&Obstacle], p: &ObstacleForceParams) -> DVec2 {
     obstacles.iter().fold(DVec2::ZERO, |f, o| {
+        if o.distance_lower_bound(pos.as_vec2()) as f64 >= p.cutoff {
+            return f;
+        }
         let pr = o.project(pos.as_vec2());
         f + obstacle_force(pr.distance as f64, pr.normal.as_dvec2(), p)
     })
@@ -188,7 +196,10 @@ pub fn force_to_native_action(f: DVec2) -> [f32; 5] {
 /// In file scenarios a pedestrian's [`DesiredSpeed`] replaces v0, and every obstacle adds its
 /// [`obstacle_force`] before the clip; without obstacles nothing is added, so the reference's
 /// arithmetic is unchanged.
-#[expect(clippy::type_complexity, reason = "a system's queries are its signature")]
+#[expect(
+    clippy::type_complexity,
+    reason = "a system's queries are its signature"
+)]
 pub fn steer_pedestrians_sfm(
     params: Res<SfmParams>,
     obstacle_params: Option<Res<ObstacleForceParams>>,
