@@ -1,0 +1,20 @@
+#!/bin/sh
+# Regenerates assets/results/scenarios/: ORCA, SFM and the shipped PSS_Social policy (trained
+# on the paper's empty arena, blind to obstacles) on the four shipped scenario files, seeds
+# 9,10,42,123,456 × 100 episodes each, then results.csv side by side.
+#   sh assets/results/scenarios/regenerate.sh            (from the repository root)
+# THRONG selects the binary (default: cargo run --release).
+set -eu
+cd "$(dirname "$0")/../../.."
+THRONG=${THRONG:-"cargo run --release --quiet --"}
+OUT=assets/results/scenarios
+for s in doorway corridor_pillars crossing_flows bottleneck_40; do
+  $THRONG eval --policy orca --policy sfm --policy assets/policies/pss_social \
+    --scenario assets/scenarios/$s.toml --seeds 9,10,42,123,456 --episodes 100 \
+    --out "$OUT/$s"
+done
+python3 "$OUT/summarise.py" "$OUT" doorway corridor_pillars crossing_flows bottleneck_40
+# The per-episode rows and plots are regenerated above; only the tables are shipped.
+for s in doorway corridor_pillars crossing_flows bottleneck_40; do
+  rm -f "$OUT/$s"/episodes.csv "$OUT/$s"/*.png "$OUT/$s"/*.svg
+done

@@ -1,0 +1,41 @@
+"""One row per (scenario, agent) from each scenario's episodes.csv: the paper's rates beside
+the obstacle metrics. Usage: summarise.py OUT_DIR SCENARIO..."""
+import csv
+import math
+import os
+import sys
+
+out_dir, scenarios = sys.argv[1], sys.argv[2:]
+rows = []
+for s in scenarios:
+    by_agent = {}
+    with open(os.path.join(out_dir, s, "episodes.csv"), newline="") as f:
+        for r in csv.DictReader(f):
+            by_agent.setdefault(r["agent"], []).append(r)
+    for agent, eps in by_agent.items():
+        n = len(eps)
+        mean = lambda key: sum(float(e[key]) for e in eps) / n
+        finite = [float(e["min_obstacle_clearance"]) for e in eps if math.isfinite(float(e["min_obstacle_clearance"]))]
+        steps = sum(int(e["steps"]) for e in eps)
+        rows.append({
+            "scenario": s,
+            "agent": agent,
+            "pedestrians": eps[0]["density"],
+            "episodes": n,
+            "success_rate": sum(e["outcome"] != "timeout" for e in eps) / n,
+            "safe_success_rate": sum(e["outcome"] == "safe_success" for e in eps) / n,
+            "ped_collisions_per_episode": mean("collisions"),
+            "obstacle_collisions_per_episode": mean("obstacle_collisions"),
+            "episodes_with_obstacle_contact": sum(int(e["obstacle_collisions"]) > 0 for e in eps) / n,
+            "mean_min_obstacle_clearance": sum(finite) / len(finite) if finite else "",
+            "avg_episode_length": steps / n,
+            "freezing_rate": sum(int(e["freezing_steps"]) for e in eps) / max(steps, 1),
+        })
+path = os.path.join(out_dir, "results.csv")
+with open(path + ".tmp", "w", newline="") as f:
+    w = csv.DictWriter(f, fieldnames=list(rows[0]))
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.4f}" if isinstance(v, float) else v) for k, v in r.items()})
+os.replace(path + ".tmp", path)
+print(open(path).read())
