@@ -171,3 +171,29 @@ fn sixty_four_pedestrians_observe_24_slots() {
         assert!(s.obs.iter().all(|x| x.is_finite()));
     }
 }
+
+#[test]
+fn orca_robot_never_enters_a_wall_over_100_episodes() {
+    use throng::eval::{Baseline, BaselineSpec, SweepConfig, run_sweep};
+    let file = shipped("corridor_pillars.toml");
+    let cfg = SweepConfig {
+        densities: vec![file.max_pedestrians()],
+        seeds: vec![9, 42],
+        episodes: 50,
+        file: Some(file),
+        ..SweepConfig::default()
+    };
+    let specs: Vec<Box<dyn throng::eval::PolicySpec>> =
+        vec![Box::new(BaselineSpec::new(Baseline::Orca))];
+    let cells = run_sweep(&specs, &cfg, &|| {}).unwrap();
+    let episodes: Vec<_> = cells.iter().flat_map(|c| &c.episodes).collect();
+    assert_eq!(episodes.len(), 100);
+    for e in &episodes {
+        assert_eq!(
+            e.obstacle_collisions, 0,
+            "episode {} touched a wall",
+            e.episode
+        );
+        assert!(e.min_obstacle_clearance >= 0.0);
+    }
+}

@@ -5,9 +5,9 @@ use super::policy::{Policy, PolicySpec};
 use crate::env::CrowdEnv;
 use crate::obs::Observation;
 use crate::sim::steering::{
-    ObstacleForceParams, OrcaAgent, OrcaParams, SfmAgent, SfmParams, clip_force,
-    force_to_native_action, obstacles_force, orca_velocity, social_force, social_force_unclipped,
-    velocity_to_native_action,
+    ObstacleForceParams, OrcaAgent, OrcaObstacles, OrcaParams, SfmAgent, SfmParams, clip_force,
+    force_to_native_action, obstacles_force, orca_velocity, orca_velocity_with_obstacles,
+    social_force, social_force_unclipped, velocity_to_native_action,
 };
 use glam::Vec2;
 
@@ -57,7 +57,12 @@ impl Policy for OrcaPolicy {
                 pref_vel: pref,
             });
         }
-        let v_orca = if agents.len() == 1 {
+        let v_orca = if let Some(file) = &env.config().file {
+            // NOTE: file scenarios add RVO2's obstacles; the lone-robot shortcut of the
+            // reference (no solve) would ignore them.
+            let obstacles = OrcaObstacles::from_shapes(&file.obstacles);
+            orca_velocity_with_obstacles(0, &agents, &obstacles, &self.params)
+        } else if agents.len() == 1 {
             pref
         } else {
             orca_velocity(0, &agents, &self.params)

@@ -5,9 +5,11 @@
 //! Used by the ORCA robot (SPEC §11.1, a fresh one-step simulator every step) and, as a named
 //! option, by pedestrians ([`PedestrianModel::Orca`], CrowdNav-style crowds).
 
+use super::orca_obstacles::OrcaObstacles;
 use crate::sim::components::{
     Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Velocity,
 };
+use crate::sim::obstacles::Obstacle;
 use bevy_ecs::prelude::*;
 use glam::{DVec2, Vec2};
 
@@ -25,6 +27,8 @@ pub struct OrcaParams {
     pub max_neighbors: usize,
     /// Time horizon τ for agents, s.
     pub time_horizon: f32,
+    /// Time horizon for static obstacles (`timeHorizonObst`), s.
+    pub time_horizon_obst: f32,
     /// Agent radius, m.
     pub radius: f32,
     /// Maximum speed, m/s.
@@ -42,6 +46,7 @@ impl Default for OrcaParams {
             neighbor_dist: 5.0,
             max_neighbors: 20,
             time_horizon: 3.0,
+            time_horizon_obst: 3.0,
             radius: 0.15,
             max_speed: 1.0,
             force_gain: 2.0,
@@ -265,14 +270,20 @@ fn linear_program2(
     lines.len()
 }
 
-/// RVO2 `linearProgram3`: when infeasible, minimise the largest penetration of the remaining
-/// half-planes (no obstacle lines here).
-fn linear_program3(lines: &[Line], begin_line: usize, radius: f32, result: &mut Vec2) {
+/// RVO2 `linearProgram3`: when infeasible, minimise the largest penetration of the agent
+/// half-planes; the first `num_obst_lines` (obstacles) stay hard constraints.
+fn linear_program3(
+    lines: &[Line],
+    num_obst_lines: usize,
+    begin_line: usize,
+    radius: f32,
+    result: &mut Vec2,
+) {
     let mut distance = 0.0f32;
     for i in begin_line..lines.len() {
         if det(lines[i].direction, lines[i].point - *result) > distance {
-            let mut proj_lines: Vec<Line> = Vec::with_capacity(i);
-            for j in 0..i {
+            let mut proj_lines: Vec<Line> = lines[..num_obst_lines].to_vec();
+            for j in num_obst_lines..i {
                 let determinant = det(lines[i].direction, lines[j].direction);
                 let point = if determinant.abs() <= RVO_EPSILON {
                     if dot(lines[i].direction, lines[j].direction) > 0.0 {
@@ -309,7 +320,34 @@ pub fn orca_velocity(i: usize, agents: &[OrcaAgent], p: &OrcaParams) -> Vec2 {
     let mut result = Vec2::ZERO;
     let fail = linear_program2(&lines, p.max_speed, agents[i].pref_vel, false, &mut result);
     if fail < lines.len() {
-        linear_program3(&lines, fail, p.max_speed, &mut result);
+        linear_program3(&lines, 0, fail, p.max_speed, &mut result);
+    }
+    result
+}
+
+/// [`orca_velocity`] among static obstacles (RVO2 with `addObstacle`): the obstacle lines
+/// come first and stay hard in `linearProgram3`. Without obstacle vertices this is
+/// [`orca_velocity`].
+pub fn orca_velocity_with_obstacles(
+    i: usize,
+    agents: &[OrcaAgent],
+    obstacles: &OrcaObstacles,
+    p: &OrcaParams,
+) -> Vec2 {
+    if obstacles.vertices.is_empty() {
+        return orca_velocity(i, agents, p);
+    }
+    let mut lines = obstacles.lines(&agents[i], p.radius, p);
+    let num_obst_lines = lines.len();
+    lines.extend(
+        agent_neighbors(i, agents, p.neighbor_dist, p.max_neighbors)
+            .into_iter()
+            .map(|j| orca_line(&agents[i], &agents[j], p.radius, p)),
+    );
+    let mut result = Vec2::ZERO;
+    let fail = linear_program2(&lines, p.max_speed, agents[i].pref_vel, false, &mut result);
+    if fail < lines.len() {
+        linear_program3(&lines, num_obst_lines, fail, p.max_speed, &mut result);
     }
     result
 }
@@ -381,7 +419,12 @@ pub fn steer_pedestrians_orca(
     goals: Query<&Position>,
     mut peds: Query<(&AgentIndex, &mut NativeAction, Has<Active>), With<Pedestrian>>,
     mut scratch: Local<Vec<(usize, OrcaAgent)>>,
+    obstacle_shapes: Query<&Obstacle>,
 ) {
+    let mut shapes: Vec<&Obstacle> = obstacle_shapes.iter().collect();
+    shapes.sort_by_key(|o| o.index);
+    let shapes: Vec<_> = shapes.into_iter().map(|o| o.shape.clone()).collect();
+    let obstacles = OrcaObstacles::from_shapes(&shapes);
     scratch.clear();
     for (idx, pos, vel, goal, active, speed) in &agents {
         if !active {
@@ -410,7 +453,7 @@ pub fn steer_pedestrians_orca(
     for (idx, mut action, active) in &mut peds {
         action.0 = match (active, scratch.iter().position(|(i, _)| *i == idx.0)) {
             (true, Some(k)) => {
-                let v = orca_velocity(k, &solve, &params);
+                let v = orca_velocity_with_obstacles(k, &solve, &obstacles, &params);
                 velocity_to_native_action(v, solve[k].vel, params.force_gain).map(|c| c as f32)
             }
             _ => [0.0; 5],
