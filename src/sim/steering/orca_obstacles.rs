@@ -288,6 +288,10 @@ impl OrcaObstacles {
                 });
                 continue;
             }
+            #[expect(
+                clippy::manual_range_contains,
+                reason = "a NaN t must compare as in RVO2 (false), which `contains` would not"
+            )]
             let dist_sq_cutoff = if t < 0.0 || t > 1.0 || same {
                 f32::INFINITY
             } else {
