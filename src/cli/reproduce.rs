@@ -130,6 +130,8 @@ fn write_text(path: &Path, text: &str) -> Result<(), EvalError> {
 /// Bad arguments, a missing or unreadable model, or an output that cannot be written — all
 /// but the last reported before any episode runs.
 pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
+    // before anything is written: the report names the tree it was made from
+    let commit = commit();
     let seeds: Vec<u64> = parse_list("--seeds", &args.seeds)?;
     if args.plan {
         if seeds.is_empty() {
@@ -249,7 +251,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
          ({:.0} episodes/s, {} threads)\n- protocol: random scenario, N = {:?}, seeds {:?}, {} \
          episodes per cell; each learned model on its own layout seed (SPEC §12.1), ORCA and SFM \
          on every seed; deterministic actions\n",
-        commit(),
+        commit,
         std::env::args().skip(1).collect::<Vec<_>>().join(" "),
         total as f64 / secs.max(1e-9),
         rayon::current_num_threads(),
