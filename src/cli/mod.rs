@@ -6,6 +6,7 @@ pub mod bench;
 pub mod eval;
 pub mod import_sb3;
 pub mod inspect;
+pub mod model_sets;
 pub mod policies;
 pub mod record;
 pub mod reproduce;

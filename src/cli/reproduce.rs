@@ -3,13 +3,14 @@
 
 use super::args::ReproduceArgs;
 use super::eval::{parse_list, prepare_output};
+use super::model_sets::{Found, ModelSet};
 use super::policies::resolve_policy;
 use crate::eval::reproduce::csv_out::{write_summary, write_table};
 use crate::eval::reproduce::figures::{FigureData, figure_list, write_figures};
 use crate::eval::reproduce::plan::plan;
 use crate::eval::reproduce::report::{Section, outliers, report_markdown};
 use crate::eval::reproduce::run::episode_count;
-use crate::eval::reproduce::{Agent, Entry, Found, ModelSet, Protocol, Row, Table, run_all};
+use crate::eval::reproduce::{Agent, Entry, Protocol, Row, Table, run_all};
 use crate::eval::results_csv::write_atomic;
 use crate::eval::{BaselineSpec, EvalError};
 use crate::rl::DeviceKind;

@@ -6,12 +6,10 @@ pub mod agents;
 pub mod aggregate;
 pub mod csv_out;
 pub mod figures;
-pub mod models;
 pub mod paper;
 pub mod plan;
 pub mod report;
 pub mod run;
 
 pub use agents::{Agent, Condition, Table};
-pub use models::{Found, ModelSet};
 pub use run::{Entry, Protocol, Row, run_all};

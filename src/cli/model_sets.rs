@@ -2,7 +2,7 @@
 //! checkpoint folder or a training run folder holding `best/` and `final/`) or the authors'
 //! (`<dir>/runs_PSS_fix/<Agent>/seed_<s>/best_model.zip` + `best_vecnorm.pkl`, SPEC §13).
 
-use super::agents::Agent;
+use crate::eval::reproduce::Agent;
 use crate::rl::checkpoint::is_checkpoint_dir;
 use std::path::{Path, PathBuf};
 
