@@ -194,6 +194,7 @@ fn train_flop_per_sample(arch: crate::rl::Architecture) -> usize {
         Architecture::Mlp => crate::rl::fused_mlp::TRAIN_FLOPS,
         Architecture::Sarl => 3 * crate::rl::sarl::FORWARD_FLOPS,
         Architecture::DsRnn => 3 * crate::rl::ds_rnn::FORWARD_FLOPS,
+        Architecture::Lstm => crate::rl::lstm::LstmDims::PAPER.train_flops(),
     }
 }
 
@@ -224,17 +225,38 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
         stop: Default::default(),
     };
     let pool = pool(args.threads)?;
-    let start = Instant::now();
+    let (start, cpu0) = (Instant::now(), process_cpu_s());
     let s = pool.install(|| train(&cfg, &opts, &mut |_| {}))?;
     let wall = start.elapsed().as_secs_f64();
+    let cpu = process_cpu_s() - cpu0;
     let sps = s.timesteps as f64 / wall;
     let p = &cfg.ppo;
     let flop_per_sample = train_flop_per_sample(p.network);
     let samples = p.n_envs * p.n_steps;
     let minibatches = samples.div_ceil(p.batch_size) * p.n_epochs * s.updates;
     let ms_per_minibatch = 1e3 * s.update_s / minibatches.max(1) as f64;
-    let gflops = (flop_per_sample * samples * p.n_epochs * s.updates) as f64 / s.update_s / 1e9;
+    let (train_flops, forward_flops) = match p.network {
+        crate::rl::Architecture::Lstm => {
+            let d = crate::rl::lstm::LstmDims::PAPER;
+            (d.train_flops(), d.forward_flops())
+        }
+        crate::rl::Architecture::Mlp => (flop_per_sample, crate::rl::fused_mlp::FORWARD_FLOPS),
+        _ => (flop_per_sample, flop_per_sample / 3),
+    };
+    let gflops = (train_flops * samples * p.n_epochs * s.updates) as f64 / s.update_s / 1e9;
     let learner = format!("{:?}", p.learner).to_lowercase();
+    let policy_s = s.rollout_s - s.env_s;
+    let rollout_gflops = (forward_flops * samples * s.updates) as f64 / policy_s.max(1e-9) / 1e9;
+    // NOTE: on a shared machine wall time counts other processes' turns; FLOPs per second of
+    // this process's CPU time (all threads, env stepping included) do not.
+    let flops = ((train_flops * p.n_epochs + forward_flops) * samples * s.updates) as f64;
+    let gflop_per_cpu_s = flops / cpu.max(1e-9) / 1e9;
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    let load1: f64 = load
+        .split_whitespace()
+        .next()
+        .and_then(|x| x.parse().ok())
+        .unwrap_or(f64::NAN);
     if args.json {
         println!(
             "{}",
@@ -243,8 +265,11 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
                 "env_steps_per_s": sps, "rollout_s": s.rollout_s, "update_s": s.update_s,
                 "rollout_env_s": s.env_s, "updates": s.updates, "timesteps": s.timesteps,
                 "update_ms_per_minibatch": ms_per_minibatch, "update_gflop_per_s": gflops,
-                "train_flop_per_sample": flop_per_sample, "learner": learner,
-                "network": p.network.name(),
+                "train_flop_per_sample": train_flops, "forward_flop_per_sample": forward_flops,
+                "rollout_policy_s": policy_s, "rollout_policy_gflop_per_s": rollout_gflops,
+                "network": p.network.name(), "learner": learner,
+                "process_cpu_s": cpu, "wall_s": wall, "gflop_per_cpu_s": gflop_per_cpu_s,
+                "load_average_1min": load1,
                 "update_shards": p.update_shards,
                 "device": args.device, "threads": pool.current_num_threads(),
             })
@@ -277,7 +302,14 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
             "  update       {:>9.2} s ({ms_per_minibatch:.3} ms per {}-sample minibatch, {gflops:.1} GFLOP/s at {} kFLOP per sample)",
             s.update_s,
             p.batch_size,
-            flop_per_sample / 1000
+            train_flops / 1000
+        );
+        println!(
+            "  policy in the rollout {policy_s:.2} s ({rollout_gflops:.1} GFLOP/s at {} kFLOP per sample)",
+            forward_flops / 1000
+        );
+        println!(
+            "  process CPU {cpu:.1} s over {wall:.1} s wall ({gflop_per_cpu_s:.1} GFLOP per CPU-second; load average {load1:.2})"
         );
         println!(
             "  {:.1} M steps at this rate: {:.1} min",
@@ -286,6 +318,16 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// Seconds of CPU time used by this process so far (user + system, all threads).
+fn process_cpu_s() -> f64 {
+    // SAFETY: getrusage writes into the zeroed struct it is given.
+    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: a valid rusage out-pointer.
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
+    let t = |tv: libc::timeval| tv.tv_sec as f64 + tv.tv_usec as f64 * 1e-6;
+    t(u.ru_utime) + t(u.ru_stime)
 }
 
 fn pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {

@@ -5,8 +5,9 @@ use crate::env::CrowdEnv;
 use crate::eval::{Baseline, BaselineSpec, Policy, PolicySpec};
 use crate::obs::Observation;
 use crate::rl::checkpoint::is_checkpoint_dir;
+use crate::rl::lstm_policy::LstmActor;
 use crate::rl::sb3_import::vecnorm_beside;
-use crate::rl::{Checkpoint, DeviceKind, import_sb3};
+use crate::rl::{Checkpoint, DeviceKind, Network, import_sb3};
 use anyhow::{Context, bail};
 use std::path::Path;
 use std::sync::Arc;
@@ -33,11 +34,28 @@ impl CheckpointSpec {
 struct CheckpointPolicy {
     ckpt: Arc<Checkpoint>,
     device: burn::tensor::Device,
+    /// The recurrent state of an LSTM policy (SPEC §11.5: kept across steps, reset per episode).
+    lstm: Option<LstmActor>,
 }
 
 impl Policy for CheckpointPolicy {
+    fn reset(&mut self) {
+        if let Some(a) = self.lstm.as_mut() {
+            a.reset();
+        }
+    }
+
     fn act(&mut self, _env: &CrowdEnv, obs: &Observation) -> [f32; 5] {
-        self.ckpt.act_batch(std::slice::from_ref(obs), &self.device)[0]
+        match (&self.ckpt.net, self.lstm.as_mut()) {
+            (Network::Lstm(net), Some(actor)) => {
+                let x = self
+                    .ckpt
+                    .normalizer
+                    .normalize_batch(std::slice::from_ref(obs));
+                actor.act(net, &x)
+            }
+            _ => self.ckpt.act_batch(std::slice::from_ref(obs), &self.device)[0],
+        }
     }
 }
 
@@ -49,6 +67,7 @@ impl PolicySpec for CheckpointSpec {
         Box::new(CheckpointPolicy {
             ckpt: Arc::clone(&self.ckpt),
             device: self.device.device(),
+            lstm: matches!(self.ckpt.net, Network::Lstm(_)).then(LstmActor::default),
         })
     }
 }

@@ -105,6 +105,7 @@ impl ShardGrad for BurnGrad {
             Network::Mlp(n) => GradientsParams::from_grads(g, n),
             Network::Sarl(n) => GradientsParams::from_grads(g, n),
             Network::DsRnn(n) => GradientsParams::from_grads(g, n),
+            Network::Lstm(n) => GradientsParams::from_grads(g, n.tensors()),
         };
         let grads = model.map_params(&mut ToGradients(&gp));
         grad.copy_from_slice(&self.layout.gather(&grads.to_sb3_state_dict()));

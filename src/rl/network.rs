@@ -1,9 +1,12 @@
 //! The networks a checkpoint can hold, behind one interface: the MLP (SPEC §10.1), SARL
-//! (§11.3) and DS-RNN (§11.4). All read the same normalised 115-d observation and give an
+//! (§11.3), DS-RNN (§11.4) and LSTM-RL (§11.5, recurrent: [`Network::forward`] is its first
+//! step of an episode; evaluation carries its state in [`super::lstm_policy::LstmActor`]). All read the same normalised 115-d observation and give an
 //! action mean μ `[B,5]` and a value V `[B,1]`; the architecture name in `checkpoint.toml`
 //! says which one a folder holds.
 
 use super::ds_rnn::{self, DsRnn};
+use super::lstm;
+use super::lstm_policy::LstmNet;
 use super::policy::{self, ACTION_DIM, ActorCritic};
 use super::sarl::{self, Sarl};
 use super::state_dict::{StateDict, StateDictError};
@@ -22,14 +25,18 @@ pub enum Architecture {
     Sarl,
     /// DS-RNN: 4-head ego-to-slot attention, shared extractor.
     DsRnn,
+    /// LSTM-RL: sb3-contrib `MlpLstmPolicy`, separate actor and critic LSTMs.
+    Lstm,
 }
 
 /// SB3's policy class for all three (the extractor tells them apart).
 pub const SB3_ACTOR_CRITIC: &str = "stable_baselines3.common.policies.ActorCriticPolicy";
+/// sb3-contrib's recurrent policy class (`MlpLstmPolicy`).
+pub const SB3_RECURRENT: &str = "sb3_contrib.common.recurrent.policies.RecurrentActorCriticPolicy";
 
 impl Architecture {
     /// Every architecture.
-    pub const ALL: [Self; 3] = [Self::Mlp, Self::Sarl, Self::DsRnn];
+    pub const ALL: [Self; 4] = [Self::Mlp, Self::Sarl, Self::DsRnn, Self::Lstm];
 
     /// The name written to `checkpoint.toml` (the MLP's is the one existing checkpoints carry).
     pub fn name(self) -> &'static str {
@@ -37,6 +44,7 @@ impl Architecture {
             Self::Mlp => policy::ARCH,
             Self::Sarl => sarl::ARCH,
             Self::DsRnn => ds_rnn::ARCH,
+            Self::Lstm => lstm::ARCH,
         }
     }
 
@@ -56,6 +64,9 @@ impl Architecture {
         policy_class: &str,
         features_extractor: Option<&str>,
     ) -> Result<Self, String> {
+        if policy_class == SB3_RECURRENT {
+            return Ok(Self::Lstm);
+        }
         if policy_class != SB3_ACTOR_CRITIC {
             return Err(format!(
                 "policy class '{policy_class}' is not supported (only {SB3_ACTOR_CRITIC} with the MLP, SARL or DS-RNN extractor)"
@@ -94,6 +105,8 @@ pub enum Network {
     Sarl(Sarl),
     /// SPEC §11.4.
     DsRnn(DsRnn),
+    /// SPEC §11.5.
+    Lstm(LstmNet),
 }
 
 impl Network {
@@ -103,6 +116,7 @@ impl Network {
             Architecture::Mlp => Self::Mlp(ActorCritic::new(device)),
             Architecture::Sarl => Self::Sarl(Sarl::new(device)),
             Architecture::DsRnn => Self::DsRnn(DsRnn::new(device)),
+            Architecture::Lstm => Self::Lstm(LstmNet::new(device)),
         }
     }
 
@@ -112,6 +126,7 @@ impl Network {
             Self::Mlp(_) => Architecture::Mlp,
             Self::Sarl(_) => Architecture::Sarl,
             Self::DsRnn(_) => Architecture::DsRnn,
+            Self::Lstm(_) => Architecture::Lstm,
         }
     }
 
@@ -121,6 +136,7 @@ impl Network {
             Self::Mlp(n) => n.forward(obs_n),
             Self::Sarl(n) => n.forward(obs_n),
             Self::DsRnn(n) => n.forward(obs_n),
+            Self::Lstm(n) => n.forward(obs_n),
         }
     }
 
@@ -142,6 +158,7 @@ impl Network {
             Self::Mlp(n) => n.to_sb3_state_dict(),
             Self::Sarl(n) => n.to_sb3_state_dict(),
             Self::DsRnn(n) => n.to_sb3_state_dict(),
+            Self::Lstm(n) => n.to_sb3_state_dict(),
         }
     }
 
@@ -158,6 +175,7 @@ impl Network {
             Architecture::Mlp => Self::Mlp(ActorCritic::from_sb3_state_dict(sd, device)?),
             Architecture::Sarl => Self::Sarl(Sarl::from_sb3_state_dict(sd, device)?),
             Architecture::DsRnn => Self::DsRnn(DsRnn::from_sb3_state_dict(sd, device)?),
+            Architecture::Lstm => Self::Lstm(LstmNet::from_sb3_state_dict(sd, device)?),
         })
     }
 
@@ -167,6 +185,7 @@ impl Network {
             Self::Mlp(n) => n.log_std.val(),
             Self::Sarl(n) => n.log_std.val(),
             Self::DsRnn(n) => n.log_std.val(),
+            Self::Lstm(n) => n.tensors().log_std.val(),
         }
     }
 
@@ -176,6 +195,7 @@ impl Network {
             Self::Mlp(n) => Self::Mlp(n.map(mapper)),
             Self::Sarl(n) => Self::Sarl(n.map(mapper)),
             Self::DsRnn(n) => Self::DsRnn(n.map(mapper)),
+            Self::Lstm(n) => Self::Lstm(n.map(mapper)),
         }
     }
 
@@ -185,6 +205,9 @@ impl Network {
             Self::Mlp(n) => Self::Mlp(n.train()),
             Self::Sarl(n) => Self::Sarl(n.train()),
             Self::DsRnn(n) => Self::DsRnn(n.train()),
+            // NOTE: the LSTM computes on its flat vector (recurrent_ppo differentiates by
+            // hand); burn's autodiff never sees it.
+            Self::Lstm(n) => Self::Lstm(n),
         }
     }
 
@@ -206,6 +229,7 @@ impl Network {
             Self::Mlp(n) => n.save_into(store),
             Self::Sarl(n) => n.save_into(store),
             Self::DsRnn(n) => n.save_into(store),
+            Self::Lstm(n) => n.save_into(store),
         }
     }
 
@@ -218,6 +242,7 @@ impl Network {
             Self::Mlp(n) => n.load_from(store),
             Self::Sarl(n) => n.load_from(store),
             Self::DsRnn(n) => n.load_from(store),
+            Self::Lstm(n) => n.load_from(store),
         }
     }
 }

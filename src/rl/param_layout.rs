@@ -41,7 +41,7 @@ fn is_alias(name: &str) -> bool {
 fn buffers(arch: Architecture) -> &'static [&'static str] {
     match arch {
         Architecture::Sarl => &sarl::BUFFERS,
-        Architecture::Mlp | Architecture::DsRnn => &[],
+        Architecture::Mlp | Architecture::DsRnn | Architecture::Lstm => &[],
     }
 }
 

@@ -129,6 +129,20 @@ pub enum BestCheck {
     EveryStep,
 }
 
+impl TrainConfig {
+    /// Whether the best rule looks at the rolling score now, after `timesteps` transitions with
+    /// its last look at `last_check` ([`BestCheck`]).
+    pub fn best_check_due(&self, timesteps: u64, last_check: u64) -> bool {
+        match self.best_check {
+            BestCheck::Interval => timesteps - last_check >= self.best_check_every,
+            BestCheck::Progress => {
+                timesteps >= next_progress_check(last_check, self.total_timesteps)
+            }
+            BestCheck::EveryStep => true,
+        }
+    }
+}
+
 /// The first progress print, in percent of the run ([`BestCheck::Progress`]).
 pub const PROGRESS_FIRST_PERCENT: u64 = 1;
 /// Percent between progress prints ([`BestCheck::Progress`]).

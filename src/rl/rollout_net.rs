@@ -75,7 +75,9 @@ impl RolloutNet {
                 params: params.to_vec(),
                 ws: DsRnnWorkspace::default(),
             },
-            (_, Learner::Burn) => Self::Module {
+            // NOTE: the LSTM's rollout is `recurrent_train`'s (it carries the state); a
+            // RolloutNet of it is stateless, each row the first step of an episode.
+            (Architecture::Lstm, _) | (_, Learner::Burn) => Self::Module {
                 net: layout.network_from_flat(params, device),
                 device: device.clone(),
                 mu: Vec::new(),

@@ -162,6 +162,36 @@ mod tests {
     }
 
     #[test]
+    fn lstm_rl_config_matches_spec_11_5() {
+        let lstm = asset("lstm_rl.toml");
+        assert_eq!(lstm.ppo.network, crate::rl::network::Architecture::Lstm);
+        // r_env only: no shaping, no extra collision penalty
+        assert_eq!(beta3(&lstm.reward.beta3, 6_000_000), 0.0);
+        assert_eq!(lstm.reward.collision_penalty, 0.0);
+        // §10.2 except batch 2048 = 64·2048 / 64
+        assert_eq!(
+            PpoConfig {
+                batch_size: 256,
+                network: crate::rl::network::Architecture::Mlp,
+                ..lstm.ppo.clone()
+            },
+            PpoConfig::default()
+        );
+        assert_eq!(lstm.ppo.batch_size, lstm.ppo.n_envs * lstm.ppo.n_steps / 64);
+        let t = &lstm.train;
+        assert_eq!(
+            (t.min_active, t.max_active, t.total_timesteps),
+            (11, 16, 12_000_000)
+        );
+        assert_eq!(t.scenario_mix, "random:0.5,circle:0.5");
+        // BaselineCallback: the 1st, 3rd, 5th … percent of 12 M, over 200 episodes
+        assert_eq!(
+            (t.best_check, t.best_window),
+            (crate::rl::ppo_config::BestCheck::Progress, 200)
+        );
+    }
+
+    #[test]
     fn unknown_keys_are_rejected_with_the_file_name() {
         let dir = std::env::temp_dir().join(format!("throng-cfg-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

@@ -19,7 +19,8 @@ use super::metrics_log::open_metrics;
 use super::network::{Architecture, Network};
 use super::policy::ACTION_DIM;
 use super::ppo::{Ppo, UpdateStats};
-use super::ppo_config::{BestCheck, next_progress_check};
+#[cfg(doc)]
+use super::ppo_config::BestCheck;
 use super::rollout::{Rollout, explained_variance, gae_advantages};
 use super::rollout_net::RolloutNet;
 use super::run_config::RunConfig;
@@ -218,7 +219,7 @@ pub struct TrainSummary {
     pub interrupted: bool,
 }
 
-fn mix(seed: u64, salt: u64) -> u64 {
+pub(crate) fn mix(seed: u64, salt: u64) -> u64 {
     // splitmix64 of (seed, salt): independent streams per purpose and update.
     let mut z = seed ^ salt.wrapping_mul(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -226,7 +227,7 @@ fn mix(seed: u64, salt: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> TrainError + '_ {
+pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> TrainError + '_ {
     move |cause| TrainError::Io {
         path: path.to_path_buf(),
         cause,
@@ -304,6 +305,9 @@ pub fn train(
             "[ppo] n_envs, n_steps, batch_size, n_epochs and update_shards must be at least 1"
                 .into(),
         ));
+    }
+    if p.network == Architecture::Lstm {
+        return super::recurrent_train::train_recurrent(cfg, opts, on_progress);
     }
     let device = opts.device.device();
     let configs = training_env_configs(cfg)?;
@@ -555,18 +559,11 @@ impl Trainer<'_> {
     /// success of the last `best_window` training episodes; strictly better and
     /// ≥ `best_min_episodes` episodes → save `best/`.
     fn best_rule(&mut self) -> Result<(), TrainError> {
-        let t = &self.cfg.train;
-        let due = match t.best_check {
-            BestCheck::Interval => {
-                self.state.timesteps - self.state.last_check >= t.best_check_every
-            }
-            BestCheck::Progress => {
-                self.state.timesteps
-                    >= next_progress_check(self.state.last_check, t.total_timesteps)
-            }
-            BestCheck::EveryStep => true,
-        };
-        if !due {
+        if !self
+            .cfg
+            .train
+            .best_check_due(self.state.timesteps, self.state.last_check)
+        {
             return Ok(());
         }
         self.state.last_check = self.state.timesteps;

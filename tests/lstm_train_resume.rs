@@ -1,0 +1,116 @@
+//! Claim: the LSTM-RL training path works end to end like the MLP's: a run cut and resumed
+//! from `periodic/` (LSTM states included) equals an uninterrupted one (on another thread
+//! count), the checkpoint loads as
+//! the LSTM network, and evaluation carries the recurrent state within an episode and resets
+//! it at the next.
+
+use throng::cli::policies::CheckpointSpec;
+use throng::env::{CrowdEnv, EnvConfig};
+use throng::eval::PolicySpec;
+use throng::rl::checkpoint::Checkpoint;
+use throng::rl::ppo_config::BestCheck;
+use throng::rl::run_config::RunConfig;
+use throng::rl::train::{TrainOptions, train};
+use throng::rl::{Architecture, DeviceKind};
+use throng::sim::scenarios::Scenario;
+
+fn tiny_config() -> RunConfig {
+    let mut cfg: RunConfig = toml::from_str("name = \"tiny_lstm\"").unwrap();
+    cfg.ppo.network = Architecture::Lstm;
+    cfg.ppo.n_envs = 4;
+    cfg.ppo.n_steps = 48; // episodes span update boundaries
+    cfg.ppo.batch_size = 64;
+    cfg.ppo.n_epochs = 2;
+    cfg.train.total_timesteps = 4 * 48 * 4;
+    cfg.train.checkpoint_every = 4 * 48 * 2;
+    cfg.train.n_slots = 4;
+    cfg.train.min_active = 2;
+    cfg.train.max_active = 4;
+    cfg.train.scenario_mix = "random:0.5,circle:0.5".into();
+    cfg.train.best_check = BestCheck::Progress;
+    cfg.train.best_min_episodes = 1;
+    cfg
+}
+
+/// `metrics.csv` without its timing columns (fps, rollout_s, update_s).
+fn strip_timings(p: &std::path::Path) -> Vec<String> {
+    std::fs::read_to_string(p)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| !(2..=4).contains(i))
+                .map(|(_, c)| c)
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect()
+}
+
+#[test]
+fn a_resumed_lstm_run_equals_an_uninterrupted_one_and_evaluates_statefully() {
+    let cfg = tiny_config();
+    let base = std::env::temp_dir().join(format!("throng-lstm-resume-{}", std::process::id()));
+    let opts = |dir: &str| TrainOptions {
+        seed: 3,
+        out: base.join(dir),
+        device: DeviceKind::Flex,
+        resume: false,
+        max_updates: None,
+        write: true,
+        stop: Default::default(),
+    };
+    // the uninterrupted run on one thread, the resumed one on the default pool
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    one.install(|| train(&cfg, &opts("straight"), &mut |_| {}))
+        .unwrap();
+    let cut = TrainOptions {
+        max_updates: Some(2),
+        ..opts("resumed")
+    };
+    train(&cfg, &cut, &mut |_| {}).unwrap();
+    assert!(base.join("resumed/periodic/lstm_states.bin").is_file());
+    train(
+        &cfg,
+        &TrainOptions {
+            resume: true,
+            ..opts("resumed")
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    let a = strip_timings(&base.join("straight/metrics.csv"));
+    let b = strip_timings(&base.join("resumed/metrics.csv"));
+    assert_eq!(a.len(), 5, "header + 4 updates");
+    assert_eq!(a, b);
+
+    let device = DeviceKind::Flex.device();
+    let fa = Checkpoint::load(&base.join("straight/final"), &device).unwrap();
+    let fb = Checkpoint::load(&base.join("resumed/final"), &device).unwrap();
+    assert_eq!(fa.net.architecture(), Architecture::Lstm);
+    assert_eq!(fa.net.to_sb3_state_dict(), fb.net.to_sb3_state_dict());
+    // the best rule checked at the odd-percent prints: the last at 99 % of 768 = 760
+    let trainer = std::fs::read_to_string(base.join("straight/periodic/trainer.toml")).unwrap();
+    assert!(trainer.contains("last_check = 760\n"), "{trainer}");
+
+    // evaluation: the state carries over within an episode and is reset at the next
+    let spec = CheckpointSpec::new(fa, None, DeviceKind::Flex);
+    let mut policy = spec.build();
+    let mut env = CrowdEnv::new(EnvConfig::evaluation(Scenario::Random, 11), 42).unwrap();
+    let obs = env.reset(None);
+    policy.reset();
+    let first = policy.act(&env, &obs);
+    let again = policy.act(&env, &obs);
+    assert_ne!(first, again, "the second step saw the first one's state");
+    policy.reset();
+    assert_eq!(
+        policy.act(&env, &obs),
+        first,
+        "reset starts a fresh episode"
+    );
+    let _ = std::fs::remove_dir_all(&base);
+}
