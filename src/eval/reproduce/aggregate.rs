@@ -134,9 +134,12 @@ pub fn papers(
     stat_of(&xs)
 }
 
-/// The report's mark: |Δ| beyond twice the larger of the two seed stds.
+/// The report's mark: |Δ| beyond twice the larger of the two seed stds. One seed has no
+/// spread to compare against, so a single-seed cell is never marked (its Δ is still shown).
 pub fn disagrees(ours: Stat, paper: Stat) -> bool {
-    (ours.mean - paper.mean).abs() > 2.0 * ours.std.max(paper.std) + 1e-12
+    ours.n >= 2
+        && paper.n >= 2
+        && (ours.mean - paper.mean).abs() > 2.0 * ours.std.max(paper.std) + 1e-12
 }
 
 #[cfg(test)]
@@ -150,5 +153,14 @@ mod tests {
         assert!(disagrees(s(0.90, 0.01), s(0.97, 0.03)));
         assert!(!disagrees(s(1.0, 0.0), s(1.0, 0.0)));
         assert!(disagrees(s(1.0, 0.0), s(0.998, 0.0)));
+        let one = |mean| Stat {
+            mean,
+            std: 0.0,
+            n: 1,
+        };
+        assert!(
+            !disagrees(one(0.5), one(0.9)),
+            "one seed: no spread, no mark"
+        );
     }
 }

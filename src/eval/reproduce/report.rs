@@ -299,7 +299,8 @@ pub fn report_markdown(
     s.push_str(header);
     s.push_str(
         "\nEach cell: throng (mean ± sample std over seeds), the paper's over the same seeds, and \
-         Δ = throng − paper; **⚠** marks |Δ| > 2 × the larger of the two stds. Rates in %.\n",
+         Δ = throng − paper; **⚠** marks |Δ| > 2 × the larger of the two stds (cells of a single \
+         seed have no spread and are never marked). Rates in %.\n",
     );
     if !figures.is_empty() {
         let _ = writeln!(s, "\n## Figures\n");
