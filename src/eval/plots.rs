@@ -251,7 +251,7 @@ pub(crate) fn draw_outcomes<DB: DrawingBackend>(
         let mut chart = ChartBuilder::on(panel)
             .caption(agent.as_str(), ("sans-serif", 18))
             .margin(8)
-            .x_label_area_size(30)
+            .x_label_area_size(44)
             .y_label_area_size(44)
             .build_cartesian_2d(0.0..groups as f64, 0.0..100.0)?;
         let dens = densities.clone();
@@ -268,6 +268,7 @@ pub(crate) fn draw_outcomes<DB: DrawingBackend>(
                 }
             })
             .y_label_formatter(&|y| tick_label(*y))
+            .x_desc("pedestrians N")
             .y_desc("% of episodes")
             .label_style(("sans-serif", 13))
             .draw()?;
