@@ -99,6 +99,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
                 k_cap: args.sweep.env.k_cap,
                 sort_by_distance: !args.sweep.env.no_sort,
             },
+            lidar: None,
         },
         file,
     };

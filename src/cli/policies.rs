@@ -70,6 +70,9 @@ impl PolicySpec for CheckpointSpec {
             lstm: matches!(self.ckpt.net, Network::Lstm(_)).then(LstmActor::default),
         })
     }
+    fn obs_dim(&self) -> Option<usize> {
+        Some(self.ckpt.meta.obs_dim)
+    }
 }
 
 /// The shipped policy folder, relative to the working directory.

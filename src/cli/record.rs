@@ -56,6 +56,7 @@ pub fn sweep_config(
                 k_cap,
                 sort_by_distance: !no_sort,
             },
+            lidar: None,
         },
         file,
     };
@@ -98,6 +99,8 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
         args.env.k_cap,
         args.env.no_sort,
     )?;
+    cfg.check_policy(spec.as_ref())
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     let density = cfg.densities[0];
     let target = target(args.out.as_deref(), episodes.len())?;
     let folder = match &target {

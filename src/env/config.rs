@@ -5,7 +5,7 @@ use crate::obs::ObsConfig;
 use crate::obs::layout::MAX_SLOTS;
 use crate::reward::RewardConfig;
 use crate::sim::rng::RngMode;
-use crate::sim::scenario_file::{MAX_FILE_PEDESTRIANS, ScenarioFile};
+use crate::sim::scenario_file::{MAX_FILE_PEDESTRIANS, ScenarioFile, load_scenario_file};
 use crate::sim::scenarios::{MAX_PEDESTRIANS, Scenario};
 use crate::sim::steering::PedestrianModel;
 use std::sync::Arc;
@@ -50,9 +50,13 @@ impl EnvConfig {
     }
 
     /// The evaluation env of a scenario file: its largest crowd as slots (counts drawn per
-    /// episode inside them), its `max_steps` and its pedestrians' model.
+    /// episode inside them), its `max_steps`, its pedestrians' model and its lidar.
     pub fn from_file(file: Arc<ScenarioFile>) -> Self {
         Self {
+            obs: ObsConfig {
+                lidar: file.lidar,
+                ..ObsConfig::default()
+            },
             n_slots: file.max_pedestrians(),
             max_steps: file.max_steps,
             pedestrians: file.pedestrian_model(),
@@ -135,16 +139,58 @@ impl EnvConfig {
 /// `parse_scenario_mix`): every scenario but the last gets `max(1, round(frac·n))` envs (round
 /// half to even, as Python), the last the remainder.
 pub fn scenario_mix(mix: &str, n_envs: usize) -> Result<Vec<Scenario>, EnvError> {
+    split_mix(mix, n_envs, |name| name.parse())
+}
+
+/// One entry of a training mix: a built-in scenario or a loaded scenario file.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MixScenario {
+    /// `random`, `circle`, `corridor`, `intersection`.
+    Builtin(Scenario),
+    /// `file:<path>`: the file, loaded once and shared by its envs.
+    File(Arc<ScenarioFile>),
+}
+
+/// Scenario per env index from a mix that may name scenario files, e.g.
+/// `file:assets/scenarios/doorway.toml:0.5,random:0.5`: the same split as [`scenario_mix`]
+/// (the fraction is after the last ':'), each file loaded and validated once.
+///
+/// # Errors
+/// The mix cannot be parsed, or a file fails to load (its one-line error).
+pub fn training_mix(mix: &str, n_envs: usize) -> Result<Vec<MixScenario>, EnvError> {
+    let mut loaded: Vec<(String, Arc<ScenarioFile>)> = Vec::new();
+    split_mix(mix, n_envs, |name| match name.strip_prefix("file:") {
+        Some(path) => {
+            if let Some((_, f)) = loaded.iter().find(|(p, _)| p == path) {
+                return Ok(MixScenario::File(Arc::clone(f)));
+            }
+            let f = Arc::new(
+                load_scenario_file(std::path::Path::new(path)).map_err(|e| e.to_string())?,
+            );
+            loaded.push((path.to_string(), Arc::clone(&f)));
+            Ok(MixScenario::File(f))
+        }
+        None => name.parse().map(MixScenario::Builtin),
+    })
+}
+
+/// The split shared by both mixes; `parse` reads one name.
+fn split_mix<T: Clone>(
+    mix: &str,
+    n_envs: usize,
+    mut parse: impl FnMut(&str) -> Result<T, String>,
+) -> Result<Vec<T>, EnvError> {
     let bad = |reason: String| EnvError::BadScenarioMix {
         mix: mix.to_string(),
         reason,
     };
     let mut parts = Vec::new();
     for item in mix.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        // NOTE: the last ':' so that `file:<path>:0.5` keeps its own.
         let (name, frac) = item
-            .split_once(':')
+            .rsplit_once(':')
             .ok_or_else(|| bad(format!("'{item}' has no ':fraction'")))?;
-        let sc: Scenario = name.trim().parse().map_err(bad)?;
+        let sc = parse(name.trim()).map_err(bad)?;
         let frac: f64 = frac
             .trim()
             .parse()
@@ -160,12 +206,12 @@ pub fn scenario_mix(mix: &str, n_envs: usize) -> Result<Vec<Scenario>, EnvError>
     let mut out = Vec::with_capacity(n_envs);
     for (sc, frac) in init {
         let k = ((frac * n_envs as f64).round_ties_even() as usize).max(1);
-        out.extend(std::iter::repeat_n(*sc, k));
+        out.extend(std::iter::repeat_n(sc.clone(), k));
     }
     if out.len() > n_envs {
         return Err(bad(format!("it needs more than {n_envs} envs")));
     }
-    out.resize(n_envs, *last);
+    out.resize(n_envs, last.clone());
     Ok(out)
 }
 
@@ -198,5 +244,32 @@ mod tests {
             Err(EnvError::BadDensityRange { .. })
         ));
         assert!(scenario_mix("random:0.5,crowd:0.5", 4).is_err());
+    }
+
+    #[test]
+    fn training_mix_loads_each_file_once_and_keeps_the_builtin_syntax() {
+        let root = env!("CARGO_MANIFEST_DIR");
+        let mix = format!("file:{root}/assets/scenarios/doorway.toml:0.25,random:0.75");
+        let m = training_mix(&mix, 8).unwrap();
+        let MixScenario::File(f) = &m[0] else {
+            panic!("{m:?}")
+        };
+        assert_eq!(f.name, "doorway");
+        assert!(matches!(&m[1], MixScenario::File(g) if Arc::ptr_eq(f, g)));
+        assert!(
+            m[2..]
+                .iter()
+                .all(|s| *s == MixScenario::Builtin(Scenario::Random))
+        );
+        assert_eq!(
+            training_mix("random:0.5,circle:0.5", 4).unwrap()[3],
+            MixScenario::Builtin(Scenario::Circle)
+        );
+        let e = training_mix("file:/nonexistent/x.toml:1.0", 4).unwrap_err();
+        let line = e.to_string();
+        assert!(
+            line.contains("/nonexistent/x.toml") && !line.contains('\n'),
+            "{line}"
+        );
     }
 }

@@ -44,7 +44,9 @@ pub enum EnvError {
     #[error("max_steps must be at least 1")]
     ZeroEpisodeLength,
     /// A scenario mix that cannot be parsed.
-    #[error("bad scenario mix '{mix}': {reason}; write e.g. 'random:0.5,circle:0.5'")]
+    #[error(
+        "bad scenario mix '{mix}': {reason}; write e.g. 'random:0.5,circle:0.5' or 'file:assets/scenarios/doorway.toml:0.5,random:0.5'"
+    )]
     BadScenarioMix {
         /// The mix as given.
         mix: String,

@@ -7,7 +7,7 @@ pub mod error;
 pub mod single;
 pub mod vectorised;
 
-pub use config::{EnvConfig, scenario_mix};
+pub use config::{EnvConfig, MixScenario, scenario_mix, training_mix};
 pub use episode::{Outcome, Step, StepInfo};
 pub use error::EnvError;
 pub use single::{CrowdEnv, EnvSnapshot, EnvSystems, native_action};

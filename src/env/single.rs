@@ -3,7 +3,7 @@
 use super::config::EnvConfig;
 use super::episode::{Step, StepInfo};
 use super::error::EnvError;
-use crate::obs::{self, CurrentObservation, Observation};
+use crate::obs::{self, CurrentLidar, CurrentObservation, Observation};
 use crate::reward::{self, PssState, RewardTerms};
 use crate::sim::physics::action_force;
 use crate::sim::resources::{
@@ -82,6 +82,7 @@ impl CrowdEnv {
         world.insert_resource(config.pedestrians);
         world.insert_resource(config.reward.clone());
         world.insert_resource(CurrentObservation::default());
+        world.insert_resource(CurrentLidar::default());
         world.insert_resource(RewardTerms::default());
         world.insert_resource(PssState::default());
         let entities = sim::spawn_crowd(&mut world, config.n_slots);
@@ -92,11 +93,18 @@ impl CrowdEnv {
         let mut step_schedule = sim::build_step_schedule();
         step_schedule.configure_sets(EnvSystems::Observe.after(SimSystems::Bookkeeping));
         step_schedule.add_systems(
-            (obs::build_observation, reward::compute_rewards).in_set(EnvSystems::Observe),
+            (
+                obs::build_observation,
+                obs::lidar::build_lidar,
+                reward::compute_rewards,
+            )
+                .in_set(EnvSystems::Observe),
         );
         let mut observe_schedule = sim::build_observe_schedule();
         observe_schedule.configure_sets(EnvSystems::Observe.after(SimSystems::Bookkeeping));
-        observe_schedule.add_systems(obs::build_observation.in_set(EnvSystems::Observe));
+        observe_schedule.add_systems(
+            (obs::build_observation, obs::lidar::build_lidar).in_set(EnvSystems::Observe),
+        );
 
         Ok(Self {
             world,
@@ -115,6 +123,17 @@ impl CrowdEnv {
     /// The configuration.
     pub fn config(&self) -> &EnvConfig {
         &self.config
+    }
+
+    /// The lidar reading of the current state, one value per ray (empty without a lidar).
+    /// It belongs after the 115 values of the observation: see [`CrowdEnv::obs_dim`].
+    pub fn lidar(&self) -> &[f32] {
+        &self.world.resource::<CurrentLidar>().0
+    }
+
+    /// Length of this env's observation: 115 plus the lidar's rays.
+    pub fn obs_dim(&self) -> usize {
+        self.config.obs.obs_dim()
     }
 
     /// Starts an episode and returns its first observation. `Some(seed)` reseeds the layout

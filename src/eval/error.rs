@@ -27,6 +27,21 @@ pub enum EvalError {
         /// Why.
         cause: EnvError,
     },
+    /// A learned policy reads observations of another length than the env gives (a lidar).
+    #[error(
+        "policy {agent} reads {policy_dim} observation values but scenario {scenario} gives {env_dim} (115 + {} lidar rays); evaluate a policy trained with the same [observation] lidar",
+        .env_dim.saturating_sub(crate::obs::OBS_DIM)
+    )]
+    ObsDim {
+        /// Agent name.
+        agent: String,
+        /// What the checkpoint reads.
+        policy_dim: usize,
+        /// What the env gives.
+        env_dim: usize,
+        /// The scenario's name.
+        scenario: String,
+    },
     /// The output folder cannot be written.
     #[error("cannot write to {}: {cause}; choose another --out", .path.display())]
     Output {

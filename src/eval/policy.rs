@@ -25,4 +25,9 @@ pub trait PolicySpec: Send + Sync {
     fn name(&self) -> &str;
     /// A fresh instance.
     fn build(&self) -> Box<dyn Policy>;
+    /// Length of the observation it was trained on; `None` for oracle policies, which read the
+    /// world state and run in any env.
+    fn obs_dim(&self) -> Option<usize> {
+        None
+    }
 }

@@ -78,8 +78,34 @@ impl SweepConfig {
             None => EnvConfig::evaluation(self.scenario, n),
         };
         EnvConfig {
-            obs: self.obs,
+            obs: self.obs_config(),
             ..base
+        }
+    }
+
+    /// The observation switches of its envs: [`SweepConfig::obs`] with the scenario file's
+    /// lidar, which is the file's setting and never a flag.
+    pub fn obs_config(&self) -> ObsConfig {
+        ObsConfig {
+            lidar: self.file.as_ref().and_then(|f| f.lidar),
+            ..self.obs
+        }
+    }
+
+    /// Checks that `spec` reads the observation this sweep's env gives.
+    ///
+    /// # Errors
+    /// [`EvalError::ObsDim`]: e.g. a 115-input checkpoint on a scenario with a lidar.
+    pub fn check_policy(&self, spec: &dyn PolicySpec) -> Result<(), EvalError> {
+        let env_dim = self.obs_config().obs_dim();
+        match spec.obs_dim() {
+            Some(policy_dim) if policy_dim != env_dim => Err(EvalError::ObsDim {
+                agent: spec.name().to_string(),
+                policy_dim,
+                env_dim,
+                scenario: self.scenario_name().to_string(),
+            }),
+            _ => Ok(()),
         }
     }
 
@@ -203,6 +229,9 @@ pub fn run_sweep(
         return Err(EvalError::NoPolicies);
     }
     cfg.validate()?;
+    for spec in specs {
+        cfg.check_policy(spec.as_ref())?;
+    }
     let cells: Vec<(usize, usize, u64)> = (0..specs.len())
         .flat_map(|p| {
             cfg.densities

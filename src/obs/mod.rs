@@ -5,10 +5,12 @@ pub mod crowd_summaries;
 pub mod ego;
 pub mod knn_slots;
 pub mod layout;
+pub mod lidar;
 pub mod normalize;
 
 pub use knn_slots::KnnSlots;
 pub use layout::{OBS_DIM, Observation};
+pub use lidar::{CurrentLidar, LidarConfig};
 pub use normalize::ObsNormalizer;
 
 use crate::sim::resources::CrowdSnapshot;
@@ -16,11 +18,20 @@ use bevy_ecs::prelude::*;
 use glam::{DVec2, Vec2};
 use layout::MAX_SLOTS;
 
-/// Observation switches; the defaults are the reference's (K-cap 16, sorted).
-#[derive(Resource, Clone, Copy, Debug, PartialEq, Eq)]
+/// Observation switches; the defaults are the reference's (K-cap 16, sorted, no lidar).
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct ObsConfig {
     /// Which neighbours fill the slots (the K-cap and sort ablations, SPEC §8).
     pub slots: KnnSlots,
+    /// Range rays appended after the 115 values ([`lidar`]); `None` in the reference.
+    pub lidar: Option<LidarConfig>,
+}
+
+impl ObsConfig {
+    /// Length of the observation a policy reads: 115, plus one value per lidar ray.
+    pub fn obs_dim(&self) -> usize {
+        OBS_DIM + self.lidar.map_or(0, |l| l.rays)
+    }
 }
 
 impl Default for ObsConfig {
@@ -30,6 +41,7 @@ impl Default for ObsConfig {
                 k_cap: layout::DEFAULT_K_CAP,
                 sort_by_distance: true,
             },
+            lidar: None,
         }
     }
 }
@@ -162,6 +174,7 @@ mod tests {
                 k_cap: 24,
                 sort_by_distance: true,
             },
+            lidar: None,
         };
         let obs = observe(&snap, &cfg);
         assert_eq!(obs[layout::slot(0, 0)], 1.0);
@@ -175,6 +188,7 @@ mod tests {
                     k_cap: 24,
                     sort_by_distance: false,
                 },
+                lidar: None,
             },
         );
         assert_eq!(unsorted[layout::slot(23, 0)], 1.0);

@@ -25,7 +25,7 @@ use super::rollout::{Rollout, explained_variance, gae_advantages};
 use super::rollout_net::RolloutNet;
 use super::run_config::RunConfig;
 use super::sb3_init::initial_network;
-use crate::env::{EnvConfig, EnvError, VecEnv, scenario_mix};
+use crate::env::{EnvConfig, EnvError, MixScenario, VecEnv, training_mix};
 use crate::obs::{OBS_DIM, ObsNormalizer};
 use crate::reward::beta3;
 use crate::sim::rng::RngMode;
@@ -235,27 +235,55 @@ pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> TrainError + '_ {
 }
 
 /// The training envs of a run configuration: scenario per env index, density range, slots.
+/// A scenario file's env keeps the file's own crowd counts (drawn per episode from its
+/// `count` ranges), slots, `max_steps`, pedestrian model and lidar; `n_slots` and the
+/// `min_active..=max_active` randomisation apply to the built-in scenarios only.
 ///
 /// # Errors
-/// A bad scenario mix or density range.
+/// A bad scenario mix, scenario file or density range, envs whose observations differ in
+/// length, or a lidar (not trainable yet).
 pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainError> {
     let t = &cfg.train;
     let rng: RngMode = t.rng.parse().map_err(TrainError::Config)?;
     let scenarios =
-        scenario_mix(&t.scenario_mix, cfg.ppo.n_envs).map_err(|cause| TrainError::Env { cause })?;
+        training_mix(&t.scenario_mix, cfg.ppo.n_envs).map_err(|cause| TrainError::Env { cause })?;
     let configs: Vec<EnvConfig> = scenarios
         .into_iter()
-        .map(|sc| EnvConfig {
-            n_slots: t.n_slots,
-            // NOTE: an empty crowd has nothing to randomise.
-            density: (t.max_active > 0).then_some((t.min_active, t.max_active)),
-            reward: cfg.reward.clone(),
-            rng,
-            ..EnvConfig::training(sc)
+        .map(|sc| match sc {
+            MixScenario::Builtin(sc) => EnvConfig {
+                n_slots: t.n_slots,
+                // NOTE: an empty crowd has nothing to randomise.
+                density: (t.max_active > 0).then_some((t.min_active, t.max_active)),
+                reward: cfg.reward.clone(),
+                rng,
+                ..EnvConfig::training(sc)
+            },
+            MixScenario::File(f) => EnvConfig {
+                reward: cfg.reward.clone(),
+                rng,
+                ..EnvConfig::from_file(f)
+            },
         })
         .collect();
     for c in &configs {
         c.validate().map_err(|cause| TrainError::Env { cause })?;
+    }
+    let dims: Vec<(usize, &str)> = configs
+        .iter()
+        .map(|c| (c.obs.obs_dim(), c.scenario_name()))
+        .collect();
+    if let Some((dim, name)) = dims.iter().find(|(d, _)| *d != dims[0].0) {
+        return Err(TrainError::Config(format!(
+            "train.scenario_mix: scenario {name} gives {dim} observation values but {} gives {}; every scenario of a mix needs the same [observation] lidar",
+            dims[0].1, dims[0].0
+        )));
+    }
+    // LIMITATION: every network here reads exactly the paper's 115 inputs (fixed layouts).
+    if dims[0].0 != OBS_DIM {
+        return Err(TrainError::Config(format!(
+            "train.scenario_mix: scenario {} has a lidar ({} observation values); training reads the paper's {OBS_DIM} only, remove [observation] lidar from the file",
+            dims[0].1, dims[0].0
+        )));
     }
     Ok(configs)
 }

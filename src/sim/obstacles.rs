@@ -6,7 +6,7 @@
 use bevy_ecs::prelude::*;
 use glam::Vec2;
 use parry2d::math::Pose;
-use parry2d::query::PointQuery;
+use parry2d::query::{PointQuery, Ray, RayCast};
 use parry2d::shape::{Ball, Cuboid, Polyline};
 
 /// An obstacle as a scenario file describes it, world frame, m.
@@ -168,6 +168,25 @@ impl Obstacle {
             point,
             distance,
             normal,
+        }
+    }
+
+    /// Distance along the unit direction `dir` from `origin` to the surface, if it is hit within
+    /// `max` m (parry2d ray cast). Solid shapes — discs, boxes, closed polygons — give 0 from
+    /// inside, as a range sensor buried in a wall reads nothing but the wall; an open polyline is
+    /// a thin wall with two sides.
+    pub fn cast_ray(&self, origin: Vec2, dir: Vec2, max: f32) -> Option<f32> {
+        let ray = Ray::new(origin, dir);
+        match &self.query {
+            QueryShape::Ball(b) => b.cast_ray(&self.pose, &ray, max, true),
+            QueryShape::Cuboid(c) => c.cast_ray(&self.pose, &ray, max, true),
+            QueryShape::Polyline { line, solid } => {
+                // NOTE: parry's polyline has no interior; the closed ring's inside is tested here.
+                if *solid && self.project(origin).distance <= 0.0 {
+                    return Some(0.0);
+                }
+                line.cast_local_ray(&ray, max, false)
+            }
         }
     }
 

@@ -72,6 +72,9 @@ pub const PED_GOALS: &str = "world/pedestrians/goals";
 pub const OBS: &str = "obs";
 /// Lines from the robot to the neighbours in the observation slots, labelled `k{slot}`.
 pub const OBS_SLOTS: &str = "obs/slots";
+/// The lidar rays of a scenario file with `[observation] lidar`: one segment per ray from the
+/// robot to its reading, red where it hit something, grey at full range.
+pub const OBS_LIDAR: &str = "obs/lidar";
 
 /// Root of the reward time series.
 pub const REWARD: &str = "reward";

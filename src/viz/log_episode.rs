@@ -36,6 +36,12 @@ const VELOCITY_COLOR: Color = Color(rerun::datatypes::Rgba32::from_rgb(130, 230,
 const ACTION_COLOR: Color = Color(rerun::datatypes::Rgba32::from_rgb(255, 80, 200));
 const ORCA_COLOR: Color = Color(rerun::datatypes::Rgba32::from_rgb(0, 220, 255));
 const SFM_COLOR: Color = Color(rerun::datatypes::Rgba32::from_rgb(255, 165, 60));
+const LIDAR_HIT_COLOR: Color = Color(rerun::datatypes::Rgba32::from_unmultiplied_rgba(
+    230, 60, 60, 200,
+));
+const LIDAR_FREE_COLOR: Color = Color(rerun::datatypes::Rgba32::from_unmultiplied_rgba(
+    160, 160, 160, 90,
+));
 
 fn rgb(r: u8, g: u8, b: u8) -> Color {
     Color::from_rgb(r, g, b)
@@ -516,6 +522,30 @@ impl EpisodeRecording {
                             .map(move |&i| vec![fr.robot_pos, fr.ped_pos[i]])
                     }))
                     .columns(f.iter().map(|fr| fr.slots.len()))?,
+            )?;
+        }
+        if let Some(lidar) = s.obs.lidar {
+            out.send_columns(
+                paths::OBS_LIDAR,
+                all(),
+                LineStrips2D::update_fields()
+                    .with_strips(f.iter().flat_map(|fr| {
+                        fr.lidar.iter().enumerate().map(move |(k, &d)| {
+                            let end = glam::Vec2::from(fr.robot_pos) + d * lidar.direction(k);
+                            vec![fr.robot_pos, end.to_array()]
+                        })
+                    }))
+                    .with_colors(f.iter().flat_map(|fr| {
+                        fr.lidar.iter().map(move |&d| {
+                            if d < lidar.range {
+                                LIDAR_HIT_COLOR
+                            } else {
+                                LIDAR_FREE_COLOR
+                            }
+                        })
+                    }))
+                    .with_radii(splat(0.004, f.iter().map(|fr| fr.lidar.len()).sum()))
+                    .columns(f.iter().map(|fr| fr.lidar.len()))?,
             )?;
         }
         Ok(())

@@ -162,6 +162,8 @@ pub(super) struct Frame {
     pub(super) slots: Vec<usize>,
     /// Slots of the pedestrians in contact.
     pub(super) touching: Vec<usize>,
+    /// The lidar reading, m per ray (empty without a lidar).
+    pub(super) lidar: Vec<f32>,
     pub(super) action_force: Option<[f32; 2]>,
     pub(super) orca_velocity: Option<[f32; 2]>,
     pub(super) sample: Option<StepSample>,
@@ -331,6 +333,7 @@ impl EpisodeRecording {
             ped_state: Vec::with_capacity(n),
             touching,
             sample,
+            lidar: env.lidar().to_vec(),
             ..Frame::default()
         };
         let mut dist = Vec::with_capacity(n);

@@ -195,6 +195,7 @@ impl Condition {
                 },
                 sort_by_distance: sorted,
             },
+            lidar: None,
         }
     }
 }

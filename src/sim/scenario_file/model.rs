@@ -224,6 +224,8 @@ pub struct ScenarioFile {
     pub spawn_clearance: f32,
     /// Candidates per body.
     pub max_sampling_tries: usize,
+    /// The `[observation] lidar` range sensor, if the file asks for one.
+    pub lidar: Option<crate::obs::LidarConfig>,
     /// The parry2d form of `obstacles` (derived, for sampling checks).
     pub(crate) bodies: Vec<Obstacle>,
 }
@@ -240,6 +242,7 @@ impl PartialEq for ScenarioFile {
             && self.groups == other.groups
             && self.spawn_clearance == other.spawn_clearance
             && self.max_sampling_tries == other.max_sampling_tries
+            && self.lidar == other.lidar
     }
 }
 

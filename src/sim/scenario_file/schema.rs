@@ -34,6 +34,9 @@ pub struct RawScenario {
     /// Sampling settings.
     #[serde(default)]
     pub validation: RawValidation,
+    /// Optional extra observation features.
+    #[serde(default)]
+    pub observation: RawObservation,
 }
 
 fn default_max_steps() -> u32 {
@@ -222,4 +225,23 @@ impl Default for RawValidation {
 
 fn default_tries() -> usize {
     100
+}
+
+/// `[observation]`: extras appended after the paper's 115 values; empty by default.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawObservation {
+    /// `lidar = { rays = 32, range = 3.0 }`.
+    #[serde(default)]
+    pub lidar: Option<RawLidar>,
+}
+
+/// The inline `lidar` table.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLidar {
+    /// Rays over the full turn.
+    pub rays: usize,
+    /// Reach, m.
+    pub range: f32,
 }

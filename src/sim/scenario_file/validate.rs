@@ -114,6 +114,19 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
     if v.max_sampling_tries == 0 {
         return cx.err("validation.max_sampling_tries", "must be at least 1");
     }
+    let lidar = match &raw.observation.lidar {
+        Some(l) => {
+            let cfg = crate::obs::LidarConfig {
+                rays: l.rays,
+                range: l.range,
+            };
+            if let Err(problem) = cfg.check() {
+                return cx.err("observation.lidar", problem);
+            }
+            Some(cfg)
+        }
+        None => None,
+    };
     let mut file = ScenarioFile {
         name: raw.name.clone(),
         path: path.to_path_buf(),
@@ -129,6 +142,7 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
         groups: Vec::new(),
         spawn_clearance: v.spawn_clearance,
         max_sampling_tries: v.max_sampling_tries,
+        lidar,
         bodies,
     };
     let free = FreeCheck {

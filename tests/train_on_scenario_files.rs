@@ -1,0 +1,111 @@
+//! `throng train` on a mix naming scenario files: one update on the doorway file beside the
+//! random scenario checkpoints, and the checkpoint evaluates on the file; a file with a lidar
+//! is refused with one line (the networks read the paper's 115 inputs only).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("throng-files-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn shipped(name: &str) -> String {
+    format!("{}/assets/scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// 2 envs × 64 steps, one update.
+fn config(d: &Path, mix: &str) -> PathBuf {
+    let text = format!(
+        "name = \"Files\"\n[ppo]\nn_envs = 2\nn_steps = 64\nbatch_size = 64\nn_epochs = 1\n\
+         [train]\ntotal_timesteps = 128\ncheckpoint_every = 128\nscenario_mix = \"{mix}\"\n"
+    );
+    let p = d.join("files.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn throng(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_throng"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn one_update_on_a_file_mix_checkpoints_and_evaluates_on_the_file() {
+    let d = dir("train");
+    let mix = format!("file:{}:0.5,random:0.5", shipped("doorway.toml"));
+    let cfg = config(&d, &mix);
+    let run = d.join("run");
+    let out = throng(&[
+        "train",
+        "--seed",
+        "3",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let fin = run.join("final");
+    assert!(fin.join("checkpoint.toml").exists());
+    let eval = throng(&[
+        "eval",
+        "--policy",
+        fin.to_str().unwrap(),
+        "--scenario",
+        &shipped("doorway.toml"),
+        "--seeds",
+        "1",
+        "--episodes",
+        "1",
+        "--out",
+        d.join("eval").to_str().unwrap(),
+    ]);
+    let _ = std::fs::remove_dir_all(&d);
+    assert!(
+        eval.status.success(),
+        "{}",
+        String::from_utf8_lossy(&eval.stderr)
+    );
+}
+
+#[test]
+fn bad_file_mixes_are_one_line_errors() {
+    let d = dir("bad");
+    let lidar = d.join("doorway_lidar.toml");
+    let text = std::fs::read_to_string(shipped("doorway.toml")).unwrap()
+        + "\n[observation]\nlidar = { rays = 16, range = 3.0 }\n";
+    std::fs::write(&lidar, text).unwrap();
+    for (mix, needle) in [
+        (format!("file:{}:1.0", lidar.display()), "lidar"),
+        (
+            format!("file:{}/missing.toml:1.0", d.display()),
+            "missing.toml",
+        ),
+    ] {
+        let cfg = config(&d, &mix);
+        let out = throng(&[
+            "train",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            d.join("run").to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success());
+        assert!(
+            err.contains(needle) && err.trim().lines().count() == 1,
+            "{err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
