@@ -82,8 +82,14 @@ fn unknown_key_is_named_with_its_line() {
     let line = BASE.lines().position(|l| l == "[robot]").unwrap() + 2;
     assert!(msg.contains("unknown field `speeed`"), "{msg}");
     assert!(msg.starts_with(&format!("test.toml:{line}:")), "{msg}");
+    let msg = rejected(&format!("{BASE}\n[sensors]\nlidar = 3\n"));
+    assert!(msg.contains("unknown field `sensors`"), "{msg}");
+    // `[observation]` is known; a lidar that is not a `{ rays, range }` table is a type error
     let msg = rejected(&format!("{BASE}\n[observation]\nlidar = 3\n"));
-    assert!(msg.contains("unknown field `observation`"), "{msg}");
+    assert!(
+        msg.contains("{ rays, range }") && !msg.contains('\n'),
+        "{msg}"
+    );
     let msg = rejected(&BASE.replace("radius = 0.5", "radius = 0.5\nheight = 2.0"));
     assert!(msg.contains("unknown field `height`"), "{msg}");
 }

@@ -96,7 +96,8 @@ pub struct TrainConfig {
     pub min_active: usize,
     /// Largest active pedestrian count drawn per episode.
     pub max_active: usize,
-    /// Scenario per env index (`parse_scenario_mix`).
+    /// Scenario per env index (`parse_scenario_mix`); `file:<path>:<fraction>` entries name
+    /// scenario files, each keeping its own crowd ([`crate::env::training_mix`]).
     pub scenario_mix: String,
     /// Layout stream: "fast" (default) or "reference" (numpy MT19937 per env).
     pub rng: String,

@@ -12,12 +12,14 @@
 //! reference's and stays as it is.
 
 pub mod error;
+mod lidar;
 mod model;
 mod sampling;
 pub mod schema;
 mod validate;
 
 pub use error::ScenarioFileError;
+pub use lidar::{LidarConfig, MAX_RAYS};
 pub use model::{
     Arena, MAX_FILE_PEDESTRIANS, OnGoal, PedGroup, Place, Region, RegionKind, RobotSpec,
     ScenarioFile, Target,

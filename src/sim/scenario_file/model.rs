@@ -225,7 +225,7 @@ pub struct ScenarioFile {
     /// Candidates per body.
     pub max_sampling_tries: usize,
     /// The `[observation] lidar` range sensor, if the file asks for one.
-    pub lidar: Option<crate::obs::LidarConfig>,
+    pub lidar: Option<super::LidarConfig>,
     /// The parry2d form of `obstacles` (derived, for sampling checks).
     pub(crate) bodies: Vec<Obstacle>,
 }

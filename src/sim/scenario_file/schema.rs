@@ -236,9 +236,9 @@ pub struct RawObservation {
     pub lidar: Option<RawLidar>,
 }
 
-/// The inline `lidar` table.
+/// The inline `lidar` table (`expecting`: a type error shows the expected form).
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a table { rays, range }")]
 pub struct RawLidar {
     /// Rays over the full turn.
     pub rays: usize,

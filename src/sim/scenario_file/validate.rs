@@ -116,7 +116,7 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
     }
     let lidar = match &raw.observation.lidar {
         Some(l) => {
-            let cfg = crate::obs::LidarConfig {
+            let cfg = super::LidarConfig {
                 rays: l.rays,
                 range: l.range,
             };
