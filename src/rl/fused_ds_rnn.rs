@@ -15,10 +15,11 @@ use super::data_parallel::{LossCoefs, Shard, ShardGrad, ShardStats};
 use super::ds_rnn::{ACTIVE_RADIUS, EMBED as E, FEATURES as F, HEAD_DIM, HEAD_HIDDEN as H, HEADS};
 use super::fused_layers::{Lin, bias, bias_relu, dot, relu_backward};
 use super::head_grad::head_loss_grad;
-use super::kernels::{bias_tanh, multiversion, tanh_backward};
+use super::kernels::multiversion;
 use super::network::Architecture;
 use super::param_layout::ParamLayout;
 use super::policy::ACTION_DIM as A;
+use super::tanh_head::{TanhHead, TanhHeadBuffers};
 use crate::obs::OBS_DIM;
 use crate::obs::layout::{EGO_DIM, GOAL_DIR, MAX_SLOTS as K, SCALAR_DIM, SCALARS, SLOT_DIM, SLOTS};
 
@@ -42,12 +43,8 @@ pub struct DsRnnParams {
     out: Lin,
     fusion1: Lin,
     fusion2: Lin,
-    pi1: Lin,
-    pi2: Lin,
-    action: Lin,
-    vf1: Lin,
-    vf2: Lin,
-    value: Lin,
+    pi: TanhHead<2>,
+    vf: TanhHead<2>,
     log_std: std::ops::Range<usize>,
 }
 
@@ -75,12 +72,20 @@ impl DsRnnParams {
             out: l(&fx("attention_out"), E, E),
             fusion1: l(&fx("fusion.0"), FIN, F),
             fusion2: l(&fx("fusion.2"), F, F),
-            pi1: l("mlp_extractor.policy_net.0", F, H),
-            pi2: l("mlp_extractor.policy_net.2", H, H),
-            action: l("action_net", H, A),
-            vf1: l("mlp_extractor.value_net.0", F, H),
-            vf2: l("mlp_extractor.value_net.2", H, H),
-            value: l("value_net", H, 1),
+            pi: TanhHead {
+                hidden: [
+                    l("mlp_extractor.policy_net.0", F, H),
+                    l("mlp_extractor.policy_net.2", H, H),
+                ],
+                out: l("action_net", H, A),
+            },
+            vf: TanhHead {
+                hidden: [
+                    l("mlp_extractor.value_net.0", F, H),
+                    l("mlp_extractor.value_net.2", H, H),
+                ],
+                out: l("value_net", H, 1),
+            },
             log_std: layout.log_std(),
         }
     }
@@ -104,20 +109,14 @@ pub struct DsRnnWorkspace {
     att: Vec<f32>,
     f1: Vec<f32>,
     feat: Vec<f32>,
-    pi1: Vec<f32>,
-    pi2: Vec<f32>,
-    vf1: Vec<f32>,
-    vf2: Vec<f32>,
+    pi: TanhHeadBuffers<2>,
+    vf: TanhHeadBuffers<2>,
     /// μ of the last forward pass, `[B, 5]`.
     pub mu: Vec<f32>,
     /// V of the last forward pass, `[B]`.
     pub v: Vec<f32>,
     dmu: Vec<f32>,
     dv: Vec<f32>,
-    dpi2: Vec<f32>,
-    dpi1: Vec<f32>,
-    dvf2: Vec<f32>,
-    dvf1: Vec<f32>,
     dfeat: Vec<f32>,
     df1: Vec<f32>,
     dfin: Vec<f32>,
@@ -152,18 +151,10 @@ impl DsRnnWorkspace {
             (&mut self.att, n * E),
             (&mut self.f1, n * F),
             (&mut self.feat, n * F),
-            (&mut self.pi1, n * H),
-            (&mut self.pi2, n * H),
-            (&mut self.vf1, n * H),
-            (&mut self.vf2, n * H),
             (&mut self.mu, n * A),
             (&mut self.v, n),
             (&mut self.dmu, n * A),
             (&mut self.dv, n),
-            (&mut self.dpi2, n * H),
-            (&mut self.dpi1, n * H),
-            (&mut self.dvf2, n * H),
-            (&mut self.dvf1, n * H),
             (&mut self.dfeat, n * F),
             (&mut self.df1, n * F),
             (&mut self.dfin, n * FIN),
@@ -177,6 +168,8 @@ impl DsRnnWorkspace {
         ] {
             buf.resize(len, 0.0);
         }
+        self.pi.reserve(n, H);
+        self.vf.reserve(n, H);
     }
 }
 
@@ -309,16 +302,8 @@ pub fn forward(l: &DsRnnParams, p: &[f32], obs: &[f32], ws: &mut DsRnnWorkspace)
     bias_relu(&mut ws.f1[..n * F], F, bias(p, l.fusion1));
     l.fusion2.product(p, &ws.f1, n, F, &mut ws.feat, F);
     bias_relu(&mut ws.feat[..n * F], F, bias(p, l.fusion2));
-    l.pi1.product(p, &ws.feat, n, F, &mut ws.pi1, H);
-    bias_tanh(&mut ws.pi1[..n * H], H, bias(p, l.pi1));
-    l.pi2.product(p, &ws.pi1, n, H, &mut ws.pi2, H);
-    bias_tanh(&mut ws.pi2[..n * H], H, bias(p, l.pi2));
-    l.action.affine(p, &ws.pi2, n, H, &mut ws.mu, A);
-    l.vf1.product(p, &ws.feat, n, F, &mut ws.vf1, H);
-    bias_tanh(&mut ws.vf1[..n * H], H, bias(p, l.vf1));
-    l.vf2.product(p, &ws.vf1, n, H, &mut ws.vf2, H);
-    bias_tanh(&mut ws.vf2[..n * H], H, bias(p, l.vf2));
-    l.value.affine(p, &ws.vf2, n, H, &mut ws.v, 1);
+    l.pi.forward(p, &ws.feat, n, F, &mut ws.pi, &mut ws.mu);
+    l.vf.forward(p, &ws.feat, n, F, &mut ws.vf, &mut ws.v);
 }
 
 /// The PPO loss of one shard and its gradient with respect to every DS-RNN parameter (into
@@ -344,30 +329,10 @@ pub fn loss_grad(
         &mut ws.dv[..n],
     );
     grad[l.log_std.clone()].copy_from_slice(&d_log_std);
-    // policy head
-    l.action.backward_weights(&ws.pi2, n, H, &ws.dmu, A, grad);
-    l.action
-        .backward_input(p, &ws.dmu, n, A, &mut ws.dpi2, H, false);
-    tanh_backward(&mut ws.dpi2[..n * H], &ws.pi2[..n * H], H, H);
-    l.pi2.backward_weights(&ws.pi1, n, H, &ws.dpi2, H, grad);
-    l.pi2
-        .backward_input(p, &ws.dpi2, n, H, &mut ws.dpi1, H, false);
-    tanh_backward(&mut ws.dpi1[..n * H], &ws.pi1[..n * H], H, H);
-    l.pi1.backward_weights(&ws.feat, n, F, &ws.dpi1, H, grad);
-    l.pi1
-        .backward_input(p, &ws.dpi1, n, H, &mut ws.dfeat, F, false);
-    // value head
-    l.value.backward_weights(&ws.vf2, n, H, &ws.dv, 1, grad);
-    l.value
-        .backward_input(p, &ws.dv, n, 1, &mut ws.dvf2, H, false);
-    tanh_backward(&mut ws.dvf2[..n * H], &ws.vf2[..n * H], H, H);
-    l.vf2.backward_weights(&ws.vf1, n, H, &ws.dvf2, H, grad);
-    l.vf2
-        .backward_input(p, &ws.dvf2, n, H, &mut ws.dvf1, H, false);
-    tanh_backward(&mut ws.dvf1[..n * H], &ws.vf1[..n * H], H, H);
-    l.vf1.backward_weights(&ws.feat, n, F, &ws.dvf1, H, grad);
-    l.vf1
-        .backward_input(p, &ws.dvf1, n, H, &mut ws.dfeat, F, true);
+    // heads: the value head adds to the policy head's ∂feat
+    let (feat, dfeat) = (&ws.feat, &mut ws.dfeat);
+    l.pi.backward(p, feat, n, F, &mut ws.pi, &ws.dmu, dfeat, false, grad);
+    l.vf.backward(p, feat, n, F, &mut ws.vf, &ws.dv, dfeat, true, grad);
     // fusion
     relu_backward(&mut ws.dfeat[..n * F], &ws.feat, F, F);
     l.fusion2.backward_weights(&ws.f1, n, F, &ws.dfeat, F, grad);

@@ -16,7 +16,7 @@
 use super::data_parallel::{LossCoefs, Shard, ShardGrad, ShardStats};
 use super::fused_layers::{Lin, bias, bias_relu, dot, relu_backward};
 use super::head_grad::head_loss_grad;
-use super::kernels::{bias_tanh, multiversion, tanh_backward};
+use super::kernels::multiversion;
 use super::network::Architecture;
 use super::param_layout::ParamLayout;
 use super::policy::ACTION_DIM as A;
@@ -24,6 +24,7 @@ use super::sarl::{
     EMBED as E, FEATURES as F, FUSION_HIDDEN as FH, GATE_HIDDEN as GH, GATE_PENALTY,
     SCALAR_EMBED as SE, UNMASKED_SLOTS,
 };
+use super::tanh_head::{TanhHead, TanhHeadBuffers};
 use crate::obs::OBS_DIM;
 use crate::obs::layout::{EGO_DIM, MAX_SLOTS as K, SCALAR_DIM, SCALARS, SLOT_DIM, SLOTS};
 
@@ -44,10 +45,8 @@ pub struct SarlParams {
     scalar: Lin,
     fusion1: Lin,
     fusion2: Lin,
-    pi1: Lin,
-    action: Lin,
-    vf1: Lin,
-    value: Lin,
+    pi: TanhHead<1>,
+    vf: TanhHead<1>,
     log_std: std::ops::Range<usize>,
 }
 
@@ -74,10 +73,14 @@ impl SarlParams {
             scalar: l(&fx("scalar_encoder.0"), SCALAR_DIM, SE),
             fusion1: l(&fx("fusion.0"), FIN, FH),
             fusion2: l(&fx("fusion.2"), FH, F),
-            pi1: l("mlp_extractor.policy_net.0", F, F),
-            action: l("action_net", F, A),
-            vf1: l("mlp_extractor.value_net.0", F, F),
-            value: l("value_net", F, 1),
+            pi: TanhHead {
+                hidden: [l("mlp_extractor.policy_net.0", F, F)],
+                out: l("action_net", F, A),
+            },
+            vf: TanhHead {
+                hidden: [l("mlp_extractor.value_net.0", F, F)],
+                out: l("value_net", F, 1),
+            },
             log_std: layout.log_std(),
         }
     }
@@ -101,16 +104,14 @@ pub struct SarlWorkspace {
     fin: Vec<f32>,
     f1: Vec<f32>,
     feat: Vec<f32>,
-    pi: Vec<f32>,
-    vf: Vec<f32>,
+    pi: TanhHeadBuffers<1>,
+    vf: TanhHeadBuffers<1>,
     /// μ of the last forward pass, `[B, 5]`.
     pub mu: Vec<f32>,
     /// V of the last forward pass, `[B]`.
     pub v: Vec<f32>,
     dmu: Vec<f32>,
     dv: Vec<f32>,
-    dpi: Vec<f32>,
-    dvf: Vec<f32>,
     dfeat: Vec<f32>,
     df1: Vec<f32>,
     dfin: Vec<f32>,
@@ -144,14 +145,10 @@ impl SarlWorkspace {
             (&mut self.fin, n * FIN),
             (&mut self.f1, n * FH),
             (&mut self.feat, n * F),
-            (&mut self.pi, n * F),
-            (&mut self.vf, n * F),
             (&mut self.mu, n * A),
             (&mut self.v, n),
             (&mut self.dmu, n * A),
             (&mut self.dv, n),
-            (&mut self.dpi, n * F),
-            (&mut self.dvf, n * F),
             (&mut self.dfeat, n * F),
             (&mut self.df1, n * FH),
             (&mut self.dfin, n * FIN),
@@ -164,6 +161,8 @@ impl SarlWorkspace {
         ] {
             buf.resize(len, 0.0);
         }
+        self.pi.reserve(n, F);
+        self.vf.reserve(n, F);
     }
 }
 
@@ -213,12 +212,8 @@ pub fn forward(l: &SarlParams, p: &[f32], obs: &[f32], ws: &mut SarlWorkspace) {
     l.fusion2.product(p, &ws.f1, n, FH, &mut ws.feat, F);
     bias_relu(&mut ws.feat[..n * F], F, bias(p, l.fusion2));
     // heads: tanh(policy_net.0) → action_net, tanh(value_net.0) → value_net
-    l.pi1.product(p, &ws.feat, n, F, &mut ws.pi, F);
-    bias_tanh(&mut ws.pi[..n * F], F, bias(p, l.pi1));
-    l.action.affine(p, &ws.pi, n, F, &mut ws.mu, A);
-    l.vf1.product(p, &ws.feat, n, F, &mut ws.vf, F);
-    bias_tanh(&mut ws.vf[..n * F], F, bias(p, l.vf1));
-    l.value.affine(p, &ws.vf, n, F, &mut ws.v, 1);
+    l.pi.forward(p, &ws.feat, n, F, &mut ws.pi, &mut ws.mu);
+    l.vf.forward(p, &ws.feat, n, F, &mut ws.vf, &mut ws.v);
 }
 
 multiversion! {
@@ -341,21 +336,10 @@ pub fn loss_grad(
         &mut ws.dv[..n],
     );
     grad[l.log_std.clone()].copy_from_slice(&d_log_std);
-    // heads
-    l.action.backward_weights(&ws.pi, n, F, &ws.dmu, A, grad);
-    l.action
-        .backward_input(p, &ws.dmu, n, A, &mut ws.dpi, F, false);
-    tanh_backward(&mut ws.dpi[..n * F], &ws.pi[..n * F], F, F);
-    l.pi1.backward_weights(&ws.feat, n, F, &ws.dpi, F, grad);
-    l.pi1
-        .backward_input(p, &ws.dpi, n, F, &mut ws.dfeat, F, false);
-    l.value.backward_weights(&ws.vf, n, F, &ws.dv, 1, grad);
-    l.value
-        .backward_input(p, &ws.dv, n, 1, &mut ws.dvf, F, false);
-    tanh_backward(&mut ws.dvf[..n * F], &ws.vf[..n * F], F, F);
-    l.vf1.backward_weights(&ws.feat, n, F, &ws.dvf, F, grad);
-    l.vf1
-        .backward_input(p, &ws.dvf, n, F, &mut ws.dfeat, F, true);
+    // heads: the value head adds to the policy head's ∂feat
+    let (feat, dfeat) = (&ws.feat, &mut ws.dfeat);
+    l.pi.backward(p, feat, n, F, &mut ws.pi, &ws.dmu, dfeat, false, grad);
+    l.vf.backward(p, feat, n, F, &mut ws.vf, &ws.dv, dfeat, true, grad);
     // fusion
     relu_backward(&mut ws.dfeat[..n * F], &ws.feat, F, F);
     l.fusion2

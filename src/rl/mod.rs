@@ -36,6 +36,7 @@ pub mod sb3_import;
 pub mod sb3_init;
 pub mod sb3_layers;
 pub mod state_dict;
+pub mod tanh_head;
 pub mod train;
 
 pub use checkpoint::{Checkpoint, CheckpointMeta};
