@@ -38,6 +38,7 @@ pub mod sb3_layers;
 pub mod state_dict;
 pub mod tanh_head;
 pub mod train;
+mod trainer_book;
 
 pub use checkpoint::{Checkpoint, CheckpointMeta};
 pub use error::CheckpointError;

@@ -13,35 +13,33 @@
 //! The best rule is the configured one (`lstm_rl.toml`: `best_check = "progress"`, the SARL /
 //! LSTM-RL `BaselineCallback` of SPEC §10.5).
 
-use super::checkpoint::{Checkpoint, CheckpointMeta, FORMAT_VERSION, OBS_LAYOUT};
+use super::checkpoint::Checkpoint;
 use super::error::CheckpointError;
 use super::gaussian;
 use super::lstm::{self, ARCH, LstmState, LstmWorkspace, PAPER};
 use super::lstm_policy::LstmNet;
-use super::metrics_log::open_metrics;
 use super::network::Network;
 use super::policy::ACTION_DIM;
 use super::ppo::UpdateStats;
 use super::recurrent_ppo::RecurrentPpo;
 use super::recurrent_rollout::RecurrentRollout;
-use super::rollout::{Rollout, explained_variance, gae_advantages};
+use super::rollout::{Rollout, gae_advantages};
 use super::run_config::RunConfig;
 use super::train::{
-    EpisodeSummary, Progress, TrainError, TrainOptions, TrainSummary, TrainerState, UpdateRecord,
-    io, mix, training_env_configs,
+    Progress, TrainError, TrainOptions, TrainSummary, TrainerState, io, mix, training_env_configs,
+};
+use super::trainer_book::{
+    TrainerBook, check_env_count, first_observations, load_optimizer, load_periodic,
+    open_run_metrics, save_periodic, write_metrics_row,
 };
 use crate::env::VecEnv;
-use crate::obs::{OBS_DIM, ObsNormalizer};
-use crate::reward::beta3;
+use crate::obs::ObsNormalizer;
 use rand::SeedableRng;
 use rand::rngs::Xoshiro256PlusPlus;
-use std::collections::VecDeque;
 use std::path::Path;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-/// The optimiser state inside `periodic/`.
-const OPTIMIZER_FILE: &str = "adam.bin";
 /// The envs' LSTM states inside `periodic/` (f32 little-endian: h then c, `[E, 2H]` each).
 const STATE_FILE: &str = "lstm_states.bin";
 
@@ -119,9 +117,7 @@ struct RecurrentTrainer<'a> {
     venv: VecEnv,
     ppo: RecurrentPpo,
     normalizer: ObsNormalizer,
-    state: TrainerState,
-    recent: VecDeque<EpisodeSummary>,
-    ep_returns: Vec<f64>,
+    book: TrainerBook,
     lstm_states: LstmState,
 }
 
@@ -142,16 +138,9 @@ pub fn train_recurrent(
     let periodic = opts.out.join("periodic");
     let mut lstm_states = LstmState::zeros(&PAPER, p.n_envs);
     let params = if opts.resume {
-        if !periodic.join("checkpoint.toml").exists() {
-            return Err(TrainError::NothingToResume {
-                path: opts.out.clone(),
-            });
-        }
-        let ck = Checkpoint::load(&periodic, &device)?;
+        let (ck, periodic_state) = load_periodic(opts, &device)?;
         normalizer = ck.normalizer;
-        let text = std::fs::read_to_string(periodic.join("trainer.toml")).map_err(io(&periodic))?;
-        state = toml::from_str(&text)
-            .map_err(|e| TrainError::Config(format!("periodic/trainer.toml: {}", e.message())))?;
+        state = periodic_state;
         lstm_states = load_states(&periodic.join(STATE_FILE), p.n_envs)?;
         match ck.net {
             Network::Lstm(n) => n.flat().to_vec(),
@@ -172,42 +161,23 @@ pub fn train_recurrent(
     };
     let mut ppo = RecurrentPpo::new(PAPER, params, p.clone());
     if opts.resume {
-        let path = periodic.join(OPTIMIZER_FILE);
-        ppo.load_optimizer(&path)
-            .map_err(|e| TrainError::Optimizer {
-                path: path.clone(),
-                reason: e.to_string(),
-            })?;
+        load_optimizer(opts, |path| ppo.load_optimizer(path))?;
     }
     let venv = VecEnv::new(configs, opts.seed).map_err(|cause| TrainError::Env { cause })?;
-    if opts.resume && state.envs.len() != p.n_envs {
-        return Err(TrainError::Config(format!(
-            "periodic/trainer.toml holds {} envs but the config has {}; resume with the same config",
-            state.envs.len(),
-            p.n_envs
-        )));
-    }
+    check_env_count(opts, &state, p.n_envs)?;
     if opts.write {
         std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
     }
-    let recent: VecDeque<EpisodeSummary> = state.recent.iter().copied().collect();
-    let ep_returns = if opts.resume {
-        state.ep_returns.clone()
-    } else {
-        vec![0.0; p.n_envs]
-    };
     let mut t = RecurrentTrainer {
         cfg,
         opts,
         venv,
         ppo,
         normalizer,
-        state,
-        recent,
-        ep_returns,
+        book: TrainerBook::new(state, opts.resume, p.n_envs),
         lstm_states,
     };
-    t.venv.set_total_steps(t.state.timesteps);
+    t.venv.set_total_steps(t.book.state.timesteps);
     t.run(on_progress)
 }
 
@@ -218,25 +188,14 @@ impl RecurrentTrainer<'_> {
         let n_envs = p.n_envs;
         let w = 2 * PAPER.dims.hidden;
         let metrics_path = self.opts.out.join("metrics.csv");
-        let mut metrics = if self.opts.write {
-            let resume_after = self.opts.resume.then_some(self.state.updates);
-            Some(open_metrics(&metrics_path, resume_after).map_err(io(&metrics_path))?)
-        } else {
-            None
-        };
-        let (raw, mut episode_starts) = if self.opts.resume {
-            let envs = std::mem::take(&mut self.state.envs);
-            let raw = self
-                .venv
-                .restore_state(&envs, self.state.timesteps)
-                .to_vec();
-            (raw, self.state.episode_starts.clone())
-        } else {
-            let raw = self.venv.reset().to_vec();
-            self.venv.set_total_steps(self.state.timesteps);
-            self.normalizer.update(&raw);
-            (raw, vec![true; n_envs])
-        };
+        let mut metrics = open_run_metrics(self.opts, &self.book.state)?;
+        let (raw, mut episode_starts) = first_observations(
+            &mut self.book,
+            &mut self.venv,
+            &mut self.normalizer,
+            self.opts.resume,
+            n_envs,
+        );
         let mut obs_n = self.normalizer.normalize_batch(&raw);
         let mut summary = TrainSummary::default();
         let mut rollout = RecurrentRollout {
@@ -248,15 +207,15 @@ impl RecurrentTrainer<'_> {
             ..Default::default()
         };
         let every = self.cfg.train.checkpoint_every.max(1);
-        let mut next_periodic = (self.state.timesteps / every + 1) * every;
+        let mut next_periodic = (self.book.state.timesteps / every + 1) * every;
         let mut halves = [LstmWorkspace::default(), LstmWorkspace::default()];
         let mut mu_v = (Vec::new(), Vec::new());
         let mut tv_ws = LstmWorkspace::default();
 
-        while self.state.timesteps < total
+        while self.book.state.timesteps < total
             && self.opts.max_updates.is_none_or(|m| summary.updates < m)
         {
-            let update = self.state.updates + 1;
+            let update = self.book.state.updates + 1;
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(self.opts.seed, 2 * update as u64));
             let started = Instant::now();
             let params = self.ppo.params.clone();
@@ -293,7 +252,7 @@ impl RecurrentTrainer<'_> {
                 let env_start = Instant::now();
                 let step = self.venv.step(&clipped);
                 summary.env_s += env_start.elapsed().as_secs_f64();
-                self.state.timesteps += n_envs as u64;
+                self.book.state.timesteps += n_envs as u64;
                 self.normalizer.update(&step.obs);
                 next_obs_n.clear();
                 self.normalizer.normalize_into(&step.obs, &mut next_obs_n);
@@ -320,25 +279,8 @@ impl RecurrentTrainer<'_> {
                         rewards[e] += (p.gamma * tv_ws.v[k] as f64) as f32;
                     }
                 }
-                for (e, last_done) in last_dones.iter_mut().enumerate() {
-                    self.ep_returns[e] += step.terms[e].extrinsic.total;
-                    let done = step.terminated[e] || step.truncated[e];
-                    *last_done = done;
-                    if done {
-                        let info = &step.infos[e];
-                        self.recent.push_back(EpisodeSummary {
-                            safe: info.goal_reached && info.episode_collisions == 0,
-                            success: info.goal_reached,
-                            collisions: info.episode_collisions as u32,
-                            length: info.episode_steps,
-                            ret: self.ep_returns[e],
-                        });
-                        while self.recent.len() > self.cfg.train.best_window {
-                            self.recent.pop_front();
-                        }
-                        self.ep_returns[e] = 0.0;
-                    }
-                }
+                self.book
+                    .end_episodes(&step, self.cfg.train.best_window, &mut last_dones);
                 rollout.base.obs.extend_from_slice(&obs_n);
                 rollout.base.actions.extend_from_slice(&actions);
                 rollout.base.log_probs.extend_from_slice(&log_probs);
@@ -368,29 +310,31 @@ impl RecurrentTrainer<'_> {
                 Xoshiro256PlusPlus::seed_from_u64(mix(self.opts.seed, 2 * update as u64 + 1));
             let stats: UpdateStats = self.ppo.update(&rollout, &adv, &ret, &mut mb_rng);
             let update_s = upd_start.elapsed().as_secs_f64();
-            self.state.updates = update;
+            self.book.state.updates = update;
             summary.updates += 1;
             summary.rollout_s += rollout_s;
             summary.update_s += update_s;
-            let rec = self.record(update, &stats, &rollout.base, &ret, rollout_s, update_s);
-            if let Some(w) = metrics.as_mut() {
-                w.serialize(&rec).map_err(|e| TrainError::Io {
-                    path: metrics_path.clone(),
-                    cause: std::io::Error::other(e),
-                })?;
-                w.flush().map_err(io(&metrics_path))?;
-            }
+            let rec = self.book.record(
+                self.cfg,
+                update,
+                &stats,
+                &rollout.base,
+                &ret,
+                rollout_s,
+                update_s,
+            );
+            write_metrics_row(metrics.as_mut(), &metrics_path, &rec)?;
             on_progress(&Progress {
                 last_update: Some(rec.clone()),
-                ..self.progress(total)
+                ..self.book.progress(self.cfg, total)
             });
-            self.state.episode_starts.clone_from(&episode_starts);
+            self.book.state.episode_starts.clone_from(&episode_starts);
             if self.opts.stop.load(Ordering::Relaxed) {
                 summary.interrupted = true;
                 self.write_periodic()?;
                 break;
             }
-            if self.state.timesteps >= next_periodic {
+            if self.book.state.timesteps >= next_periodic {
                 self.write_periodic()?;
                 next_periodic += every;
             }
@@ -400,46 +344,15 @@ impl RecurrentTrainer<'_> {
                 .save(&self.opts.out.join("final"))?;
             self.write_periodic()?;
         }
-        summary.timesteps = self.state.timesteps;
-        summary.best_score = self.state.best_score;
-        summary.best_at = self.state.best_at;
-        Ok(summary)
+        Ok(self.book.finish(summary))
     }
 
-    fn rolling(&self) -> (f64, f64, f64, f64, f64) {
-        let n = self.recent.len().max(1) as f64;
-        let sum = |f: &dyn Fn(&EpisodeSummary) -> f64| self.recent.iter().map(f).sum::<f64>() / n;
-        (
-            sum(&|e| f64::from(u8::from(e.safe))),
-            sum(&|e| f64::from(u8::from(e.success))),
-            sum(&|e| e.collisions as f64),
-            sum(&|e| e.length as f64),
-            sum(&|e| e.ret),
-        )
-    }
-
-    /// SPEC §10.5: at a due check, the mean safe success of the last `best_window` training
-    /// episodes; strictly better and ≥ `best_min_episodes` episodes → save `best/`.
+    /// The configured best rule ([`TrainerBook::best_check`]); saves `best/`.
     fn best_rule(&mut self) -> Result<(), TrainError> {
-        let t = &self.cfg.train;
-        if !t.best_check_due(self.state.timesteps, self.state.last_check) {
-            return Ok(());
-        }
-        self.state.last_check = self.state.timesteps;
-        if self.recent.len() < t.best_min_episodes {
-            return Ok(());
-        }
-        let (score, ..) = self.rolling();
-        if score > self.state.best_score {
-            self.state.best_score = score;
-            self.state.best_at = self.state.timesteps;
-            if self.opts.write {
-                let src = format!(
-                    "throng train (best: rolling safe success {score:.3} at {} steps)",
-                    self.state.timesteps
-                );
-                self.checkpoint(&src).save(&self.opts.out.join("best"))?;
-            }
+        if let Some(src) = self.book.best_check(&self.cfg.train)
+            && self.opts.write
+        {
+            self.checkpoint(&src).save(&self.opts.out.join("best"))?;
         }
         Ok(())
     }
@@ -449,17 +362,7 @@ impl RecurrentTrainer<'_> {
         Checkpoint {
             net: Network::Lstm(LstmNet::from_flat(self.ppo.params.clone(), &device)),
             normalizer: self.normalizer.clone(),
-            meta: CheckpointMeta {
-                format_version: FORMAT_VERSION,
-                architecture: ARCH.into(),
-                obs_layout: OBS_LAYOUT.into(),
-                obs_dim: OBS_DIM,
-                action_dim: ACTION_DIM,
-                agent_name: self.cfg.name.clone(),
-                seed: Some(self.opts.seed),
-                num_timesteps: Some(self.state.timesteps),
-                source: source.to_string(),
-            },
+            meta: self.book.meta(self.cfg, self.opts, ARCH.into(), source),
         }
     }
 
@@ -467,71 +370,14 @@ impl RecurrentTrainer<'_> {
         if !self.opts.write {
             return Ok(());
         }
-        let dir = self.opts.out.join("periodic");
-        self.state.recent = self.recent.iter().copied().collect();
-        self.state.envs = self.venv.save_state().0;
-        self.state.ep_returns.clone_from(&self.ep_returns);
-        let text = toml::to_string(&self.state).map_err(|e| TrainError::Config(e.to_string()))?;
+        let text = self.book.periodic_text(&self.venv)?;
         let (ppo, states) = (&self.ppo, &self.lstm_states);
-        // NOTE: optimiser, counters and LSTM states go into the folder before it is renamed
-        // into place, so a crash never leaves a periodic/ whose parts disagree.
-        self.checkpoint("throng train (periodic)")
-            .save_with(&dir, |tmp| {
-                let path = tmp.join(OPTIMIZER_FILE);
-                ppo.save_optimizer(&path)
-                    .map_err(|e| CheckpointError::Store {
-                        path: path.clone(),
-                        reason: e.to_string(),
-                    })?;
-                save_states(&tmp.join(STATE_FILE), states)?;
-                let path = tmp.join("trainer.toml");
-                std::fs::write(&path, &text).map_err(|cause| CheckpointError::Io { path, cause })
-            })?;
-        Ok(())
-    }
-
-    fn progress(&self, total: u64) -> Progress {
-        let (safe, _, _, _, ret) = self.rolling();
-        Progress {
-            timesteps: self.state.timesteps,
-            total,
-            safe_success: safe,
-            ep_return: ret,
-            beta3: beta3(&self.cfg.reward.beta3, self.state.timesteps),
-            updates: self.state.updates,
-            last_update: None,
-        }
-    }
-
-    fn record(
-        &self,
-        update: usize,
-        s: &UpdateStats,
-        r: &Rollout,
-        ret: &[f32],
-        rollout_s: f64,
-        update_s: f64,
-    ) -> UpdateRecord {
-        let (safe, success, coll, len, epret) = self.rolling();
-        UpdateRecord {
-            update,
-            timesteps: self.state.timesteps,
-            fps: r.values.len() as f64 / (rollout_s + update_s).max(1e-9),
-            rollout_s,
-            update_s,
-            policy_loss: s.policy_loss,
-            value_loss: s.value_loss,
-            entropy: s.entropy,
-            approx_kl: s.approx_kl,
-            clip_fraction: s.clip_fraction,
-            explained_variance: explained_variance(&r.values, ret),
-            beta3: beta3(&self.cfg.reward.beta3, self.state.timesteps),
-            safe_success: safe,
-            success,
-            collisions: coll,
-            episode_length: len,
-            episode_return: epret,
-            best_safe_success: self.state.best_score,
-        }
+        save_periodic(
+            &self.checkpoint("throng train (periodic)"),
+            &self.opts.out,
+            &text,
+            |path| ppo.save_optimizer(path),
+            |tmp| save_states(&tmp.join(STATE_FILE), states),
+        )
     }
 }
