@@ -3,6 +3,9 @@
 //! checkpoints hold the configured network, training moved its parameters, it does not depend
 //! on the thread count, and the fused and autodiff learners agree on an update.
 
+mod common;
+
+use common::metrics::metrics_without_timings;
 use rand::SeedableRng;
 use throng::rl::DeviceKind;
 use throng::rl::checkpoint::Checkpoint;
@@ -34,21 +37,6 @@ fn opts(dir: &std::path::Path, name: &str) -> TrainOptions {
         write: true,
         stop: Default::default(),
     }
-}
-
-fn metrics_without_timings(p: &std::path::Path) -> Vec<String> {
-    std::fs::read_to_string(p)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            l.split(',')
-                .enumerate()
-                .filter(|(i, _)| !(2..=4).contains(i))
-                .map(|(_, c)| c)
-                .collect::<Vec<_>>()
-                .join(",")
-        })
-        .collect()
 }
 
 fn resumed_equals_straight(network: &str, best_check: &str, arch: Architecture) {

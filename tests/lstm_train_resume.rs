@@ -4,6 +4,9 @@
 //! the LSTM network, and evaluation carries the recurrent state within an episode and resets
 //! it at the next.
 
+mod common;
+
+use common::metrics::metrics_without_timings;
 use throng::cli::policies::CheckpointSpec;
 use throng::env::{CrowdEnv, EnvConfig};
 use throng::eval::PolicySpec;
@@ -30,22 +33,6 @@ fn tiny_config() -> RunConfig {
     cfg.train.best_check = BestCheck::Progress;
     cfg.train.best_min_episodes = 1;
     cfg
-}
-
-/// `metrics.csv` without its timing columns (fps, rollout_s, update_s).
-fn strip_timings(p: &std::path::Path) -> Vec<String> {
-    std::fs::read_to_string(p)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            l.split(',')
-                .enumerate()
-                .filter(|(i, _)| !(2..=4).contains(i))
-                .map(|(_, c)| c)
-                .collect::<Vec<_>>()
-                .join(",")
-        })
-        .collect()
 }
 
 #[test]
@@ -83,8 +70,8 @@ fn a_resumed_lstm_run_equals_an_uninterrupted_one_and_evaluates_statefully() {
         &mut |_| {},
     )
     .unwrap();
-    let a = strip_timings(&base.join("straight/metrics.csv"));
-    let b = strip_timings(&base.join("resumed/metrics.csv"));
+    let a = metrics_without_timings(&base.join("straight/metrics.csv"));
+    let b = metrics_without_timings(&base.join("resumed/metrics.csv"));
     assert_eq!(a.len(), 5, "header + 4 updates");
     assert_eq!(a, b);
 

@@ -2,6 +2,9 @@
 //! goal-reach rate of the deterministic policy from ≈ 0 to most episodes, with a fixed seed;
 //! and the same seed gives the same `metrics.csv`.
 
+mod common;
+
+use common::metrics::metrics_without_timings;
 use rand::SeedableRng;
 use throng::cli::policies::CheckpointSpec;
 use throng::eval::{PolicySpec, SweepConfig, run_sweep};
@@ -23,22 +26,6 @@ fn tiny_config() -> RunConfig {
     cfg.train.max_active = 0;
     cfg.train.scenario_mix = "random:1.0".into();
     cfg
-}
-
-/// `metrics.csv` without its timing columns (fps, rollout_s, update_s).
-fn strip_timings(p: &std::path::Path) -> Vec<String> {
-    std::fs::read_to_string(p)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            l.split(',')
-                .enumerate()
-                .filter(|(i, _)| !(2..=4).contains(i))
-                .map(|(_, c)| c)
-                .collect::<Vec<_>>()
-                .join(",")
-        })
-        .collect()
 }
 
 fn success_rate(ckpt: Checkpoint) -> f64 {
@@ -115,8 +102,8 @@ fn a_few_updates_teach_the_robot_to_reach_its_goal() {
         .unwrap();
     pool.install(|| train(&cfg2, &o2, &mut |_| {})).unwrap();
     assert_eq!(
-        strip_timings(&out.join("again/metrics.csv")),
-        strip_timings(&out2.join("metrics.csv")),
+        metrics_without_timings(&out.join("again/metrics.csv")),
+        metrics_without_timings(&out2.join("metrics.csv")),
         "1 vs default threads"
     );
 }
@@ -157,8 +144,8 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
         &mut |_| {},
     )
     .unwrap();
-    let a = strip_timings(&base.join("straight/metrics.csv"));
-    let b = strip_timings(&base.join("resumed/metrics.csv"));
+    let a = metrics_without_timings(&base.join("straight/metrics.csv"));
+    let b = metrics_without_timings(&base.join("resumed/metrics.csv"));
     assert_eq!(a.len(), 5, "header + 4 updates");
     assert_eq!(a, b);
     let device = DeviceKind::Flex.device();
