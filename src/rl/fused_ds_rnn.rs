@@ -427,7 +427,7 @@ impl ShardGrad for FusedDsRnnGrad {
 mod tests {
     use super::*;
     use crate::rl::burn_grad::BurnGrad;
-    use crate::rl::gaussian;
+    use crate::rl::grad_check::{assert_stats_agree, shifted_old_log_probs, whole_batch};
     use crate::rl::ppo_config::PpoConfig;
     use crate::rl::sb3_init::initial_sb3_state_dict;
     use burn::tensor::{Device, Tensor, TensorData};
@@ -490,35 +490,14 @@ mod tests {
         let params = DsRnnParams::of(&layout);
         let mut ws = DsRnnWorkspace::default();
         forward(&params, &p, &obs, &mut ws);
-        let ls = &p[layout.log_std()];
-        let old: Vec<f32> = (0..b)
-            .map(|i| {
-                (gaussian::log_prob(&act[i * A..(i + 1) * A], &ws.mu[i * A..(i + 1) * A], ls)
-                    - f64::from(shift[i])) as f32
-            })
-            .collect();
-        let shard = Shard {
-            obs: &obs,
-            actions: &act,
-            old_log_probs: &old,
-            advantages: &adv,
-            returns: &ret,
-            weight: 1.0 / b as f32,
-            entropy: true,
-        };
+        let old = shifted_old_log_probs(&act, &ws.mu, &p[layout.log_std()], &shift);
+        let shard = whole_batch(&obs, &act, &old, &adv, &ret);
         let c = LossCoefs::of(&PpoConfig::default());
         let mut fused = vec![0.0; layout.n_params()];
         let sf = loss_grad(&params, &p, &shard, c, &mut ws, &mut fused);
         let mut burn = vec![0.0; layout.n_params()];
         let sb = BurnGrad::new(layout.clone(), &Device::flex()).loss_grad(&p, &shard, c, &mut burn);
-        assert!(
-            sf.clipped > 3 && sf.clipped < b - 3,
-            "clipped {}",
-            sf.clipped
-        );
-        assert_eq!(sf.clipped, sb.clipped);
-        assert!((sf.policy_loss - sb.policy_loss).abs() < 1e-4 * b as f64);
-        assert!((sf.value_loss - sb.value_loss).abs() < 1e-4 * b as f64);
+        assert_stats_agree(&sf, &sb, b);
         for (name, r) in layout.tensors() {
             let scale = burn[r.clone()]
                 .iter()

@@ -12,6 +12,8 @@ pub mod fused_layers;
 pub mod fused_mlp;
 pub mod fused_sarl;
 pub mod gaussian;
+#[cfg(test)]
+mod grad_check;
 pub mod head_grad;
 pub mod init;
 pub mod kernels;

@@ -318,6 +318,7 @@ mod tests {
     use crate::rl::fused_mlp;
     use crate::rl::fused_mlp::{N_PARAMS, Workspace};
     use crate::rl::gaussian;
+    use crate::rl::grad_check::{assert_stats_agree, shifted_old_log_probs, whole_batch};
     use crate::rl::network::Architecture;
     use burn::tensor::TensorData;
     use rand::{RngExt, SeedableRng};
@@ -439,22 +440,8 @@ mod tests {
         let [obs, act, shift, adv, ret] = random_batch(b, 5);
         let mut ws = Workspace::default();
         fused_mlp::forward(&flat, &obs, &mut ws);
-        let ls = &flat[fused_mlp::LOG_STD..];
-        let old: Vec<f32> = (0..b)
-            .map(|i| {
-                (gaussian::log_prob(&act[i * 5..i * 5 + 5], &ws.mu[i * 5..i * 5 + 5], ls)
-                    - f64::from(shift[i])) as f32
-            })
-            .collect();
-        let shard = Shard {
-            obs: &obs,
-            actions: &act,
-            old_log_probs: &old,
-            advantages: &adv,
-            returns: &ret,
-            weight: 1.0 / b as f32,
-            entropy: true,
-        };
+        let old = shifted_old_log_probs(&act, &ws.mu, &flat[fused_mlp::LOG_STD..], &shift);
+        let shard = whole_batch(&obs, &act, &old, &adv, &ret);
         let coefs = LossCoefs::of(&PpoConfig::default());
         let mut fused = vec![0.0; N_PARAMS];
         let sf = fused_mlp::loss_grad(&flat, &shard, coefs, &mut ws, &mut fused);
@@ -464,14 +451,7 @@ mod tests {
             &Device::flex(),
         )
         .loss_grad(&flat, &shard, coefs, &mut burn);
-        assert!(
-            sf.clipped > 3 && sf.clipped < b - 3,
-            "clipped {}",
-            sf.clipped
-        );
-        assert_eq!(sf.clipped, sb.clipped);
-        assert!((sf.policy_loss - sb.policy_loss).abs() < 1e-4 * b as f64);
-        assert!((sf.value_loss - sb.value_loss).abs() < 1e-4 * b as f64);
+        assert_stats_agree(&sf, &sb, b);
         // every tensor's gradient, relative to its own scale
         let segments = [
             ("W1", fused_mlp::W1, fused_mlp::B1),
