@@ -673,6 +673,40 @@ pub fn loss_grad(
     st
 }
 
+/// Back through one hidden head layer `y = x·Wᵀ + b` of one LSTM (`W` `[o, i]` and `b` at
+/// `at = (w, b)` in the flat vector; `dy`, `x` with their row strides, `dx` of `x`'s stride):
+/// ∂b = Σ ∂y and ∂W = ∂yᵀ·x into `grad`, ∂x = ∂y·W into `dx`.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a layer's place, shape and three strided views"
+)]
+fn head_layer_backward(
+    p: &[f32],
+    grad: &mut [f32],
+    (w, bias): (usize, usize),
+    (o, i): (usize, usize),
+    n: usize,
+    (dy, ldy): (&[f32], usize),
+    (x, ldx): (&[f32], usize),
+    dx: &mut [f32],
+) {
+    column_sums(&mut grad[bias..bias + o], dy, ldy, n);
+    matmul(
+        &mut grad[w..w + o * i],
+        i,
+        Mat::rows(dy, n, o, ldy).t(),
+        Mat::rows(x, n, i, ldx),
+        false,
+    );
+    matmul(
+        dx,
+        ldx,
+        Mat::rows(dy, n, o, ldy),
+        Mat::rows(&p[w..w + o * i], o, i, i),
+        false,
+    );
+}
+
 /// Back from `ws.dmu`, `ws.dv` through the heads, then through time through both LSTMs.
 fn backward(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace, grad: &mut [f32]) {
     let LstmDims {
@@ -726,39 +760,31 @@ fn backward(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace, g
     tanh_backward(dz2, z2, d2, d2);
     let dz1 = &mut ws.dz1[..n * d2];
     for l in 0..2 {
-        column_sums(&mut grad[lay.b2[l]..lay.b2[l] + d], &dz2[l * d..], d2, n);
-        matmul(
-            &mut grad[lay.w2[l]..lay.w2[l] + d * d],
-            d,
-            Mat::rows(&dz2[l * d..], n, d, d2).t(),
-            Mat::rows(&z1[l * d..], n, d, d2),
-            false,
-        );
-        matmul(
+        let (dy, x) = ((&dz2[l * d..], d2), (&z1[l * d..], d2));
+        head_layer_backward(
+            p,
+            grad,
+            (lay.w2[l], lay.b2[l]),
+            (d, d),
+            n,
+            dy,
+            x,
             &mut dz1[l * d..],
-            d2,
-            Mat::rows(&dz2[l * d..], n, d, d2),
-            Mat::rows(&p[lay.w2[l]..lay.w2[l] + d * d], d, d, d),
-            false,
         );
     }
     tanh_backward(dz1, z1, d2, d2);
     let dh = &mut ws.dh[..n * h2];
     for l in 0..2 {
-        column_sums(&mut grad[lay.b1[l]..lay.b1[l] + d], &dz1[l * d..], d2, n);
-        matmul(
-            &mut grad[lay.w1[l]..lay.w1[l] + d * hd],
-            hd,
-            Mat::rows(&dz1[l * d..], n, d, d2).t(),
-            Mat::rows(&ws.h[l * hd..], n, hd, h2),
-            false,
-        );
-        matmul(
+        let (dy, x) = ((&dz1[l * d..], d2), (&ws.h[l * hd..], h2));
+        head_layer_backward(
+            p,
+            grad,
+            (lay.w1[l], lay.b1[l]),
+            (d, hd),
+            n,
+            dy,
+            x,
             &mut dh[l * hd..],
-            h2,
-            Mat::rows(&dz1[l * d..], n, d, d2),
-            Mat::rows(&p[lay.w1[l]..lay.w1[l] + d * hd], d, hd, hd),
-            false,
         );
     }
     // W_hh itself (the flat vector holds W_hhᵀ) for ∂h_prev = ∂G·W_hh, row-major [4H, H]
