@@ -10,6 +10,7 @@
 //! Any network plugs in through [`ShardGrad`]: the fused MLP, or a burn module through
 //! autodiff ([`super::burn_grad`]).
 
+use super::head_grad::Targets;
 use super::policy::ACTION_DIM;
 use super::rollout::Rollout;
 use crate::obs::OBS_DIM;
@@ -45,6 +46,20 @@ pub struct LossCoefs {
     pub vf_coef: f32,
     /// Entropy coefficient.
     pub ent_coef: f32,
+}
+
+impl<'a> Shard<'a> {
+    /// The shard's PPO targets, for [`super::head_grad::head_loss_grad`].
+    pub fn targets(&self) -> Targets<'a> {
+        Targets {
+            actions: self.actions,
+            old_log_probs: self.old_log_probs,
+            advantages: self.advantages,
+            returns: self.returns,
+            weight: self.weight,
+            entropy: self.entropy,
+        }
+    }
 }
 
 impl ShardStats {

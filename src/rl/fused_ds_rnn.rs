@@ -323,7 +323,7 @@ pub fn loss_grad(
         &ws.mu[..n * A],
         &ws.v[..n],
         &p[l.log_std.clone()],
-        s,
+        &s.targets(),
         c,
         &mut ws.dmu[..n * A],
         &mut ws.dv[..n],

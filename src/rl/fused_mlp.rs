@@ -212,7 +212,7 @@ pub fn loss_grad(
         &ws.mu[..b * A],
         &ws.v[..b],
         &p[LOG_STD..N_PARAMS],
-        s,
+        &s.targets(),
         c,
         &mut ws.dmu[..b * A],
         &mut ws.dv[..b],

@@ -1,34 +1,54 @@
-//! The PPO loss at the network's outputs, shared by the fused learners: given μ `[b, 5]`,
-//! V `[b]` and log σ, the shard's sums and the gradients ∂/∂μ, ∂/∂V, ∂/∂log σ of its share of
+//! The PPO loss at the network's outputs, shared by the fused learners and the LSTM's: given
+//! μ `[b, A]`, V `[b]` and log σ `[A]`, the rows' sums and the gradients ∂/∂μ, ∂/∂V, ∂/∂log σ
+//! of their share of
 //! `−E[min(r·Â, clip(r, 1 ± ε)·Â)] + c_v·E[(R̂ − V)²] − c_H·H` [PPO-4…PPO-9].
 
-use super::data_parallel::{LossCoefs, Shard, ShardStats};
+use super::data_parallel::{LossCoefs, ShardStats};
 use super::gaussian::HALF_LN_2PI;
-use super::policy::ACTION_DIM as A;
 
-/// Writes ∂loss/∂μ to `dmu` `[b, 5]` and ∂loss/∂V to `dv` `[b]`, returns the sums and
-/// ∂loss/∂log σ.
+/// The PPO targets of a batch, row for row.
+#[derive(Clone, Copy, Debug)]
+pub struct Targets<'a> {
+    /// Raw sampled actions `[b, A]`.
+    pub actions: &'a [f32],
+    /// log π_old `[b]`.
+    pub old_log_probs: &'a [f32],
+    /// Advantages, already normalised over the whole minibatch `[b]`.
+    pub advantages: &'a [f32],
+    /// Returns `[b]`.
+    pub returns: &'a [f32],
+    /// 1 / (samples the minibatch's means run over): these rows' terms are their share.
+    pub weight: f32,
+    /// Whether these rows carry the (sample-independent) entropy bonus.
+    pub entropy: bool,
+}
+
+/// Writes ∂loss/∂μ to `dmu` `[b, A]` and ∂loss/∂V to `dv` `[b]` (`b = v.len()`), returns the
+/// sums and ∂loss/∂log σ.
 pub fn head_loss_grad(
     mu: &[f32],
     v: &[f32],
     log_std: &[f32],
-    s: &Shard<'_>,
+    s: &Targets<'_>,
     c: LossCoefs,
     dmu: &mut [f32],
     dv: &mut [f32],
-) -> (ShardStats, [f32; A]) {
-    let b = s.returns.len();
-    let inv_var: [f32; A] = std::array::from_fn(|k| (-2.0 * log_std[k]).exp());
+) -> (ShardStats, Vec<f32>) {
+    let (b, na) = (v.len(), log_std.len());
+    let inv_var: Vec<f32> = log_std.iter().map(|l| (-2.0 * l).exp()).collect();
     let ls_sum: f32 = log_std.iter().sum();
-    let mut d_log_std = [0.0f32; A];
+    let mut d_log_std = vec![0.0f32; na];
     let mut st = ShardStats::default();
     let (lo, hi) = (1.0 - c.clip_range, 1.0 + c.clip_range);
+    let mut diff = vec![0.0f32; na];
     for i in 0..b {
-        let (mu, a) = (&mu[i * A..(i + 1) * A], &s.actions[i * A..(i + 1) * A]);
-        let diff: [f32; A] = std::array::from_fn(|k| a[k] - mu[k]);
+        let (mu, a) = (&mu[i * na..(i + 1) * na], &s.actions[i * na..(i + 1) * na]);
+        for k in 0..na {
+            diff[k] = a[k] - mu[k];
+        }
         // [PPO-9] log π(a) of the stored raw action
-        let quad: f32 = (0..A).map(|k| diff[k] * diff[k] * inv_var[k]).sum();
-        let lp = -0.5 * quad - ls_sum - (HALF_LN_2PI * A as f64) as f32;
+        let quad: f32 = (0..na).map(|k| diff[k] * diff[k] * inv_var[k]).sum();
+        let lp = -0.5 * quad - ls_sum - (HALF_LN_2PI * na as f64) as f32;
         let log_ratio = lp - s.old_log_probs[i];
         let r = log_ratio.exp();
         let adv = s.advantages[i];
@@ -42,9 +62,9 @@ pub fn head_loss_grad(
             0.0
         };
         let d_lp = -s.weight * g_r * r;
-        for k in 0..A {
+        for k in 0..na {
             let z = diff[k] * inv_var[k];
-            dmu[i * A + k] = d_lp * z;
+            dmu[i * na + k] = d_lp * z;
             d_log_std[k] += d_lp * (diff[k] * z - 1.0);
         }
         // [PPO-6] unclipped value loss

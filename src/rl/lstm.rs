@@ -18,7 +18,7 @@
 //! packed layout computes exactly the unmasked terms.
 
 use super::data_parallel::{LossCoefs, ShardStats};
-use super::gaussian::HALF_LN_2PI;
+use super::head_grad::{Targets, head_loss_grad};
 use super::init::orthogonal;
 use super::kernels::{
     Mat, add_bias, bias_tanh, column_sums, matmul, multiversion, tanh, tanh_backward,
@@ -584,22 +584,9 @@ pub fn forward(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace
     add_bias(&mut ws.v[..n], 1, &p[lay.b_v..lay.log_std]);
 }
 
-/// The PPO targets of a packed batch, row for row.
-#[derive(Clone, Copy, Debug)]
-pub struct SeqTargets<'a> {
-    /// Raw sampled actions `[N, A]`.
-    pub actions: &'a [f32],
-    /// log π_old `[N]`.
-    pub old_log_probs: &'a [f32],
-    /// Advantages, normalised over the minibatch's real samples `[N]`.
-    pub advantages: &'a [f32],
-    /// Returns `[N]`.
-    pub returns: &'a [f32],
-    /// 1 / (real samples in the minibatch): the masked means of `RecurrentPPO.train`.
-    pub weight: f32,
-    /// Whether this part carries the (sample-independent) entropy bonus.
-    pub entropy: bool,
-}
+/// The PPO targets of a packed batch, row for row; `weight` is 1 / (real samples in the
+/// minibatch): the masked means of `RecurrentPPO.train`.
+pub type SeqTargets<'a> = Targets<'a>;
 
 /// The PPO loss of a packed batch [PPO-4…PPO-9] (`RecurrentPPO.train`: every mean over the
 /// mask, i.e. over the real samples only) and its gradient with respect to every parameter
@@ -623,51 +610,15 @@ pub fn loss_grad(
     forward(lay, p, b, ws);
     grow(&mut ws.dmu, n * a);
     grow(&mut ws.dv, n);
-    let log_std = &p[lay.log_std..];
-    let inv_var: Vec<f32> = log_std.iter().map(|l| (-2.0 * l).exp()).collect();
-    let ls_sum: f32 = log_std.iter().sum();
-    let mut d_log_std = vec![0.0f32; a];
-    let mut st = ShardStats::default();
-    let (lo, hi) = (1.0 - c.clip_range, 1.0 + c.clip_range);
-    let mut diff = vec![0.0f32; a];
-    for i in 0..n {
-        let (mu, act) = (&ws.mu[i * a..(i + 1) * a], &t.actions[i * a..(i + 1) * a]);
-        for k in 0..a {
-            diff[k] = act[k] - mu[k];
-        }
-        // [PPO-9] log π(a) of the stored raw action
-        let quad: f32 = (0..a).map(|k| diff[k] * diff[k] * inv_var[k]).sum();
-        let lp = -0.5 * quad - ls_sum - (HALF_LN_2PI * a as f64) as f32;
-        let log_ratio = lp - t.old_log_probs[i];
-        let r = log_ratio.exp();
-        let adv = t.advantages[i];
-        // [PPO-5] the min picks r·Â where it is the smaller term, and inside the clip range
-        // both terms are r·Â; elsewhere the clipped term has no gradient.
-        let (pg1, pg2) = (adv * r, adv * r.clamp(lo, hi));
-        st.policy_loss -= f64::from(pg1.min(pg2));
-        let g_r = if pg1 <= pg2 || (lo..=hi).contains(&r) {
-            adv
-        } else {
-            0.0
-        };
-        let d_lp = -t.weight * g_r * r;
-        for k in 0..a {
-            let z = diff[k] * inv_var[k];
-            ws.dmu[i * a + k] = d_lp * z;
-            d_log_std[k] += d_lp * (diff[k] * z - 1.0);
-        }
-        // [PPO-6] unclipped value loss
-        let err = ws.v[i] - t.returns[i];
-        st.value_loss += f64::from(err * err);
-        ws.dv[i] = c.vf_coef * t.weight * 2.0 * err;
-        let l = f64::from(log_ratio);
-        st.approx_kl += (l.exp() - 1.0) - l;
-        st.clipped += usize::from((l.exp() - 1.0).abs() > f64::from(c.clip_range));
-    }
-    if t.entropy {
-        // [PPO-7] H = Σ (½ + ½ ln 2π + log σ): ∂(−c_H·H)/∂ log σ = −c_H
-        d_log_std.iter_mut().for_each(|d| *d -= c.ent_coef);
-    }
+    let (st, d_log_std) = head_loss_grad(
+        &ws.mu[..n * a],
+        &ws.v[..n],
+        &p[lay.log_std..],
+        t,
+        c,
+        &mut ws.dmu[..n * a],
+        &mut ws.dv[..n],
+    );
     grad[lay.log_std..].copy_from_slice(&d_log_std);
     backward(lay, p, b, ws, grad);
     st
