@@ -65,7 +65,8 @@ fn tmp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".tmp{}-{name}", std::process::id()))
 }
 
-fn csv_err(path: &Path) -> impl Fn(csv::Error) -> EvalError + '_ {
+/// Wraps a CSV error with the file it was writing.
+pub(crate) fn csv_err(path: &Path) -> impl Fn(csv::Error) -> EvalError + '_ {
     move |cause| EvalError::Csv {
         path: path.to_path_buf(),
         cause,

@@ -4,9 +4,9 @@
 use super::agents::{Agent, Condition, Table};
 use super::aggregate::{Metric, Stat, ours, papers};
 use super::paper::paper_rows;
-use super::run::Row;
+use super::run::{Row, densities};
 use crate::eval::EvalError;
-use crate::eval::results_csv::{PER_SEED_COLUMNS, py_float, write_atomic};
+use crate::eval::results_csv::{PER_SEED_COLUMNS, csv_err, py_float, write_atomic};
 use std::path::Path;
 
 /// The analytic agents' seed order in the authors' CSVs (learned agents: sorted as text).
@@ -45,13 +45,6 @@ pub fn table_rows(rows: &[Row], table: Table) -> Vec<&Row> {
         )
     });
     out
-}
-
-fn csv_err(path: &Path) -> impl Fn(csv::Error) -> EvalError + '_ {
-    move |cause| EvalError::Csv {
-        path: path.to_path_buf(),
-        cause,
-    }
 }
 
 fn flush(w: &mut csv::Writer<std::fs::File>, path: &Path) -> Result<(), EvalError> {
@@ -127,9 +120,7 @@ pub fn write_summary(dir: &Path, rows: &[Row], seeds: &[u64]) -> Result<(), Eval
     let path = dir.join("summary.csv");
     let paper: Vec<_> = Table::ALL.into_iter().flat_map(paper_rows).collect();
     let opt = |s: Option<Stat>, f: fn(Stat) -> f64| s.map(|s| py_float(f(s))).unwrap_or_default();
-    let mut densities: Vec<usize> = rows.iter().map(|r| r.cell.density).collect();
-    densities.sort_unstable();
-    densities.dedup();
+    let densities = densities(rows);
     write_atomic(&path, |tmp| {
         let mut w = csv::Writer::from_path(tmp).map_err(csv_err(&path))?;
         w.write_record(SUMMARY_COLUMNS).map_err(csv_err(&path))?;

@@ -5,7 +5,7 @@
 use super::agents::{Agent, Condition, Table};
 use super::aggregate::{Metric, ours, papers};
 use super::paper::{PaperRow, paper_rows};
-use super::run::Row;
+use super::run::{Row, densities};
 use crate::eval::EvalError;
 use crate::eval::plots::{PALETTE, Series, both_formats, draw_outcomes, line_panel, register_font};
 use crate::eval::results_csv::write_atomic;
@@ -20,13 +20,6 @@ pub struct FigureData<'a> {
     pub rows: &'a [Row],
     /// The seeds the paper's cells are pooled over.
     pub seeds: &'a [u64],
-}
-
-fn densities(rows: &[Row]) -> Vec<usize> {
-    let mut d: Vec<usize> = rows.iter().map(|r| r.cell.density).collect();
-    d.sort_unstable();
-    d.dedup();
-    d
 }
 
 fn main_agents(rows: &[Row]) -> Vec<Agent> {

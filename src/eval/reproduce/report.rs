@@ -4,7 +4,7 @@
 use super::agents::{Agent, Condition, Table};
 use super::aggregate::{Metric, Stat, disagrees, ours, papers};
 use super::paper::{PaperRow, paper_rows};
-use super::run::Row;
+use super::run::{Row, densities};
 use std::fmt::Write;
 
 /// One table of the report (SPEC §14's numbering).
@@ -191,7 +191,7 @@ pub struct Outlier {
 /// Every marked cell of `rows` (the same rule as the tables' ⚠).
 pub fn outliers(rows: &[Row], seeds: &[u64]) -> Vec<Outlier> {
     let mut out = Vec::new();
-    let densities = densities_of(rows);
+    let densities = densities(rows);
     for rt in &TABLES {
         let paper = paper_rows(rt.table);
         for &a in rt.table.agents() {
@@ -216,16 +216,9 @@ pub fn outliers(rows: &[Row], seeds: &[u64]) -> Vec<Outlier> {
     out
 }
 
-fn densities_of(rows: &[Row]) -> Vec<usize> {
-    let mut d: Vec<usize> = rows.iter().map(|r| r.cell.density).collect();
-    d.sort_unstable();
-    d.dedup();
-    d
-}
-
 /// One table: per agent, throng's row, the paper's and Δ (⚠ where [`disagrees`]).
 pub fn table_markdown(rt: &ReportTable, rows: &[Row], paper: &[PaperRow], seeds: &[u64]) -> String {
-    let densities = densities_of(rows);
+    let densities = densities(rows);
     let mut s = String::new();
     let _ = writeln!(
         s,

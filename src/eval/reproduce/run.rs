@@ -121,6 +121,14 @@ pub fn run_all(
         .collect()
 }
 
+/// The densities present in `rows`, ascending.
+pub fn densities(rows: &[Row]) -> Vec<usize> {
+    let mut d: Vec<usize> = rows.iter().map(|r| r.cell.density).collect();
+    d.sort_unstable();
+    d.dedup();
+    d
+}
+
 /// Total episodes [`run_all`] will run.
 pub fn episode_count(entries: &[Entry], p: &Protocol) -> usize {
     cells(entries, p).len() * p.episodes
