@@ -4,6 +4,7 @@
 use super::policy::{Policy, PolicySpec};
 use crate::env::CrowdEnv;
 use crate::obs::Observation;
+use crate::sim::obstacles::ObstacleShape;
 use crate::sim::steering::{
     ObstacleForceParams, OrcaAgent, OrcaObstacles, OrcaParams, SfmAgent, SfmParams, clip_force,
     force_to_native_action, obstacles_force, orca_velocity, orca_velocity_with_obstacles,
@@ -23,6 +24,9 @@ pub struct OrcaPolicy {
     pub params: OrcaParams,
     /// v_orca of the latest action (for recordings).
     last_velocity: Option<Vec2>,
+    /// The scenario file's obstacles as RVO2 holds them, built once per file (the tree build
+    /// costs more than a solve).
+    obstacles: Option<(Vec<ObstacleShape>, OrcaObstacles)>,
 }
 
 impl Policy for OrcaPolicy {
@@ -60,8 +64,16 @@ impl Policy for OrcaPolicy {
         let v_orca = if let Some(file) = &env.config().file {
             // NOTE: file scenarios add RVO2's obstacles; the lone-robot shortcut of the
             // reference (no solve) would ignore them.
-            let obstacles = OrcaObstacles::from_shapes(&file.obstacles);
-            orca_velocity_with_obstacles(0, &agents, &obstacles, &self.params)
+            if self
+                .obstacles
+                .as_ref()
+                .is_none_or(|(shapes, _)| *shapes != file.obstacles)
+            {
+                let built = OrcaObstacles::from_shapes(&file.obstacles);
+                self.obstacles = Some((file.obstacles.clone(), built));
+            }
+            let obstacles = &self.obstacles.as_ref().expect("built above").1;
+            orca_velocity_with_obstacles(0, &agents, obstacles, &self.params)
         } else if agents.len() == 1 {
             pref
         } else {

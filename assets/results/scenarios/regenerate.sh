@@ -1,5 +1,5 @@
 #!/bin/sh
-# Regenerates assets/results/scenarios/: ORCA, SFM and the shipped PSS_Social policy (trained
+# Regenerates assets/results/scenarios/: ORCA, SFM and the default PSS_Social policy (seed_42, trained
 # on the paper's empty arena, blind to obstacles) on the four shipped scenario files, seeds
 # 9,10,42,123,456 × 100 episodes each, then results.csv side by side.
 #   sh assets/results/scenarios/regenerate.sh            (from the repository root)
@@ -9,7 +9,7 @@ cd "$(dirname "$0")/../../.."
 THRONG=${THRONG:-"cargo run --release --quiet --"}
 OUT=assets/results/scenarios
 for s in doorway corridor_pillars crossing_flows bottleneck_40; do
-  $THRONG eval --policy orca --policy sfm --policy assets/policies/pss_social \
+  $THRONG eval --policy orca --policy sfm --policy assets/policies/pss_social/seed_42 \
     --scenario assets/scenarios/$s.toml --seeds 9,10,42,123,456 --episodes 100 \
     --out "$OUT/$s"
 done

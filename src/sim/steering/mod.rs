@@ -1,13 +1,15 @@
 //! Pedestrian steering models: each turns the pre-step state into native actions.
 
 pub mod orca;
+pub mod orca_agent_tree;
 pub mod orca_obstacles;
 pub mod sfm;
 
 pub use orca::{
-    OrcaAgent, OrcaParams, PedestrianModel, orca_velocity, orca_velocity_with_obstacles,
-    steer_pedestrians_orca, velocity_to_native_action,
+    OrcaAgent, OrcaParams, PedestrianModel, orca_velocity, orca_velocity_in,
+    orca_velocity_with_obstacles, steer_pedestrians_orca, velocity_to_native_action,
 };
+pub use orca_agent_tree::AgentTree;
 pub use orca_obstacles::OrcaObstacles;
 pub use sfm::{
     ObstacleForceParams, SfmAgent, SfmParams, clip_force, force_to_native_action, obstacle_force,

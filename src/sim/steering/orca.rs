@@ -5,11 +5,12 @@
 //! Used by the ORCA robot (SPEC §11.1, a fresh one-step simulator every step) and, as a named
 //! option, by pedestrians ([`PedestrianModel::Orca`], CrowdNav-style crowds).
 
+use super::orca_agent_tree::AgentTree;
 use super::orca_obstacles::OrcaObstacles;
 use crate::sim::components::{
     Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Velocity,
 };
-use crate::sim::obstacles::Obstacle;
+use crate::sim::obstacles::{Obstacle, ObstacleShape};
 use bevy_ecs::prelude::*;
 use glam::{DVec2, Vec2};
 
@@ -97,32 +98,11 @@ fn normalize(a: Vec2) -> Vec2 {
     div(a, abs_sq(a).sqrt())
 }
 
-/// Neighbours of agent `i` as RVO2's kd-tree query returns them: the `max` nearest with
-/// `|p_j − p_i|² < range²`, ascending by squared distance (ties in index order).
+/// Neighbours of agent `i` as a new RVO2 simulator's kd-tree query returns them: the `max`
+/// nearest with `|p_j − p_i|² < range²`, ascending by squared distance (ties in the tree's
+/// order, see [`AgentTree`]).
 pub fn agent_neighbors(i: usize, agents: &[OrcaAgent], range: f32, max: usize) -> Vec<usize> {
-    let mut range_sq = range * range;
-    let mut out: Vec<(f32, usize)> = Vec::with_capacity(max.min(agents.len()));
-    for (j, other) in agents.iter().enumerate() {
-        if j == i || max == 0 {
-            continue;
-        }
-        let dist_sq = abs_sq(agents[i].pos - other.pos);
-        if dist_sq < range_sq {
-            if out.len() < max {
-                out.push((dist_sq, j));
-            }
-            let mut k = out.len() - 1;
-            while k != 0 && dist_sq < out[k - 1].0 {
-                out[k] = out[k - 1];
-                k -= 1;
-            }
-            out[k] = (dist_sq, j);
-            if out.len() == max {
-                range_sq = out[max - 1].0;
-            }
-        }
-    }
-    out.into_iter().map(|(_, j)| j).collect()
+    AgentTree::fresh(agents).neighbors(i, agents, range, max)
 }
 
 /// The ORCA half-plane of agent `me` induced by `other` (RVO2 `computeNewVelocity`, agent part):
@@ -310,37 +290,42 @@ fn linear_program3(
     }
 }
 
-/// ORCA's new velocity for agent `i` (RVO2 `computeNeighbors` + `computeNewVelocity`): the
-/// velocity closest to its preferred one inside every neighbour's half-plane and the speed disc.
+/// ORCA's new velocity for agent `i` (RVO2 `computeNeighbors` + `computeNewVelocity`) in a
+/// new simulator holding `agents`: the velocity closest to its preferred one inside every
+/// neighbour's half-plane and the speed disc.
 pub fn orca_velocity(i: usize, agents: &[OrcaAgent], p: &OrcaParams) -> Vec2 {
-    let lines: Vec<Line> = agent_neighbors(i, agents, p.neighbor_dist, p.max_neighbors)
-        .into_iter()
-        .map(|j| orca_line(&agents[i], &agents[j], p.radius, p))
-        .collect();
-    let mut result = Vec2::ZERO;
-    let fail = linear_program2(&lines, p.max_speed, agents[i].pref_vel, false, &mut result);
-    if fail < lines.len() {
-        linear_program3(&lines, 0, fail, p.max_speed, &mut result);
-    }
-    result
+    orca_velocity_in(
+        i,
+        agents,
+        &AgentTree::fresh(agents),
+        &OrcaObstacles::default(),
+        p,
+    )
 }
 
-/// [`orca_velocity`] among static obstacles (RVO2 with `addObstacle`): the obstacle lines
-/// come first and stay hard in `linearProgram3`. Without obstacle vertices this is
-/// [`orca_velocity`].
+/// [`orca_velocity`] among static obstacles (RVO2 with `addObstacle`).
 pub fn orca_velocity_with_obstacles(
     i: usize,
     agents: &[OrcaAgent],
     obstacles: &OrcaObstacles,
     p: &OrcaParams,
 ) -> Vec2 {
-    if obstacles.vertices.is_empty() {
-        return orca_velocity(i, agents, p);
-    }
+    orca_velocity_in(i, agents, &AgentTree::fresh(agents), obstacles, p)
+}
+
+/// ORCA's new velocity for agent `i` with a built agent tree (one build serves every agent
+/// of a step): the obstacle lines come first and stay hard in `linearProgram3`.
+pub fn orca_velocity_in(
+    i: usize,
+    agents: &[OrcaAgent],
+    tree: &AgentTree,
+    obstacles: &OrcaObstacles,
+    p: &OrcaParams,
+) -> Vec2 {
     let mut lines = obstacles.lines(&agents[i], p.radius, p);
     let num_obst_lines = lines.len();
     lines.extend(
-        agent_neighbors(i, agents, p.neighbor_dist, p.max_neighbors)
+        tree.neighbors(i, agents, p.neighbor_dist, p.max_neighbors)
             .into_iter()
             .map(|j| orca_line(&agents[i], &agents[j], p.radius, p)),
     );
@@ -420,11 +405,16 @@ pub fn steer_pedestrians_orca(
     mut peds: Query<(&AgentIndex, &mut NativeAction, Has<Active>), With<Pedestrian>>,
     mut scratch: Local<Vec<(usize, OrcaAgent)>>,
     obstacle_shapes: Query<&Obstacle>,
+    mut built: Local<(Vec<ObstacleShape>, OrcaObstacles)>,
 ) {
     let mut shapes: Vec<&Obstacle> = obstacle_shapes.iter().collect();
     shapes.sort_by_key(|o| o.index);
     let shapes: Vec<_> = shapes.into_iter().map(|o| o.shape.clone()).collect();
-    let obstacles = OrcaObstacles::from_shapes(&shapes);
+    // the obstacles are static: RVO2's tree is built once, not every step
+    if built.0 != shapes {
+        *built = (shapes.clone(), OrcaObstacles::from_shapes(&shapes));
+    }
+    let obstacles = &built.1;
     scratch.clear();
     for (idx, pos, vel, goal, active, speed) in &agents {
         if !active {
@@ -450,10 +440,12 @@ pub fn steer_pedestrians_orca(
     }
     scratch.sort_by_key(|(i, _)| *i);
     let solve: Vec<OrcaAgent> = scratch.iter().map(|(_, a)| *a).collect();
+    // a new simulator each step, as for the ORCA robot
+    let tree = AgentTree::fresh(&solve);
     for (idx, mut action, active) in &mut peds {
         action.0 = match (active, scratch.iter().position(|(i, _)| *i == idx.0)) {
             (true, Some(k)) => {
-                let v = orca_velocity_with_obstacles(k, &solve, &obstacles, &params);
+                let v = orca_velocity_in(k, &solve, &tree, obstacles, &params);
                 velocity_to_native_action(v, solve[k].vel, params.force_gain).map(|c| c as f32)
             }
             _ => [0.0; 5],

@@ -1,12 +1,13 @@
-//! RVO2's static obstacles for ORCA (`RVO::Simulator::addObstacle`, `Agent::computeNewVelocity`,
-//! obstacle part): polygons as rings of vertices in counter-clockwise order, a 2-point
-//! obstacle a segment seen from both sides, obstacle lines built with `timeHorizonObst` before
-//! the agent lines so that `linearProgram3` keeps them hard.
+//! RVO2's static obstacles for ORCA (`RVO::Simulator::addObstacle`, `processObstacles`,
+//! `Agent::computeNewVelocity`, obstacle part): polygons as rings of vertices in
+//! counter-clockwise order, a 2-point obstacle a segment seen from both sides, obstacle lines
+//! built with `timeHorizonObst` before the agent lines so that `linearProgram3` keeps them hard.
 //!
-//! Neighbours are found by brute force instead of RVO2's obstacle kd-tree. The tree visits
-//! the same edges (an edge it prunes lies beyond a split line farther than the range), but
-//! `processObstacles` splits edges that cross its split lines, which the brute force does not;
-//! so results agree where no edge is split, and are not checked against Python-RVO2 traces.
+//! Neighbours come from RVO2's obstacle kd-tree (`KdTree::buildObstacleTreeRecursive`,
+//! `queryObstacleTreeRecursive`), ported as it is: the build splits edges that cross a split
+//! line into new vertices, and those split edges and the query's visiting order (which breaks
+//! distance ties) change which lines ORCA builds. `tests/orca_obstacle_parity.rs` replays
+//! RVO2 traces (`tools/rvo2_traces/`) bit for bit.
 
 use super::orca::{Line, OrcaAgent, OrcaParams, RVO_EPSILON};
 use crate::sim::obstacles::ObstacleShape;
@@ -31,11 +32,24 @@ pub struct OrcaVertex {
     pub prev: usize,
 }
 
+/// A node of RVO2's obstacle kd-tree: the edge leaving `vertex` splits the plane; `left` holds
+/// the edges left of its line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct TreeNode {
+    vertex: usize,
+    left: Option<usize>,
+    right: Option<usize>,
+}
+
 /// Every obstacle as RVO2 holds them.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct OrcaObstacles {
-    /// All vertices; each obstacle is a ring.
+    /// All vertices; each obstacle is a ring. After [`Self::process`] this includes the
+    /// vertices the kd-tree build inserted where it split edges.
     pub vertices: Vec<OrcaVertex>,
+    nodes: Vec<TreeNode>,
+    root: Option<usize>,
+    processed: bool,
 }
 
 fn det(a: Vec2, b: Vec2) -> f32 {
@@ -73,12 +87,14 @@ fn dist_sq_point_segment(a: Vec2, b: Vec2, c: Vec2) -> f32 {
 }
 
 impl OrcaObstacles {
-    /// RVO2 `addObstacle`: `points` counter-clockwise (2 points: a segment).
+    /// RVO2 `addObstacle`: `points` counter-clockwise (2 points: a segment). Call
+    /// [`Self::process`] after the last one.
     pub fn add_polygon(&mut self, points: &[Vec2]) {
         let n = points.len();
         if n < 2 {
             return;
         }
+        self.processed = false;
         let base = self.vertices.len();
         for i in 0..n {
             let next = (i + 1) % n;
@@ -139,32 +155,157 @@ impl OrcaObstacles {
                 }
             }
         }
+        out.process();
         out
     }
 
-    /// RVO2 `computeObstacleNeighbors` + `insertObstacleNeighbor`: edges whose line is within
-    /// the range with the agent on their right (outside), within the range as segments,
-    /// ascending by squared distance (ties in vertex order).
+    /// RVO2 `processObstacles`: builds the obstacle kd-tree over every vertex's edge (in the
+    /// order they were added), splitting edges as RVO2 does.
+    pub fn process(&mut self) {
+        self.nodes.clear();
+        self.root = self.build((0..self.vertices.len()).collect());
+        self.processed = true;
+    }
+
+    /// `(max, min)` of a split's two sides, RVO2's balance key (compared lexicographically).
+    fn balance(left: usize, right: usize) -> (usize, usize) {
+        (left.max(right), left.min(right))
+    }
+
+    /// Which side of edge `i`'s line edge `j` lies on: `(left, right)`; both when it crosses.
+    fn sides(&self, i: usize, j: usize) -> (f32, f32) {
+        let (i1, i2) = (
+            self.vertices[i].point,
+            self.vertices[self.vertices[i].next].point,
+        );
+        let (j1, j2) = (
+            self.vertices[j].point,
+            self.vertices[self.vertices[j].next].point,
+        );
+        (left_of(i1, i2, j1), left_of(i1, i2, j2))
+    }
+
+    /// RVO2 `KdTree::buildObstacleTreeRecursive`.
+    fn build(&mut self, edges: Vec<usize>) -> Option<usize> {
+        if edges.is_empty() {
+            return None;
+        }
+        let (mut optimal, mut min_left, mut min_right) = (0, edges.len(), edges.len());
+        for (a, &i) in edges.iter().enumerate() {
+            let (mut left, mut right) = (0, 0);
+            for (b, &j) in edges.iter().enumerate() {
+                if a == b {
+                    continue;
+                }
+                let (j1, j2) = self.sides(i, j);
+                if j1 >= -RVO_EPSILON && j2 >= -RVO_EPSILON {
+                    left += 1;
+                } else if j1 <= RVO_EPSILON && j2 <= RVO_EPSILON {
+                    right += 1;
+                } else {
+                    left += 1;
+                    right += 1;
+                }
+                if Self::balance(left, right) >= Self::balance(min_left, min_right) {
+                    break;
+                }
+            }
+            if Self::balance(left, right) < Self::balance(min_left, min_right) {
+                (optimal, min_left, min_right) = (a, left, right);
+            }
+        }
+        let i = edges[optimal];
+        let (mut lefts, mut rights) = (Vec::with_capacity(min_left), Vec::with_capacity(min_right));
+        for (b, &j) in edges.iter().enumerate() {
+            if b == optimal {
+                continue;
+            }
+            let (j1_left, j2_left) = self.sides(i, j);
+            if j1_left >= -RVO_EPSILON && j2_left >= -RVO_EPSILON {
+                lefts.push(j);
+            } else if j1_left <= RVO_EPSILON && j2_left <= RVO_EPSILON {
+                rights.push(j);
+            } else {
+                // split edge j where it crosses edge i's line
+                let i1 = self.vertices[i].point;
+                let i2 = self.vertices[self.vertices[i].next].point;
+                let j1 = self.vertices[j].point;
+                let j2_index = self.vertices[j].next;
+                let j2 = self.vertices[j2_index].point;
+                let t = det(i2 - i1, j1 - i1) / det(i2 - i1, j1 - j2);
+                let split = self.vertices.len();
+                self.vertices.push(OrcaVertex {
+                    point: j1 + t * (j2 - j1),
+                    direction: self.vertices[j].direction,
+                    convex: true,
+                    next: j2_index,
+                    prev: j,
+                });
+                self.vertices[j].next = split;
+                self.vertices[j2_index].prev = split;
+                if j1_left > 0.0 {
+                    lefts.push(j);
+                    rights.push(split);
+                } else {
+                    rights.push(j);
+                    lefts.push(split);
+                }
+            }
+        }
+        let node = self.nodes.len();
+        self.nodes.push(TreeNode {
+            vertex: i,
+            left: None,
+            right: None,
+        });
+        self.nodes[node].left = self.build(lefts);
+        self.nodes[node].right = self.build(rights);
+        Some(node)
+    }
+
+    /// RVO2 `computeObstacleNeighbors` (`queryObstacleTreeRecursive` + `insertObstacleNeighbor`):
+    /// edges within the range as segments whose line has the agent on its right (outside),
+    /// ascending by squared distance, ties in the tree's visiting order.
     pub fn neighbors(&self, pos: Vec2, range_sq: f32) -> Vec<usize> {
+        debug_assert!(
+            self.processed || self.vertices.is_empty(),
+            "OrcaObstacles::process must follow add_polygon"
+        );
         let mut out: Vec<(f32, usize)> = Vec::new();
-        for (i, v) in self.vertices.iter().enumerate() {
-            let p2 = self.vertices[v.next].point;
-            let agent_left_of_line = left_of(v.point, p2, pos);
-            let dist_sq_line = agent_left_of_line * agent_left_of_line / abs_sq(p2 - v.point);
-            if dist_sq_line < range_sq && agent_left_of_line < 0.0 {
+        self.query(self.root, pos, range_sq, &mut out);
+        out.into_iter().map(|(_, i)| i).collect()
+    }
+
+    /// RVO2 `KdTree::queryObstacleTreeRecursive`.
+    fn query(&self, node: Option<usize>, pos: Vec2, range_sq: f32, out: &mut Vec<(f32, usize)>) {
+        let Some(node) = node.map(|n| self.nodes[n]) else {
+            return;
+        };
+        let v = self.vertices[node.vertex];
+        let p2 = self.vertices[v.next].point;
+        let agent_left_of_line = left_of(v.point, p2, pos);
+        let (near, far) = if agent_left_of_line >= 0.0 {
+            (node.left, node.right)
+        } else {
+            (node.right, node.left)
+        };
+        self.query(near, pos, range_sq, out);
+        let dist_sq_line = agent_left_of_line * agent_left_of_line / abs_sq(p2 - v.point);
+        if dist_sq_line < range_sq {
+            if agent_left_of_line < 0.0 {
                 let dist_sq = dist_sq_point_segment(v.point, p2, pos);
                 if dist_sq < range_sq {
-                    out.push((dist_sq, i));
+                    out.push((dist_sq, node.vertex));
                     let mut k = out.len() - 1;
                     while k != 0 && dist_sq < out[k - 1].0 {
                         out[k] = out[k - 1];
                         k -= 1;
                     }
-                    out[k] = (dist_sq, i);
+                    out[k] = (dist_sq, node.vertex);
                 }
             }
+            self.query(far, pos, range_sq, out);
         }
-        out.into_iter().map(|(_, i)| i).collect()
     }
 
     /// The obstacle half-planes of `me` (RVO2 `computeNewVelocity`, obstacle part), in the
@@ -342,6 +483,7 @@ mod tests {
     fn wall() -> OrcaObstacles {
         let mut o = OrcaObstacles::default();
         o.add_polygon(&[Vec2::new(1.0, -2.0), Vec2::new(1.0, 2.0)]);
+        o.process();
         o
     }
 
