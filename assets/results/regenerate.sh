@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates assets/results/AGENT/ (AGENT = pss_social | baseline | pss_only | sarl | ds_rnn): the agent trained
+# Regenerates assets/results/AGENT/ (AGENT = pss_social | baseline | pss_only | sarl | ds_rnn | lstm_rl): the agent trained
 # by throng with the paper's protocol for the five seeds (runs already in RUNS are reused), each
 # run's best/ and final/ evaluated on validation layouts (seeds 1–5, disjoint from the paper's
 # five) and on the paper's test protocol (its own layout seed, N = 11…23); summarise.py then
@@ -9,9 +9,9 @@
 # THRONG=path/to/throng runs that binary instead of `cargo run --release` (e.g. while editing).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-agent="${1:?usage: regenerate.sh pss_social|baseline|pss_only|sarl|ds_rnn [runs folder]}"
+agent="${1:?usage: regenerate.sh pss_social|baseline|pss_only|sarl|ds_rnn|lstm_rl [runs folder]}"
 config="assets/configs/$agent.toml"
-[ -f "$config" ] || { echo "error: no $config; use pss_social, baseline, pss_only, sarl or ds_rnn" >&2; exit 2; }
+[ -f "$config" ] || { echo "error: no $config; use pss_social, baseline, pss_only, sarl, ds_rnn or lstm_rl" >&2; exit 2; }
 runs="${2:-runs/$agent}"
 here="assets/results/$agent"
 mkdir -p "$here"

@@ -20,6 +20,7 @@ PAPER = {
     "pss_only": ("PSS_Only_V0", "pss_ablation_random_results.csv"),
     "sarl": ("SARL", "results_random.csv"),
     "ds_rnn": ("DS_RNN", "results_random.csv"),
+    "lstm_rl": ("LSTM_RL", "results_random.csv"),
 }
 METRICS = [
     ("safe_success_rate", "Safe success %", 100.0, 1),
