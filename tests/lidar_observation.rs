@@ -7,7 +7,7 @@ mod common;
 use common::rrd;
 use std::path::Path;
 use std::sync::Arc;
-use throng::env::{CrowdEnv, EnvConfig};
+use throng::env::{CrowdEnv, EnvConfig, VecEnv};
 use throng::eval::{Baseline, BaselineSpec, EvalError, Policy, PolicySpec, SweepConfig};
 use throng::sim::scenario_file::{ScenarioFile, parse_scenario};
 use throng::viz::{EpisodeMeta, RecordRequest, record_cell};
@@ -73,6 +73,30 @@ fn without_the_option_the_observation_is_unchanged() {
         assert_eq!(with.step(&a).obs, without.step(&a).obs);
         assert!(without.lidar().is_empty());
         assert_eq!(with.lidar().len(), 4);
+    }
+}
+
+#[test]
+fn the_vec_env_keeps_the_terminal_lidar_reading_across_its_auto_reset() {
+    let cfg = EnvConfig {
+        max_steps: 3,
+        ..EnvConfig::from_file(file(LIDAR))
+    };
+    let mut venv = VecEnv::new(vec![cfg.clone(); 2], 4).unwrap();
+    let mut single = CrowdEnv::new(cfg, 4).unwrap();
+    venv.reset();
+    single.reset(None);
+    let a = [-1.0, 1.0, -1.0, -1.0, -1.0];
+    for t in 0..3 {
+        let out = venv.step(&[a; 2]);
+        single.step(&a);
+        let done = t == 2;
+        assert_eq!(out.terminal_lidar[0].is_empty(), !done, "{t}");
+        if done {
+            // the robot moved: the terminal reading differs from the new episode's first
+            assert_eq!(out.terminal_lidar[0], single.lidar());
+            assert_ne!(out.terminal_lidar[0], venv.envs()[0].lidar());
+        }
     }
 }
 

@@ -28,6 +28,9 @@ pub struct VecStep {
     pub truncated: Vec<bool>,
     /// The last observation of episodes that ended this step.
     pub terminal_obs: Vec<Option<Observation>>,
+    /// The lidar reading that goes with `terminal_obs[i]` (empty without a lidar or when the
+    /// episode goes on): after the auto-reset, [`CrowdEnv::lidar`] shows the new episode's.
+    pub terminal_lidar: Vec<Vec<f32>>,
     /// Per-step info.
     pub infos: Vec<StepInfo>,
     /// β3 used for this step.
@@ -139,14 +142,20 @@ impl VecEnv {
             self.envs.len(),
             "invariant: one action per env"
         );
-        let results: Vec<(Step, Option<Observation>)> = self
+        let results: Vec<(Step, Vec<f32>, Option<Observation>)> = self
             .envs
             .par_iter_mut()
             .zip(actions.par_iter())
             .map(|(env, a)| {
                 let step = env.step(a);
+                // NOTE: an empty reading (no lidar) allocates nothing.
+                let last_lidar = if step.done() {
+                    env.lidar().to_vec()
+                } else {
+                    Vec::new()
+                };
                 let reset_obs = step.done().then(|| env.reset(None));
-                (step, reset_obs)
+                (step, last_lidar, reset_obs)
             })
             .collect();
         self.total_steps += self.envs.len() as u64;
@@ -158,7 +167,7 @@ impl VecEnv {
             ..VecStep::default()
         };
         self.obs.clear();
-        for ((step, reset_obs), env) in results.into_iter().zip(&self.envs) {
+        for ((step, last_lidar, reset_obs), env) in results.into_iter().zip(&self.envs) {
             let cfg = &env.config().reward;
             let b3 = beta3(&cfg.beta3, self.total_steps);
             out.rewards
@@ -166,6 +175,7 @@ impl VecEnv {
             out.terms.push(step.reward);
             out.terminated.push(step.terminated);
             out.truncated.push(step.truncated);
+            out.terminal_lidar.push(last_lidar);
             match reset_obs {
                 Some(first) => {
                     out.terminal_obs.push(Some(step.obs));
