@@ -52,9 +52,38 @@ impl Numpy {
         Ok(arr)
     }
 
-    /// A new observation array `(115,)`.
-    pub fn obs<'py>(&self, py: Python<'py>, obs: &Observation) -> PyResult<Bound<'py, PyAny>> {
-        self.f32_array(py, &[OBS_DIM], obs)
+    /// A new observation array: the 115 values, then the lidar's rays (none without a lidar).
+    pub fn obs<'py>(
+        &self,
+        py: Python<'py>,
+        obs: &Observation,
+        lidar: &[f32],
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if lidar.is_empty() {
+            return self.f32_array(py, &[OBS_DIM], obs);
+        }
+        let row = [obs.as_slice(), lidar].concat();
+        self.f32_array(py, &[row.len()], &row)
+    }
+
+    /// A new `(n, 115 + rays)` array, row `i` from `obs[i]` and `lidar(i)`; every row has
+    /// `rays` lidar values (the configs checked that).
+    pub fn obs_rows<'py, 'a>(
+        &self,
+        py: Python<'py>,
+        obs: &[Observation],
+        rays: usize,
+        lidar: impl Fn(usize) -> &'a [f32],
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if rays == 0 {
+            return self.f32_array(py, &[obs.len(), OBS_DIM], obs.as_flattened());
+        }
+        let mut data = Vec::with_capacity(obs.len() * (OBS_DIM + rays));
+        for (i, o) in obs.iter().enumerate() {
+            data.extend_from_slice(o);
+            data.extend_from_slice(lidar(i));
+        }
+        self.f32_array(py, &[obs.len(), OBS_DIM + rays], &data)
     }
 
     /// A new bool array (numpy's `?` format has no PyO3 element type: fill bytes, view as bool).

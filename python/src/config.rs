@@ -4,12 +4,13 @@
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::Path;
-use throng::env::{EnvConfig, scenario_mix};
+use std::sync::Arc;
+use throng::env::{EnvConfig, MixScenario, training_mix};
 use throng::obs::KnnSlots;
 use throng::reward::RewardConfig;
 use throng::rl::run_config::RunConfig;
 use throng::sim::rng::RngMode;
-use throng::sim::scenarios::Scenario;
+use throng::sim::scenario_file::{is_scenario_path, load_scenario_file};
 use throng::sim::steering::PedestrianModel;
 
 /// The shipped experiment configurations (SPEC §7.4), compiled in so a wheel needs no data files.
@@ -28,20 +29,56 @@ const SHIPPED: [(&str, &str); 3] = [
     ),
 ];
 
-/// Everything but the scenario, as the Python constructors take it.
+/// The options of both Python constructors, read from the dict `throng/__init__.py` builds.
+/// `None` for `num_npcs`, `max_steps`, `density` and `pedestrians` means "not given": a
+/// built-in scenario takes the defaults below, a scenario file its own values.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
 pub struct EnvArgs {
-    pub num_npcs: usize,
+    pub num_npcs: Option<usize>,
+    pub scenario: String,
     pub rng: String,
     pub k_cap: usize,
     pub sort: bool,
     pub reward: String,
-    pub max_steps: u32,
+    pub max_steps: Option<u32>,
     pub density: Option<(usize, usize)>,
-    pub pedestrians: String,
+    pub pedestrians: Option<String>,
+}
+
+/// The defaults of a built-in scenario (the paper's evaluation env at its largest density).
+const DEFAULT_NUM_NPCS: usize = 21;
+const DEFAULT_MAX_STEPS: u32 = 100;
+
+impl EnvArgs {
+    /// The options a scenario file sets itself, by name, where the caller gave them.
+    fn file_overrides(&self) -> Vec<&'static str> {
+        [
+            ("num_npcs", self.num_npcs.is_some()),
+            ("density", self.density.is_some()),
+            ("max_steps", self.max_steps.is_some()),
+            ("pedestrians", self.pedestrians.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(name, given)| given.then_some(name))
+        .collect()
+    }
 }
 
 fn value_error(msg: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(msg.to_string())
+}
+
+/// An error and its causes on one line, as the CLI prints them (`{:#}`): a file that cannot be
+/// read says why (`…: cannot read the scenario file: No such file or directory (os error 2)`).
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut line = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        line = format!("{line}: {c}");
+        cause = c.source();
+    }
+    line
 }
 
 /// `pss_social` | `pss_only` | `baseline` (the shipped TOMLs), `env` (r_env alone: β3 = 0, no
@@ -71,58 +108,135 @@ pub fn reward_config(spec: &str) -> PyResult<RewardConfig> {
     )))
 }
 
-/// One validated config for `scenario`.
-pub fn env_config(args: &EnvArgs, scenario: Scenario) -> PyResult<EnvConfig> {
-    let mut cfg = EnvConfig::evaluation(scenario, args.num_npcs);
-    cfg.density = args.density;
-    cfg.max_steps = args.max_steps;
+/// One validated config for `scenario`. A scenario file brings its crowd, `max_steps`,
+/// pedestrian model and lidar (as `EnvConfig::from_file`); K-cap, sort, reward and RNG mode
+/// are the caller's, as in `throng eval --scenario FILE` and a training mix's `file:` entries.
+pub fn env_config(args: &EnvArgs, scenario: &MixScenario) -> PyResult<EnvConfig> {
+    let mut cfg = match scenario {
+        MixScenario::Builtin(sc) => {
+            let mut cfg = EnvConfig::evaluation(*sc, args.num_npcs.unwrap_or(DEFAULT_NUM_NPCS));
+            cfg.density = args.density;
+            cfg.max_steps = args.max_steps.unwrap_or(DEFAULT_MAX_STEPS);
+            cfg.pedestrians = args
+                .pedestrians
+                .as_deref()
+                .map(str::parse::<PedestrianModel>)
+                .transpose()
+                .map_err(value_error)?
+                .unwrap_or_default();
+            cfg
+        }
+        MixScenario::File(f) => EnvConfig::from_file(Arc::clone(f)),
+    };
     cfg.obs.slots = KnnSlots {
         k_cap: args.k_cap,
         sort_by_distance: args.sort,
     };
     cfg.reward = reward_config(&args.reward)?;
     cfg.rng = args.rng.parse::<RngMode>().map_err(value_error)?;
-    cfg.pedestrians = args
-        .pedestrians
-        .parse::<PedestrianModel>()
-        .map_err(value_error)?;
     cfg.validate().map_err(value_error)?;
     Ok(cfg)
 }
 
-/// A single scenario name; a mix is refused with the fix.
-pub fn single_scenario(name: &str) -> PyResult<Scenario> {
-    if name.contains(':') {
+/// A built-in scenario name or a scenario file (a `.toml` path, as `--scenario` takes);
+/// a mix is refused with the fix.
+pub fn single_scenario(spec: &str) -> PyResult<MixScenario> {
+    if spec.contains(':') {
         return Err(value_error(format!(
-            "scenario mix '{name}' needs a VecEnv (one scenario per env); give CrowdEnv one of \
-             random, circle, corridor, intersection"
+            "scenario mix '{spec}' needs a VecEnv (one scenario per env); give CrowdEnv one of \
+             random, circle, corridor, intersection or a scenario file"
         )));
     }
-    name.trim().parse().map_err(value_error)
+    if is_scenario_path(spec) {
+        let file = load_scenario_file(Path::new(spec)).map_err(|e| value_error(error_chain(&e)))?;
+        return Ok(MixScenario::File(Arc::new(file)));
+    }
+    spec.trim()
+        .parse()
+        .map(MixScenario::Builtin)
+        .map_err(|e: String| {
+            value_error(format!(
+                "{e}, or a scenario file such as assets/scenarios/doorway.toml"
+            ))
+        })
 }
 
-/// Env `i`'s config: one scenario for all, or a mix such as `random:0.5,circle:0.5` split as the
-/// authors' `parse_scenario_mix` does (SPEC §4.5).
-pub fn vec_configs(args: &EnvArgs, scenario: &str, n_envs: usize) -> PyResult<Vec<EnvConfig>> {
+/// Env `i`'s config: one scenario for all, or a mix such as `random:0.5,circle:0.5` or
+/// `file:assets/scenarios/doorway.toml:0.5,random:0.5`, split as the authors'
+/// `parse_scenario_mix` does (SPEC §4.5), each file loaded once.
+pub fn vec_configs(args: &EnvArgs, n_envs: usize) -> PyResult<Vec<EnvConfig>> {
     if n_envs == 0 {
         return Err(value_error("n_envs must be at least 1"));
     }
-    let scenarios = if scenario.contains(':') {
-        scenario_mix(scenario, n_envs).map_err(value_error)?
+    let scenarios = if args.scenario.contains(':') {
+        training_mix(&args.scenario, n_envs).map_err(value_error)?
     } else {
-        vec![single_scenario(scenario)?; n_envs]
+        vec![single_scenario(&args.scenario)?; n_envs]
     };
+    check_file_overrides(args, &scenarios)?;
     // Validate each distinct scenario once (configs differ only in it).
-    let mut built: Vec<(Scenario, EnvConfig)> = Vec::new();
-    scenarios
-        .into_iter()
+    let mut built: Vec<(&MixScenario, EnvConfig)> = Vec::new();
+    let configs = scenarios
+        .iter()
         .map(|sc| {
-            if let Some((_, c)) = built.iter().find(|(s, _)| *s == sc) {
+            if let Some((_, c)) = built.iter().find(|(s, _)| same_scenario(s, sc)) {
                 return Ok(c.clone());
             }
             let c = env_config(args, sc)?;
             built.push((sc, c.clone()));
             Ok(c)
         })
-        .collect()
+        .collect::<PyResult<Vec<_>>>()?;
+    // One (n_envs, obs_dim) array per step: every env must give the same length.
+    let first = &configs[0];
+    if let Some(c) = configs
+        .iter()
+        .find(|c| c.obs.obs_dim() != first.obs.obs_dim())
+    {
+        return Err(value_error(format!(
+            "scenario {} gives {} observation values but {} gives {}; every scenario of a \
+             VecEnv needs the same [observation] lidar",
+            c.scenario_name(),
+            c.obs.obs_dim(),
+            first.scenario_name(),
+            first.obs.obs_dim()
+        )));
+    }
+    Ok(configs)
+}
+
+/// The config of a single env (`CrowdEnv`).
+pub fn single_config(args: &EnvArgs) -> PyResult<EnvConfig> {
+    let scenario = single_scenario(&args.scenario)?;
+    check_file_overrides(args, std::slice::from_ref(&scenario))?;
+    env_config(args, &scenario)
+}
+
+/// An option that no env would use is refused rather than dropped: scenario files set their
+/// own crowd, `max_steps` and pedestrian model (in a mix the options go to the built-in
+/// scenarios, as `train.n_slots` and `min_active..=max_active` do).
+fn check_file_overrides(args: &EnvArgs, scenarios: &[MixScenario]) -> PyResult<()> {
+    let given = args.file_overrides();
+    let all_files = scenarios.iter().all(|s| matches!(s, MixScenario::File(_)));
+    let Some(MixScenario::File(f)) = scenarios.first() else {
+        return Ok(());
+    };
+    if given.is_empty() || !all_files {
+        return Ok(());
+    }
+    Err(value_error(format!(
+        "{} cannot be combined with scenario file {}: the file sets its own crowd \
+         ([[ped_group]] count), max_steps and pedestrian model; leave {} out or edit the file",
+        given.join(", "),
+        f.path.display(),
+        if given.len() == 1 { "it" } else { "them" }
+    )))
+}
+
+/// Whether two entries are the same scenario (files by identity: a mix loads each file once).
+fn same_scenario(a: &MixScenario, b: &MixScenario) -> bool {
+    match (a, b) {
+        (MixScenario::File(a), MixScenario::File(b)) => Arc::ptr_eq(a, b),
+        _ => a == b,
+    }
 }

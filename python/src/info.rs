@@ -1,11 +1,11 @@
 //! The info dicts of the authors' env (SPEC §5: `SocialNavWrapper`, plus the keys their PSS
 //! wrappers add: `PSSSocialLocalWrapper` on episode end, `PSSSocialGlobalVecWrapper` every step),
-//! with throng's r_env terms and Φ added.
+//! with throng's r_env terms and Φ added, and for scenario files the robot's obstacle contacts.
 
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use throng::env::StepInfo;
+use throng::env::{EnvConfig, StepInfo};
 use throng::reward::RewardTerms;
 
 /// What `PSSSocialLocalWrapper` accumulates over an episode.
@@ -27,34 +27,125 @@ impl EpisodeStats {
     }
 }
 
+/// Reset info of the authors' env; `scenario` is the file's `name` for a scenario file.
+pub fn reset_info<'py>(
+    py: Python<'py>,
+    cfg: &EnvConfig,
+    active: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("scenario", cfg.scenario_name())?;
+    d.set_item("active_npc_count", active)?;
+    Ok(d)
+}
+
 /// The reward pieces of one step.
-pub struct Rewards<'a> {
-    pub terms: &'a RewardTerms,
-    pub beta3: f64,
-    pub collision_penalty: f64,
+struct Rewards<'a> {
+    terms: &'a RewardTerms,
+    beta3: f64,
+    collision_penalty: f64,
 }
 
-/// A dict holding every per-step key, copied for each step: a copy has the final size, so the
+/// Dicts holding every per-step key, copied for each step: a copy has the final size, so the
 /// `set_item`s below replace values instead of growing (and rehashing) the table 3 times
-/// (callgrind: 23% fewer instructions per info dict).
-pub fn info_template(py: Python<'_>) -> PyResult<Py<PyDict>> {
-    let empty = PyDict::new(py);
-    let r = Rewards {
-        terms: &RewardTerms::default(),
-        beta3: 0.0,
-        collision_penalty: 0.0,
-    };
-    Ok(step_info(py, &empty, &StepInfo::default(), &r, false, None)?.unbind())
+/// (callgrind: 23% fewer instructions per info dict). Scenario files have the obstacle keys too.
+pub struct InfoTemplates {
+    builtin: Py<PyDict>,
+    file: Py<PyDict>,
 }
 
-/// The step's info dict, a copy of `template` filled in; `episode_end` adds the
-/// end-of-episode keys.
-pub fn step_info<'py>(
+impl InfoTemplates {
+    pub fn new(py: Python<'_>) -> PyResult<Self> {
+        let r = Rewards {
+            terms: &RewardTerms::default(),
+            beta3: 0.0,
+            collision_penalty: 0.0,
+        };
+        let template = |obstacles| {
+            let empty = PyDict::new(py);
+            step_info(py, &empty, &StepInfo::default(), &r, false, obstacles, None)
+                .map(Bound::unbind)
+        };
+        Ok(Self {
+            builtin: template(false)?,
+            file: template(true)?,
+        })
+    }
+}
+
+/// One env's side of its info dicts: what its episode has accumulated so far, and what its
+/// config adds. Shared by the Gymnasium env and every env of the VecEnv.
+#[derive(Clone, Debug)]
+pub struct EnvInfo {
+    stats: EpisodeStats,
+    collision_penalty: f64,
+    obstacles: bool,
+}
+
+impl EnvInfo {
+    pub fn new(cfg: &EnvConfig) -> Self {
+        Self {
+            stats: EpisodeStats::default(),
+            collision_penalty: cfg.reward.collision_penalty,
+            obstacles: cfg.file.is_some(),
+        }
+    }
+
+    /// Forgets the episode so far (a reset).
+    pub fn restart(&mut self) {
+        self.stats = EpisodeStats::default();
+    }
+
+    /// The info dict of a step; at the episode's end it holds the end-of-episode keys and the
+    /// accumulated stats restart.
+    pub fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        templates: &InfoTemplates,
+        info: &StepInfo,
+        terms: &RewardTerms,
+        beta3: f64,
+        truncated: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        self.stats.update(info, terms);
+        let r = Rewards {
+            terms,
+            beta3,
+            collision_penalty: self.collision_penalty,
+        };
+        let template = if self.obstacles {
+            &templates.file
+        } else {
+            &templates.builtin
+        };
+        // NOTE: `goal_reached` is the env's termination flag.
+        let done = info.goal_reached || truncated;
+        let end = done.then_some(&self.stats);
+        let d = step_info(
+            py,
+            template.bind(py),
+            info,
+            &r,
+            truncated,
+            self.obstacles,
+            end,
+        )?;
+        if done {
+            self.restart();
+        }
+        Ok(d)
+    }
+}
+
+/// The step's info dict, a copy of `template` filled in; `obstacles` adds the scenario-file
+/// keys, `episode_end` the end-of-episode keys.
+fn step_info<'py>(
     py: Python<'py>,
     template: &Bound<'py, PyDict>,
     info: &StepInfo,
     r: &Rewards<'_>,
     truncated: bool,
+    obstacles: bool,
     episode_end: Option<&EpisodeStats>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = template.copy()?;
@@ -85,6 +176,17 @@ pub fn step_info<'py>(
     d.set_item(intern!(py, "r_env_goal"), x.goal)?;
     d.set_item(intern!(py, "r_env_collision"), x.collision)?;
     d.set_item(intern!(py, "phi"), f64::from(r.terms.potential.phi))?;
+    if obstacles {
+        d.set_item(intern!(py, "obstacle_collisions"), info.obstacle_collisions)?;
+        d.set_item(
+            intern!(py, "min_obstacle_clearance"),
+            f64::from(info.min_obstacle_clearance),
+        )?;
+        d.set_item(
+            intern!(py, "episode_obstacle_collisions"),
+            info.episode_obstacle_collisions,
+        )?;
+    }
     if let Some(s) = episode_end {
         let steps = info.episode_steps;
         d.set_item(intern!(py, "episode_freezing_steps"), s.freezing_steps)?;

@@ -7,14 +7,15 @@ mod config;
 mod info;
 
 use arrays::{Numpy, read_actions};
-use config::{EnvArgs, env_config, single_scenario, vec_configs};
-use info::{EpisodeStats, Rewards, info_template, step_info};
+use config::{EnvArgs, single_config, vec_configs};
+use info::{EnvInfo, InfoTemplates, reset_info};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use throng::env::{CrowdEnv, EnvConfig, VecEnv};
+use throng::env::{CrowdEnv, EnvConfig, EnvError, VecEnv};
 use throng::obs::OBS_DIM;
 use throng::reward::beta3;
+use throng::sim::steering::PedestrianModel;
 
 /// Gymnasium's `(obs, reward, terminated, truncated, info)`.
 type GymStep<'py> = (Bound<'py, PyAny>, f64, bool, bool, Bound<'py, PyDict>);
@@ -26,15 +27,29 @@ type VecStepOut<'py> = (
     Bound<'py, PyList>,
 );
 
-/// Reset info of the authors' env.
-fn reset_info<'py>(
-    py: Python<'py>,
-    cfg: &EnvConfig,
-    active: usize,
-) -> PyResult<Bound<'py, PyDict>> {
+fn env_error(e: EnvError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// What the Python layer reports per env (`get_attr`): the options as the env runs them.
+fn env_attrs<'py>(py: Python<'py>, cfg: &EnvConfig) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("scenario", cfg.scenario.name())?;
-    d.set_item("active_npc_count", active)?;
+    // NOTE: a file's path as given round-trips into `scenario=`; reset infos carry its name.
+    let scenario = cfg.file.as_ref().map_or_else(
+        || cfg.scenario.name().to_string(),
+        |f| f.path.display().to_string(),
+    );
+    d.set_item("scenario", scenario)?;
+    d.set_item("num_npcs", cfg.n_slots)?;
+    d.set_item("density", cfg.density)?;
+    d.set_item("max_steps", cfg.max_steps)?;
+    let pedestrians = match cfg.pedestrians {
+        PedestrianModel::Sfm => "sfm",
+        PedestrianModel::Orca => "orca",
+    };
+    d.set_item("pedestrians", pedestrians)?;
+    // `(rays, range)`: the observation space's bounds for the values after the 115.
+    d.set_item("lidar", cfg.obs.lidar.map(|l| (l.rays, l.range)))?;
     Ok(d)
 }
 
@@ -44,49 +59,25 @@ struct NativeCrowdEnv {
     env: CrowdEnv,
     /// Steps since construction: β3's progress, as a one-env `PSSSocialGlobalVecWrapper`.
     total_steps: u64,
-    stats: EpisodeStats,
+    info: EnvInfo,
+    templates: InfoTemplates,
     action: [[f32; 5]; 1],
     np: Numpy,
-    info: Py<PyDict>,
 }
 
 #[pymethods]
 impl NativeCrowdEnv {
+    /// `args`: the options dict of `throng.CrowdEnv` (see `config::EnvArgs`).
     #[new]
-    #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density, pedestrians, seed))]
-    fn new(
-        py: Python<'_>,
-        num_npcs: usize,
-        scenario: &str,
-        rng: String,
-        k_cap: usize,
-        sort: bool,
-        reward: String,
-        max_steps: u32,
-        density: Option<(usize, usize)>,
-        pedestrians: String,
-        seed: u64,
-    ) -> PyResult<Self> {
-        let args = EnvArgs {
-            num_npcs,
-            rng,
-            k_cap,
-            sort,
-            reward,
-            max_steps,
-            density,
-            pedestrians,
-        };
-        let cfg = env_config(&args, single_scenario(scenario)?)?;
-        let env = CrowdEnv::new(cfg, seed).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    fn new(py: Python<'_>, args: EnvArgs, seed: u64) -> PyResult<Self> {
+        let cfg = single_config(&args)?;
         Ok(Self {
-            env,
+            info: EnvInfo::new(&cfg),
+            env: CrowdEnv::new(cfg, seed).map_err(env_error)?,
             total_steps: 0,
-            stats: EpisodeStats::default(),
+            templates: InfoTemplates::new(py)?,
             action: [[0.0; 5]],
             np: Numpy::new(py)?,
-            info: info_template(py)?,
         })
     }
 
@@ -98,9 +89,9 @@ impl NativeCrowdEnv {
         seed: Option<u64>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
         let obs = self.env.reset(seed);
-        self.stats = EpisodeStats::default();
+        self.info.restart();
         Ok((
-            self.np.obs(py, &obs)?,
+            self.np.obs(py, &obs, self.env.lidar())?,
             reset_info(py, self.env.config(), self.env.active_count())?,
         ))
     }
@@ -110,18 +101,19 @@ impl NativeCrowdEnv {
         read_actions(py, action, &[5], &mut self.action)?;
         let step = self.env.step(&self.action[0]);
         self.total_steps += 1;
-        self.stats.update(&step.info, &step.reward);
         let cfg = &self.env.config().reward;
-        let r = Rewards {
-            terms: &step.reward,
-            beta3: beta3(&cfg.beta3, self.total_steps),
-            collision_penalty: cfg.collision_penalty,
-        };
-        let reward = step.reward.training(r.beta3, r.collision_penalty);
-        let end = step.done().then_some(&self.stats);
-        let info = step_info(py, self.info.bind(py), &step.info, &r, step.truncated, end)?;
+        let b3 = beta3(&cfg.beta3, self.total_steps);
+        let reward = step.reward.training(b3, cfg.collision_penalty);
+        let info = self.info.step(
+            py,
+            &self.templates,
+            &step.info,
+            &step.reward,
+            b3,
+            step.truncated,
+        )?;
         Ok((
-            self.np.obs(py, &step.obs)?,
+            self.np.obs(py, &step.obs, self.env.lidar())?,
             reward,
             step.terminated,
             step.truncated,
@@ -146,6 +138,11 @@ impl NativeCrowdEnv {
         self.env.active_count()
     }
 
+    /// The options as this env runs them (a scenario file's own crowd, steps and model).
+    fn attrs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        env_attrs(py, self.env.config())
+    }
+
     /// Positions of the robot (row 0) and every pedestrian slot, m: `list[(x, y)]`.
     fn positions(&self) -> Vec<(f32, f32)> {
         self.env.state().pos.iter().map(|p| (p.x, p.y)).collect()
@@ -163,45 +160,28 @@ struct NativeVecEnv {
     venv: VecEnv,
     configs: Vec<EnvConfig>,
     pool: rayon::ThreadPool,
-    stats: Vec<EpisodeStats>,
+    infos: Vec<EnvInfo>,
+    templates: InfoTemplates,
     actions: Vec<[f32; 5]>,
+    /// Lidar rays of every env (the configs checked they agree); 0 without a lidar.
+    rays: usize,
     np: Numpy,
-    info: Py<PyDict>,
 }
 
 #[pymethods]
 impl NativeVecEnv {
+    /// `args`: the options dict of `throng.VecEnv` (see `config::EnvArgs`).
     #[new]
-    #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (n_envs, num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density, pedestrians, seed, threads))]
+    #[pyo3(signature = (n_envs, args, seed, threads))]
     fn new(
         py: Python<'_>,
         n_envs: usize,
-        num_npcs: usize,
-        scenario: &str,
-        rng: String,
-        k_cap: usize,
-        sort: bool,
-        reward: String,
-        max_steps: u32,
-        density: Option<(usize, usize)>,
-        pedestrians: String,
+        args: EnvArgs,
         seed: u64,
         threads: Option<usize>,
     ) -> PyResult<Self> {
-        let args = EnvArgs {
-            num_npcs,
-            rng,
-            k_cap,
-            sort,
-            reward,
-            max_steps,
-            density,
-            pedestrians,
-        };
-        let configs = vec_configs(&args, scenario, n_envs)?;
-        let venv =
-            VecEnv::new(configs.clone(), seed).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let configs = vec_configs(&args, n_envs)?;
+        let venv = VecEnv::new(configs.clone(), seed).map_err(env_error)?;
         if threads == Some(0) {
             return Err(PyValueError::new_err(
                 "threads must be at least 1 (or None for one per core)",
@@ -213,43 +193,41 @@ impl NativeVecEnv {
             .map_err(|e| PyValueError::new_err(format!("cannot start {threads:?} threads: {e}")))?;
         Ok(Self {
             venv,
+            infos: configs.iter().map(EnvInfo::new).collect(),
+            rays: configs[0].obs.obs_dim() - OBS_DIM,
             configs,
             pool,
-            stats: vec![EpisodeStats::default(); n_envs],
+            templates: InfoTemplates::new(py)?,
             actions: vec![[0.0; 5]; n_envs],
             np: Numpy::new(py)?,
-            info: info_template(py)?,
         })
     }
 
     /// Rebuilds every env with layout seed `seed + 1000·i` (`run_social.make_env_fn`'s stride).
     fn reseed(&mut self, seed: u64) -> PyResult<()> {
-        self.venv = VecEnv::new(self.configs.clone(), seed)
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        self.venv = VecEnv::new(self.configs.clone(), seed).map_err(env_error)?;
         Ok(())
     }
 
-    /// `(obs (n, 115), reset_infos)`; resets β3's step count as the authors' `reset` does.
+    /// `(obs (n, obs_dim), reset_infos)`; resets β3's step count as the authors' `reset` does.
     fn reset<'py>(&mut self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyList>)> {
         let Self { venv, pool, .. } = self;
         py.detach(|| pool.install(|| venv.reset()));
-        self.stats.fill(EpisodeStats::default());
-        let obs = self.venv.observations();
-        let infos = self
-            .venv
-            .envs()
+        self.infos.iter_mut().for_each(EnvInfo::restart);
+        let envs = self.venv.envs();
+        let infos = envs
             .iter()
             .map(|e| reset_info(py, e.config(), e.active_count()))
             .collect::<PyResult<Vec<_>>>()?;
         Ok((
             self.np
-                .f32_array(py, &[obs.len(), OBS_DIM], obs.as_flattened())?,
+                .obs_rows(py, self.venv.observations(), self.rays, |i| envs[i].lidar())?,
             PyList::new(py, infos)?,
         ))
     }
 
-    /// `(obs (n, 115) float32, rewards (n,) float32, dones (n,) bool, infos)`; done envs are
-    /// already reset, their last observation in `infos[i]["terminal_observation"]`.
+    /// `(obs (n, obs_dim) float32, rewards (n,) float32, dones (n,) bool, infos)`; done envs
+    /// are already reset, their last observation in `infos[i]["terminal_observation"]`.
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -267,29 +245,27 @@ impl NativeVecEnv {
         let out = py.detach(|| pool.install(|| venv.step(actions)));
         let mut dones = Vec::with_capacity(n);
         let mut infos = Vec::with_capacity(n);
-        let template = self.info.bind(py);
         for i in 0..n {
-            let done = out.terminated[i] || out.truncated[i];
-            let penalty = self.configs[i].reward.collision_penalty;
-            self.stats[i].update(&out.infos[i], &out.terms[i]);
-            let r = Rewards {
-                terms: &out.terms[i],
-                beta3: out.beta3,
-                collision_penalty: penalty,
-            };
-            let end = done.then_some(&self.stats[i]);
-            let info = step_info(py, template, &out.infos[i], &r, out.truncated[i], end)?;
+            let info = self.infos[i].step(
+                py,
+                &self.templates,
+                &out.infos[i],
+                &out.terms[i],
+                out.beta3,
+                out.truncated[i],
+            )?;
             if let Some(last) = &out.terminal_obs[i] {
-                info.set_item("terminal_observation", self.np.obs(py, last)?)?;
-                self.stats[i] = EpisodeStats::default();
+                let obs = self.np.obs(py, last, &out.terminal_lidar[i])?;
+                info.set_item("terminal_observation", obs)?;
             }
-            dones.push(done);
+            dones.push(out.terminated[i] || out.truncated[i]);
             infos.push(info);
         }
         let rewards: Vec<f32> = out.rewards.iter().map(|&r| r as f32).collect();
+        let envs = self.venv.envs();
         Ok((
             self.np
-                .f32_array(py, &[n, OBS_DIM], out.obs.as_flattened())?,
+                .obs_rows(py, &out.obs, self.rays, |i| envs[i].lidar())?,
             self.np.f32_array(py, &[n], &rewards)?,
             self.np.bool_array(py, &dones)?,
             PyList::new(py, infos)?,
@@ -322,9 +298,9 @@ impl NativeVecEnv {
             .collect()
     }
 
-    /// Per env: its scenario's name.
-    fn scenarios(&self) -> Vec<&'static str> {
-        self.configs.iter().map(|c| c.scenario.name()).collect()
+    /// Per env: the options as it runs them (see `CrowdEnv.attrs`).
+    fn attrs<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.configs.iter().map(|c| env_attrs(py, c)).collect()
     }
 }
 

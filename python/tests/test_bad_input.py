@@ -59,8 +59,9 @@ def test_bad_vec_actions_name_the_env():
 
 def test_the_native_layer_refuses_what_the_python_layer_would_convert():
     # Called directly, the Rust side still checks dtype and shape instead of reading garbage.
-    native = throng._native.CrowdEnv(11, "random", "reference", 16, True, "pss_social", 100,
-                                      None, "sfm", 0)
+    args = dict(num_npcs=11, scenario="random", rng="reference", k_cap=16, sort=True,
+                reward="pss_social", max_steps=100, density=None, pedestrians="sfm")
+    native = throng._native.CrowdEnv(args, 0)
     native.reset()
     with pytest.raises(TypeError, match="float32 array of shape"):
         native.step(np.zeros(5, np.float64))

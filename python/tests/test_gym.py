@@ -34,11 +34,15 @@ def _plain(msg: str) -> str:
     ],
 )
 def test_gymnasium_check_env_passes(kwargs):
+    assert_check_env_passes(throng.CrowdEnv(**kwargs))
+
+
+def assert_check_env_passes(env):
     # The checker reports most problems as warnings: any warning fails the test, but for the
     # unbounded observation Box, which is the authors' space (SPEC §8) and kept as it is.
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        check_env(throng.CrowdEnv(**kwargs), skip_render_check=True)
+        check_env(env, skip_render_check=True)
     unbounded = "A Box observation space {} value is {}infinity. This is probably too {}."
     allowed = {unbounded.format("minimum", "-", "low"), unbounded.format("maximum", "", "high")}
     assert [m for w in caught if (m := _plain(str(w.message))) not in allowed] == []

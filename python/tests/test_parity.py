@@ -1,6 +1,7 @@
 """Same seed and actions → same observations, rewards and flags through Python as through the
-Rust CrowdEnv (examples/py_parity.rs, which builds its config with the Rust API alone), and the
-Python VecEnv equals independent CrowdEnvs stepped with SB3's auto-reset."""
+Rust CrowdEnv (examples/py_parity.rs, which builds its config with the Rust API alone), built-in
+scenarios and scenario files (with and without a lidar), and the Python VecEnv equals
+independent CrowdEnvs stepped with SB3's auto-reset."""
 
 import numpy as np
 import pytest
@@ -23,13 +24,8 @@ def actions(n, seed):
     return np.random.default_rng(seed).uniform(-1, 1, size=(n, 5)).astype(np.float32)
 
 
-@pytest.mark.parametrize("cfg", CONFIGS, ids=lambda c: f"{c['scenario']}-{c['rng']}")
-def test_python_crowd_env_equals_rust_crowd_env(cfg, rust_trace):
-    acts = actions(250, cfg["seed"])
-    toml = REPO / "assets" / "configs" / f"{cfg['reward']}.toml"
-    rust = rust_trace(dict(cfg, reward_toml=str(toml)), acts)
-    kw = dict(cfg, density=tuple(cfg["density"]) if cfg["density"] else None)
-    env = throng.CrowdEnv(**kw)
+def assert_same_trajectory(env, rust, acts, file_info=False):
+    """Steps `env` (resetting on done) through `acts` and compares every step with `rust`."""
     obs, info = env.reset()
     resets = iter(rust["resets"])
     first = next(resets)
@@ -47,6 +43,10 @@ def test_python_crowd_env_equals_rust_crowd_env(cfg, rust_trace):
             assert info[key] == want[rkey], (t, key)
         assert np.float32(info["min_dist_to_npc"]) == np.float32(want["min_dist"]), t
         assert np.float32(info["dist_to_goal"]) == np.float32(want["dist_to_goal"]), t
+        if file_info:
+            assert info["obstacle_collisions"] == want["obstacle_collisions"], t
+            assert (np.float32(info["min_obstacle_clearance"])
+                    == np.float32(want["min_obstacle_clearance"])), t
         if terminated or truncated:
             n_done += 1
             obs, info = env.reset()
@@ -54,6 +54,35 @@ def test_python_crowd_env_equals_rust_crowd_env(cfg, rust_trace):
             assert np.array_equal(obs, np.float32(r["obs"])), t
             assert info["active_npc_count"] == r["active"], t
     assert n_done >= 2, "the comparison should span several episodes"
+
+
+@pytest.mark.parametrize("cfg", CONFIGS, ids=lambda c: f"{c['scenario']}-{c['rng']}")
+def test_python_crowd_env_equals_rust_crowd_env(cfg, rust_trace):
+    acts = actions(250, cfg["seed"])
+    toml = REPO / "assets" / "configs" / f"{cfg['reward']}.toml"
+    rust = rust_trace(dict(cfg, reward_toml=str(toml)), acts)
+    kw = dict(cfg, density=tuple(cfg["density"]) if cfg["density"] else None)
+    assert_same_trajectory(throng.CrowdEnv(**kw), rust, acts)
+
+
+DOORWAY = REPO / "assets" / "scenarios" / "doorway.toml"
+
+
+@pytest.mark.parametrize("lidar", [False, True], ids=["doorway", "doorway+lidar"])
+def test_python_equals_rust_on_a_scenario_file(lidar, rust_trace, tmp_path):
+    # doorway.toml's episodes last 150 steps: 320 actions span at least two of them.
+    path = DOORWAY
+    cfg = dict(rng="reference", k_cap=16, sort=True, reward="pss_social", seed=42)
+    if lidar:
+        path = tmp_path / "doorway_lidar.toml"
+        path.write_text(DOORWAY.read_text() + "\n[observation]\nlidar = { rays = 32, range = 3.0 }\n")
+        cfg = dict(rng="fast", k_cap=8, sort=False, reward="baseline", seed=7)
+    acts = actions(320, cfg["seed"])
+    toml = REPO / "assets" / "configs" / f"{cfg['reward']}.toml"
+    rust = rust_trace(dict(cfg, scenario_file=str(path), reward_toml=str(toml)), acts)
+    assert len(rust["resets"][0]["obs"]) == (147 if lidar else 115)
+    env = throng.CrowdEnv(scenario=str(path), **cfg)
+    assert_same_trajectory(env, rust, acts, file_info=True)
 
 
 @pytest.mark.parametrize("scenario", ["random", "random:0.5,circle:0.5"])

@@ -4,22 +4,33 @@
 envs in parallel in Rust (the GIL is released meanwhile) behind Stable-Baselines3's ``VecEnv``
 interface. Both take the same options:
 
-num_npcs     pedestrian slots, 0..24 (evaluation: all active)
-scenario     random | circle | corridor | intersection; VecEnv also takes a mix such as
-             "random:0.5,circle:0.5" (split as the authors' parse_scenario_mix)
+num_npcs     pedestrian slots, 0..24 (evaluation: all active); default 21
+scenario     random | circle | corridor | intersection, or a scenario file (a .toml path such
+             as "assets/scenarios/doorway.toml", as ``throng eval --scenario``); VecEnv also
+             takes a mix such as "random:0.5,circle:0.5" or
+             "file:assets/scenarios/doorway.toml:0.5,random:0.5" (split as the authors'
+             parse_scenario_mix)
 rng          "reference" (numpy's legacy MT19937: replays the authors' layouts) or "fast"
 k_cap, sort  observation slots filled and whether they are distance-sorted (SPEC §8)
 reward       pss_social | pss_only | baseline (the shipped configs), env (r_env alone) or a path
              to a run-config .toml; the returned reward is r_env + β3·r_pss − penalty·C
-max_steps    episode length (truncation)
+max_steps    episode length (truncation); default 100
 density      None, or (min, max): active pedestrians drawn per episode from min..=max (SPEC §4.4)
-pedestrians  "sfm" (the reference's social force model) or "orca"
+pedestrians  "sfm" (the reference's social force model, the default) or "orca"
 seed         layout seed (VecEnv: env i gets seed + 1000·i); None draws one
+
+A scenario file sets its own crowd (each [[ped_group]]'s count), max_steps and pedestrian model,
+as in ``throng eval`` and training mixes: num_npcs, density, max_steps and pedestrians are
+refused with a file (in a mix they apply to its built-in scenarios only). Its
+``[observation] lidar = { rays, range }`` appends ``rays`` ranges in [0, range] after the 115
+values, and its envs' infos add obstacle_collisions, min_obstacle_clearance (m, to the nearest
+obstacle surface) and episode_obstacle_collisions.
 """
 
 from __future__ import annotations
 
 import importlib.util
+import os
 import secrets
 from typing import Any
 
@@ -38,8 +49,14 @@ _REFERENCE_SEED_LIMIT = 2**32
 _SEED_STRIDE = 1000
 
 
-def _observation_space() -> spaces.Box:
-    return spaces.Box(-np.inf, np.inf, shape=(OBS_DIM,), dtype=np.float32)
+def _observation_space(lidar: tuple[int, float] | None) -> spaces.Box:
+    """115 unbounded values, then a lidar's ``rays`` ranges in [0, range] (metres, clipped)."""
+    if lidar is None:
+        return spaces.Box(-np.inf, np.inf, shape=(OBS_DIM,), dtype=np.float32)
+    rays, reach = lidar
+    low = np.concatenate([np.full(OBS_DIM, -np.inf), np.zeros(rays)]).astype(np.float32)
+    high = np.concatenate([np.full(OBS_DIM, np.inf), np.full(rays, reach)]).astype(np.float32)
+    return spaces.Box(low, high, dtype=np.float32)
 
 
 def _action_space() -> spaces.Box:
@@ -77,6 +94,15 @@ def _random_seed(rng: str, n_envs: int = 1) -> int:
     return secrets.randbelow(limit - _SEED_STRIDE * (n_envs - 1))
 
 
+def _optional(check, name: str, value: Any, **kw):
+    """``None`` stays ``None``: Rust tells "not given" (a file's own value) from a default."""
+    return None if value is None else check(name, value, **kw)
+
+
+def _path_or_str(name: str, value: Any) -> str:
+    return _check_str(name, os.fspath(value) if hasattr(value, "__fspath__") else value)
+
+
 def _env_args(num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density, pedestrians):
     """Type checks here; range and meaning checks in Rust (one message source: throng's)."""
     if density is not None:
@@ -86,15 +112,15 @@ def _env_args(num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density, 
     if not isinstance(sort, (bool, np.bool_)):
         raise TypeError(f"sort must be a bool, got {type(sort).__name__} {sort!r}")
     return dict(
-        num_npcs=_check_int("num_npcs", num_npcs),
-        scenario=_check_str("scenario", scenario),
+        num_npcs=_optional(_check_int, "num_npcs", num_npcs),
+        scenario=_path_or_str("scenario", scenario),
         rng=_check_str("rng", rng),
         k_cap=_check_int("k_cap", k_cap),
         sort=bool(sort),
-        reward=_check_str("reward", str(reward) if hasattr(reward, "__fspath__") else reward),
-        max_steps=_check_int("max_steps", max_steps, low=1),
+        reward=_path_or_str("reward", reward),
+        max_steps=_optional(_check_int, "max_steps", max_steps, low=1),
         density=density,
-        pedestrians=_check_str("pedestrians", pedestrians),
+        pedestrians=_optional(_check_str, "pedestrians", pedestrians),
     )
 
 
@@ -122,29 +148,31 @@ def _as_actions(actions: Any, shape: tuple[int, ...]) -> np.ndarray:
 
 class CrowdEnv(gym.Env):
     """One crowd-navigation episode at a time (the authors' ``make_social_nav_env``), 115-d
-    observation (SPEC §8), 5-d action in [-1, 1] (SPEC §2), Gymnasium's 5-tuple.
+    observation (SPEC §8; 115 + rays with a scenario file's lidar), 5-d action in [-1, 1]
+    (SPEC §2), Gymnasium's 5-tuple.
 
     ``reset(seed=s)`` reseeds the layout stream; ``reset()`` continues it, as consecutive
     resets of the reference do. The info dict holds the authors' keys (collisions,
     goal_reached, freezing, ego_velocity, min_dist_to_npc, dist_to_goal, active_npc_count,
     TimeLimit.truncated, episode_*, r_ext = r_env, r_int = β3·r_pss, r_pss, beta3, r_cost) plus
-    r_env's terms (r_env_time, r_env_distance, r_env_goal, r_env_collision) and phi (Φ).
-    β3 runs on this env's own step count (``total_steps``), as a one-env VecEnv's would.
+    r_env's terms (r_env_time, r_env_distance, r_env_goal, r_env_collision) and phi (Φ);
+    a scenario file adds obstacle_collisions, min_obstacle_clearance and
+    episode_obstacle_collisions. β3 runs on this env's own step count (``total_steps``), as a one-env VecEnv's would.
     """
 
     metadata = {"render_modes": []}
 
     def __init__(
         self,
-        num_npcs: int = 21,
-        scenario: str = "random",
+        num_npcs: int | None = None,
+        scenario: str | os.PathLike = "random",
         rng: str = "reference",
         k_cap: int = 16,
         sort: bool = True,
         reward: str = "pss_social",
-        max_steps: int = 100,
+        max_steps: int | None = None,
         density: tuple[int, int] | None = None,
-        pedestrians: str = "sfm",
+        pedestrians: str | None = None,
         seed: int | None = None,
         render_mode: str | None = None,
     ):
@@ -158,9 +186,10 @@ class CrowdEnv(gym.Env):
                          pedestrians)
         seed = _random_seed(args["rng"]) if seed is None else _check_seed(seed, args["rng"])
         self._rng = args["rng"]
-        self._native = _native.CrowdEnv(seed=seed, **args)
+        self._native = _native.CrowdEnv(args, seed)
         self._started = False
-        self.observation_space = _observation_space()
+        self._attrs: dict[str, Any] = self._native.attrs()
+        self.observation_space = _observation_space(self._attrs["lidar"])
         self.action_space = _action_space()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -180,6 +209,16 @@ class CrowdEnv(gym.Env):
     def active_npc_count(self) -> int:
         """Active pedestrians this episode."""
         return self._native.active_npc_count
+
+    @property
+    def scenario(self) -> str:
+        """The built-in scenario's name or the scenario file's path."""
+        return self._attrs["scenario"]
+
+    @property
+    def lidar(self) -> tuple[int, float] | None:
+        """A scenario file's lidar as (rays, range in m), or None."""
+        return self._attrs["lidar"]
 
     @property
     def total_steps(self) -> int:
@@ -221,8 +260,9 @@ class VecEnv:
     """``n_envs`` envs stepped in parallel by throng's rayon VecEnv, with Stable-Baselines3's
     ``VecEnv`` interface and semantics: ``step_async``/``step_wait``, auto-reset of done envs
     with ``infos[i]["terminal_observation"]`` and ``"TimeLimit.truncated"``, ``seed`` applied
-    at the next ``reset``. Observations come back as one ``(n_envs, 115)`` float32 array per
-    step, written by Rust (no per-env arrays); the GIL is released while Rust steps.
+    at the next ``reset``. Observations come back as one ``(n_envs, obs_dim)`` float32 array
+    per step (obs_dim = 115, plus a scenario file's lidar rays: every scenario of a mix needs the
+    same), written by Rust (no per-env arrays); the GIL is released while Rust steps.
 
     The reward is r_train = r_env + β3·r_pss − penalty·C with β3 on the global step count
     (``total_steps``, reset by ``reset()``), as the authors' PSSSocialGlobalVecWrapper.
@@ -233,15 +273,15 @@ class VecEnv:
     def __init__(
         self,
         n_envs: int = 64,
-        num_npcs: int = 21,
-        scenario: str = "random",
+        num_npcs: int | None = None,
+        scenario: str | os.PathLike = "random",
         rng: str = "reference",
         k_cap: int = 16,
         sort: bool = True,
         reward: str = "pss_social",
-        max_steps: int = 100,
+        max_steps: int | None = None,
         density: tuple[int, int] | None = None,
-        pedestrians: str = "sfm",
+        pedestrians: str | None = None,
         seed: int | None = None,
         threads: int | None = None,
     ):
@@ -254,13 +294,15 @@ class VecEnv:
         if seed is None:
             seed = _random_seed(self._rng, n_envs)
         seed = _check_seed(seed, self._rng, n_envs)
-        self._native = _native.VecEnv(n_envs=n_envs, seed=seed, threads=threads, **args)
+        self._native = _native.VecEnv(n_envs, args, seed, threads)
         self._config = dict(args)
+        # Per env, as it runs: a scenario file's own crowd, steps and model; a file's path.
+        self._attrs: list[dict[str, Any]] = self._native.attrs()
         self._pending_seed: int | None = None
         self._actions: np.ndarray | None = None
         self._started = False
         self.num_envs = n_envs
-        self.observation_space = _observation_space()
+        self.observation_space = _observation_space(self._attrs[0]["lidar"])
         self.action_space = _action_space()
         self.render_mode = None
         self.metadata = {"render_modes": []}
@@ -333,15 +375,15 @@ class VecEnv:
         return out
 
     _ATTRS = ("render_mode", "active_npc_count", "scenario", "num_npcs", "rng", "k_cap", "sort",
-              "reward", "max_steps", "density", "pedestrians", "observation_space",
+              "reward", "max_steps", "density", "pedestrians", "lidar", "observation_space",
               "action_space")
 
     def get_attr(self, attr_name: str, indices=None) -> list[Any]:
         idx = self._get_indices(indices)
         if attr_name == "active_npc_count":
             values = self._native.active_npc_counts()
-        elif attr_name == "scenario":
-            values = self._native.scenarios()
+        elif attr_name in self._attrs[0]:
+            values = [a[attr_name] for a in self._attrs]
         elif attr_name == "render_mode":
             values = [None] * self.num_envs
         elif attr_name in ("observation_space", "action_space"):

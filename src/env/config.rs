@@ -164,9 +164,13 @@ pub fn training_mix(mix: &str, n_envs: usize) -> Result<Vec<MixScenario>, EnvErr
             if let Some((_, f)) = loaded.iter().find(|(p, _)| p == path) {
                 return Ok(MixScenario::File(Arc::clone(f)));
             }
-            let f = Arc::new(
-                load_scenario_file(std::path::Path::new(path)).map_err(|e| e.to_string())?,
-            );
+            let f = Arc::new(load_scenario_file(std::path::Path::new(path)).map_err(|e| {
+                // NOTE: with its cause, as the CLI prints errors (`No such file or directory`).
+                match std::error::Error::source(&e) {
+                    Some(cause) => format!("{e}: {cause}"),
+                    None => e.to_string(),
+                }
+            })?);
             loaded.push((path.to_string(), Arc::clone(&f)));
             Ok(MixScenario::File(f))
         }
@@ -268,7 +272,8 @@ mod tests {
         let e = training_mix("file:/nonexistent/x.toml:1.0", 4).unwrap_err();
         let line = e.to_string();
         assert!(
-            line.contains("/nonexistent/x.toml") && !line.contains('\n'),
+            line.contains("/nonexistent/x.toml: cannot read the scenario file: ")
+                && !line.contains('\n'),
             "{line}"
         );
     }

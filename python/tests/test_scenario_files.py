@@ -1,0 +1,278 @@
+"""Scenario files (`scenario="….toml"`) through throng.CrowdEnv and throng.VecEnv: the
+observation's length and bounds follow the file's lidar, the readings match geometry worked out
+by hand, the obstacle keys of the info match the robot's distance to the walls, bad files and
+options a file sets itself are one ValueError line, and equal seeds give equal trajectories.
+Rust's own env on the same files: test_parity.py."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import throng
+
+from conftest import REPO
+from test_gym import assert_check_env_passes
+
+SCENARIOS = REPO / "assets" / "scenarios"
+DOORWAY = SCENARIOS / "doorway.toml"
+PLUS_X = np.array([-1, -1, 1, -1, -1], np.float32)  # full throttle along +x, nothing else
+
+# A 4×4 arena with walls, a box whose near face is x = 0.75, the robot at the origin and no
+# pedestrians (tests/lidar_observation.rs): ray k points at k·90° from +x in the world frame.
+LIDAR_BOX = """
+schema = "throng.scenario/1"
+name = "lidar_box"
+[arena]
+min = [-2.0, -2.0]
+max = [2.0, 2.0]
+walls = true
+[[obstacle]]
+kind = "box"
+center = [1.0, 0.0]
+half_extents = [0.25, 1.5]
+[robot]
+start = [0.0, 0.0]
+goal = [-1.5, 0.0]
+"""
+LIDAR = "\n[observation]\nlidar = { rays = %d, range = %s }\n"
+
+
+def write(tmp_path, name, text):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture
+def doorway_lidar(tmp_path):
+    return write(tmp_path, "doorway_lidar.toml", DOORWAY.read_text() + LIDAR % (32, "3.0"))
+
+
+def rollout(env, acts, seed):
+    out = [env.reset(seed=seed)[0]]
+    for a in acts:
+        obs, r, term, trunc, _ = env.step(a)
+        out.append(np.append(obs, r))
+        if term or trunc:
+            out.append(env.reset()[0])
+    return out
+
+
+def test_a_file_without_lidar_has_the_papers_115_values_and_the_files_crowd():
+    env = throng.CrowdEnv(scenario=DOORWAY, seed=42)  # a pathlib.Path is taken too
+    assert env.observation_space.shape == (115,) and env.lidar is None
+    obs, info = env.reset()
+    assert obs.shape == (115,) and obs.dtype == np.float32
+    # doorway.toml: one group of 6..10 pedestrians; the info names the file's scenario
+    assert info["scenario"] == "doorway" and 6 <= info["active_npc_count"] <= 10
+    assert env.scenario == str(DOORWAY) and len(env.positions()) == 1 + 10
+    for _ in range(5):
+        obs, _, _, truncated, info = env.step(env.action_space.sample())
+        assert obs.shape == (115,) and not truncated
+        assert {"obstacle_collisions", "min_obstacle_clearance",
+                "episode_obstacle_collisions"} <= info.keys()
+    # the built-in scenarios keep the authors' key set
+    builtin = throng.CrowdEnv(num_npcs=5, seed=0)
+    builtin.reset()
+    assert "obstacle_collisions" not in builtin.step(PLUS_X)[4]
+
+
+def test_the_file_sets_max_steps():
+    env = throng.CrowdEnv(scenario=DOORWAY, seed=1)
+    env.reset()
+    steps = 0
+    while True:
+        steps += 1
+        _, _, term, trunc, info = env.step(np.zeros(5, np.float32))
+        if term or trunc:
+            break
+    assert trunc and steps == 150 and info["episode"]["l"] == 150  # doorway: max_steps = 150
+
+
+def test_lidar_readings_match_the_geometry_by_hand(tmp_path):
+    plain = throng.CrowdEnv(scenario=write(tmp_path, "box.toml", LIDAR_BOX), seed=3)
+    env = throng.CrowdEnv(scenario=write(tmp_path, "box_lidar.toml", LIDAR_BOX + LIDAR % (4, "3.0")),
+                          seed=3)
+    space = env.observation_space
+    assert space.shape == (119,) and env.lidar == (4, 3.0)
+    assert np.all(space.low[115:] == 0) and np.all(space.high[115:] == np.float32(3.0))
+    assert np.all(np.isinf(space.low[:115])) and np.all(np.isinf(space.high[:115]))
+    obs, _ = env.reset()
+    # +x: the box's face at 0.75; +y, −x, −y: the arena's walls at 2
+    np.testing.assert_allclose(obs[115:], [0.75, 2.0, 2.0, 2.0], atol=1e-5)
+    assert np.array_equal(obs[:115], plain.reset()[0])  # the lidar only appends
+    for _ in range(5):
+        obs, *_ = env.step(PLUS_X)
+        assert np.array_equal(obs[:115], plain.step(PLUS_X)[0])
+    x = env.positions()[0][0]
+    assert x > 0.05
+    np.testing.assert_allclose(obs[115:], [0.75 - x, 2.0, 2.0 + x, 2.0], atol=1e-4)
+
+
+def test_lidar_values_stay_within_range_and_see_the_crowd(doorway_lidar):
+    env = throng.CrowdEnv(scenario=doorway_lidar, seed=5)
+    assert env.observation_space.shape == (147,)
+    rng = np.random.default_rng(0)
+    obs, _ = env.reset()
+    readings = [obs[115:]]
+    for _ in range(300):
+        obs, _, term, trunc, _ = env.step(rng.uniform(-1, 1, 5).astype(np.float32))
+        assert env.observation_space.contains(obs)
+        readings.append(obs[115:])
+        if term or trunc:
+            readings.append(env.reset()[0][115:])
+    r = np.array(readings)
+    assert r.min() >= 0.0 and r.max() <= np.float32(3.0)
+    # walls within 3 m of everywhere in a 4 m arena: some rays hit, some (diagonals) may not
+    assert (r < 3.0).mean() > 0.5
+
+
+def test_check_env_accepts_file_envs(doorway_lidar):
+    for path in (DOORWAY, doorway_lidar):
+        assert_check_env_passes(throng.CrowdEnv(scenario=path, seed=0))
+    env = gym.make("throng/Crowd-v0", scenario=str(DOORWAY))
+    assert env.reset(seed=3)[0].shape == (115,)
+
+
+def box_distance(p, lo, hi):
+    """Signed distance from p to an axis-aligned box (negative inside)."""
+    d = np.maximum(lo - p, p - hi)
+    outside = np.linalg.norm(np.maximum(d, 0.0))
+    return outside if outside > 0 else float(d.max())
+
+
+def test_obstacle_info_is_the_robots_clearance_to_the_walls():
+    # doorway.toml: two boxes (x in [−0.25, 0.25], |y| from 0.4 to 2.0), the arena's four sides
+    # as walls at ±2; the robot's radius is 0.15. Driving +x from the west region hits the wall
+    # unless the robot starts level with the 0.8 m doorway.
+    boxes = [(np.array([-0.25, 0.4]), np.array([0.25, 2.0])),
+             (np.array([-0.25, -2.0]), np.array([0.25, -0.4]))]
+    env = throng.CrowdEnv(scenario=DOORWAY, seed=0)
+    touched = 0
+    for seed in range(4):
+        env.reset(seed=seed)
+        total = 0
+        for _ in range(40):
+            *_, info = env.step(PLUS_X)
+            p = env.positions()[0].astype(np.float64)
+            clear = [box_distance(p, lo, hi) - 0.15 for lo, hi in boxes]
+            clear += [2.0 - p[0] - 0.15, p[0] + 2.0 - 0.15, 2.0 - p[1] - 0.15, p[1] + 2.0 - 0.15]
+            assert info["min_obstacle_clearance"] == pytest.approx(min(clear), abs=1e-5)
+            assert info["obstacle_collisions"] == sum(c < 0 for c in clear)
+            total += info["obstacle_collisions"]
+            assert info["episode_obstacle_collisions"] == total
+        touched += total > 0
+    assert touched >= 1, "driving into the wall should touch it in some episode"
+
+
+def test_same_seed_same_trajectory_and_another_seed_differs(doorway_lidar):
+    acts = np.random.default_rng(1).uniform(-1, 1, size=(200, 5)).astype(np.float32)
+    for path in (DOORWAY, doorway_lidar):
+        a = rollout(throng.CrowdEnv(scenario=path, seed=0), acts, seed=42)
+        b = rollout(throng.CrowdEnv(scenario=path, seed=9), acts, seed=42)
+        c = rollout(throng.CrowdEnv(scenario=path, seed=0), acts, seed=43)
+        assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b))
+        assert not np.array_equal(a[0], c[0])
+
+
+def test_vec_env_with_a_lidar_file_equals_crowd_envs(doorway_lidar):
+    n, seed = 3, 11
+    venv = throng.VecEnv(n, scenario=doorway_lidar, rng="fast", seed=seed, threads=2)
+    assert venv.observation_space.shape == (147,)
+    assert venv.get_attr("lidar") == [(32, 3.0)] * n
+    assert venv.get_attr("max_steps") == [150] * n and venv.get_attr("num_npcs") == [10] * n
+    envs = [throng.CrowdEnv(scenario=doorway_lidar, rng="fast", seed=seed + 1000 * i)
+            for i in range(n)]
+    obs = venv.reset()
+    assert obs.shape == (n, 147) and venv.reset_infos[0]["scenario"] == "doorway"
+    assert np.array_equal(obs, np.stack([e.reset()[0] for e in envs]))
+    dones = 0
+    for t, a in enumerate(np.random.default_rng(2).uniform(-1, 1, (151, n, 5)).astype(np.float32)):
+        obs, rewards, done, infos = venv.step(a)
+        for i, e in enumerate(envs):
+            o, r, term, trunc, info = e.step(a[i])
+            assert rewards[i] == np.float32(r), (t, i)
+            assert infos[i]["obstacle_collisions"] == info["obstacle_collisions"], (t, i)
+            if done[i]:
+                dones += 1
+                # the terminal observation keeps its own lidar, not the new episode's
+                assert np.array_equal(infos[i]["terminal_observation"], o), (t, i)
+                o, _ = e.reset()
+            assert np.array_equal(obs[i], o), (t, i)
+    assert dones >= n  # 150-step episodes: every env was reset at least once
+
+
+def test_vec_env_mix_of_a_file_and_a_builtin_scenario():
+    venv = throng.VecEnv(4, scenario=f"file:{DOORWAY}:0.5,random:0.5", num_npcs=11,
+                         max_steps=30, seed=0)
+    # the options go to the built-in scenario; the file keeps its own, as in training mixes
+    assert venv.get_attr("scenario") == [str(DOORWAY)] * 2 + ["random"] * 2
+    assert venv.get_attr("num_npcs") == [10, 10, 11, 11]
+    assert venv.get_attr("max_steps") == [150, 150, 30, 30]
+    first = venv.reset()
+    assert [i["scenario"] for i in venv.reset_infos] == ["doorway"] * 2 + ["random"] * 2
+    _, _, _, infos = venv.step(np.zeros((4, 5), np.float32))
+    assert ["obstacle_collisions" in i for i in infos] == [True, True, False, False]
+    # a file env of the VecEnv replays as a CrowdEnv of the path get_attr gives
+    single = throng.CrowdEnv(scenario=venv.get_attr("scenario")[1], seed=1000)
+    assert np.array_equal(single.reset()[0], first[1])
+
+
+def one_line(excinfo):
+    msg = str(excinfo.value)
+    assert "\n" not in msg, msg
+    return msg
+
+
+def test_bad_files_are_one_value_error_line(tmp_path):
+    text = DOORWAY.read_text()
+    typo = write(tmp_path, "typo.toml", text.replace("speed = 0.5", "speeed = 0.5"))
+    line = 1 + text[:text.index("speed = 0.5")].count("\n")
+    outside = write(tmp_path, "outside.toml", text.replace("max = [1.8, 1.5]", "max = [2.8, 1.5]"))
+    bad_lidar = write(tmp_path, "lidar0.toml", text + LIDAR % (0, "3.0"))
+    cases = [
+        (tmp_path / "missing.toml",
+         r"missing\.toml: cannot read the scenario file: No such file or directory"),
+        (typo, rf"typo\.toml:{line}: unknown field `speeed`"),
+        (outside, r"outside\.toml: region\.east: .*outside the arena"),
+        (bad_lidar, r"lidar0\.toml: observation\.lidar"),
+    ]
+    for path, match in cases:
+        with pytest.raises(ValueError, match=match) as e:
+            throng.CrowdEnv(scenario=path)
+        one_line(e)
+        with pytest.raises(ValueError, match=match) as e:
+            throng.VecEnv(2, scenario=path)
+        one_line(e)
+    with pytest.raises(ValueError, match=r"bad scenario mix .*typo\.toml:\d+: unknown field") as e:
+        throng.VecEnv(2, scenario=f"file:{typo}:0.5,random:0.5")
+    one_line(e)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(density=(3, 5)), r"^density cannot be combined with scenario file .*doorway\.toml"),
+        (dict(num_npcs=10), "^num_npcs cannot be combined"),
+        (dict(max_steps=300, pedestrians="orca"), "^max_steps, pedestrians cannot be combined"),
+    ],
+)
+def test_options_a_file_sets_itself_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match) as e:
+        throng.CrowdEnv(scenario=DOORWAY, **kwargs)
+    assert "sets its own crowd" in one_line(e)
+    with pytest.raises(ValueError, match=match):
+        throng.VecEnv(2, scenario=DOORWAY, **kwargs)
+    with pytest.raises(ValueError, match=match):  # a mix of files only: nothing would use them
+        throng.VecEnv(2, scenario=f"file:{DOORWAY}:0.5,file:{SCENARIOS / 'crossing_flows.toml'}:0.5",
+                      **kwargs)
+
+
+def test_files_that_cannot_share_a_vec_env_or_a_crowd_env(doorway_lidar):
+    with pytest.raises(ValueError, match="every scenario of a VecEnv needs the same") as e:
+        throng.VecEnv(2, scenario=f"file:{doorway_lidar}:0.5,random:0.5")
+    assert "147" in one_line(e) and "115" in str(e.value)
+    with pytest.raises(ValueError, match="needs a VecEnv"):
+        throng.CrowdEnv(scenario=f"file:{DOORWAY}:1.0")
+    with pytest.raises(ValueError, match="or a scenario file such as"):
+        throng.CrowdEnv(scenario="doorway")
