@@ -75,7 +75,8 @@ def test_python_equals_rust_on_a_scenario_file(lidar, rust_trace, tmp_path):
     cfg = dict(rng="reference", k_cap=16, sort=True, reward="pss_social", seed=42)
     if lidar:
         path = tmp_path / "doorway_lidar.toml"
-        path.write_text(DOORWAY.read_text() + "\n[observation]\nlidar = { rays = 32, range = 3.0 }\n")
+        lidar_table = "\n[observation]\nlidar = { rays = 32, range = 3.0 }\n"
+        path.write_text(DOORWAY.read_text() + lidar_table)
         cfg = dict(rng="fast", k_cap=8, sort=False, reward="baseline", seed=7)
     acts = actions(320, cfg["seed"])
     toml = REPO / "assets" / "configs" / f"{cfg['reward']}.toml"

@@ -91,8 +91,8 @@ def test_the_file_sets_max_steps():
 
 def test_lidar_readings_match_the_geometry_by_hand(tmp_path):
     plain = throng.CrowdEnv(scenario=write(tmp_path, "box.toml", LIDAR_BOX), seed=3)
-    env = throng.CrowdEnv(scenario=write(tmp_path, "box_lidar.toml", LIDAR_BOX + LIDAR % (4, "3.0")),
-                          seed=3)
+    lidar_box = write(tmp_path, "box_lidar.toml", LIDAR_BOX + LIDAR % (4, "3.0"))
+    env = throng.CrowdEnv(scenario=lidar_box, seed=3)
     space = env.observation_space
     assert space.shape == (119,) and env.lidar == (4, 3.0)
     assert np.all(space.low[115:] == 0) and np.all(space.high[115:] == np.float32(3.0))
@@ -264,8 +264,8 @@ def test_options_a_file_sets_itself_are_refused(kwargs, match):
     with pytest.raises(ValueError, match=match):
         throng.VecEnv(2, scenario=DOORWAY, **kwargs)
     with pytest.raises(ValueError, match=match):  # a mix of files only: nothing would use them
-        throng.VecEnv(2, scenario=f"file:{DOORWAY}:0.5,file:{SCENARIOS / 'crossing_flows.toml'}:0.5",
-                      **kwargs)
+        crossing = SCENARIOS / "crossing_flows.toml"
+        throng.VecEnv(2, scenario=f"file:{DOORWAY}:0.5,file:{crossing}:0.5", **kwargs)
 
 
 def test_files_that_cannot_share_a_vec_env_or_a_crowd_env(doorway_lidar):

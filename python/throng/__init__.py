@@ -157,7 +157,8 @@ class CrowdEnv(gym.Env):
     TimeLimit.truncated, episode_*, r_ext = r_env, r_int = β3·r_pss, r_pss, beta3, r_cost) plus
     r_env's terms (r_env_time, r_env_distance, r_env_goal, r_env_collision) and phi (Φ);
     a scenario file adds obstacle_collisions, min_obstacle_clearance and
-    episode_obstacle_collisions. β3 runs on this env's own step count (``total_steps``), as a one-env VecEnv's would.
+    episode_obstacle_collisions. β3 runs on this env's own step count (``total_steps``), as a
+    one-env VecEnv's would.
     """
 
     metadata = {"render_modes": []}
