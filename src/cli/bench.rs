@@ -185,13 +185,13 @@ fn bench_eval(args: &BenchArgs) -> anyhow::Result<()> {
 /// Reference: SB3 + torch on the authors' env trains at ≈ 98 env-steps/s end-to-end.
 const REFERENCE_TRAIN_SPS: f64 = 98.0;
 
-/// FLOPs of one training sample (forward, then backward): the fused MLP's exact count; for
-/// the attention networks 3× the forward pass (the input and weight gradients each cost about
-/// one forward).
-fn train_flop_per_sample(arch: crate::rl::Architecture) -> usize {
+/// FLOPs of one training sample (forward, then backward): the fused MLP's exact count at its
+/// input width `obs_dim`; for the attention networks 3× the forward pass (the input and weight
+/// gradients each cost about one forward).
+fn train_flop_per_sample(arch: crate::rl::Architecture, obs_dim: usize) -> usize {
     use crate::rl::Architecture;
     match arch {
-        Architecture::Mlp => crate::rl::fused_mlp::TRAIN_FLOPS,
+        Architecture::Mlp => crate::rl::fused_mlp::MlpShape::new(obs_dim).train_flops(),
         Architecture::Sarl => 3 * crate::rl::sarl::FORWARD_FLOPS,
         Architecture::DsRnn => 3 * crate::rl::ds_rnn::FORWARD_FLOPS,
         Architecture::Lstm => crate::rl::lstm::LstmDims::PAPER.train_flops(),
@@ -231,7 +231,7 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
     let cpu = process_cpu_s() - cpu0;
     let sps = s.timesteps as f64 / wall;
     let p = &cfg.ppo;
-    let flop_per_sample = train_flop_per_sample(p.network);
+    let flop_per_sample = train_flop_per_sample(p.network, s.obs_dim);
     let samples = p.n_envs * p.n_steps;
     let minibatches = samples.div_ceil(p.batch_size) * p.n_epochs * s.updates;
     let ms_per_minibatch = 1e3 * s.update_s / minibatches.max(1) as f64;
@@ -240,7 +240,10 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
             let d = crate::rl::lstm::LstmDims::PAPER;
             (d.train_flops(), d.forward_flops())
         }
-        crate::rl::Architecture::Mlp => (flop_per_sample, crate::rl::fused_mlp::FORWARD_FLOPS),
+        crate::rl::Architecture::Mlp => (
+            flop_per_sample,
+            crate::rl::fused_mlp::MlpShape::new(s.obs_dim).forward_flops(),
+        ),
         _ => (flop_per_sample, flop_per_sample / 3),
     };
     let gflops = (train_flops * samples * p.n_epochs * s.updates) as f64 / s.update_s / 1e9;
@@ -267,7 +270,7 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
                 "update_ms_per_minibatch": ms_per_minibatch, "update_gflop_per_s": gflops,
                 "train_flop_per_sample": train_flops, "forward_flop_per_sample": forward_flops,
                 "rollout_policy_s": policy_s, "rollout_policy_gflop_per_s": rollout_gflops,
-                "network": p.network.name(), "learner": learner,
+                "network": p.network.name(), "obs_dim": s.obs_dim, "learner": learner,
                 "process_cpu_s": cpu, "wall_s": wall, "gflop_per_cpu_s": gflop_per_cpu_s,
                 "load_average_1min": load1,
                 "update_shards": p.update_shards,

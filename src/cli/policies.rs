@@ -3,7 +3,7 @@
 
 use crate::env::CrowdEnv;
 use crate::eval::{Baseline, BaselineSpec, Policy, PolicySpec};
-use crate::obs::Observation;
+use crate::obs::{OBS_DIM, Observation};
 use crate::rl::checkpoint::is_checkpoint_dir;
 use crate::rl::lstm_policy::LstmActor;
 use crate::rl::sb3_import::vecnorm_beside;
@@ -45,7 +45,7 @@ impl Policy for CheckpointPolicy {
         }
     }
 
-    fn act(&mut self, _env: &CrowdEnv, obs: &Observation) -> [f32; 5] {
+    fn act(&mut self, env: &CrowdEnv, obs: &Observation) -> [f32; 5] {
         match (&self.ckpt.net, self.lstm.as_mut()) {
             (Network::Lstm(net), Some(actor)) => {
                 let x = self
@@ -53,6 +53,12 @@ impl Policy for CheckpointPolicy {
                     .normalizer
                     .normalize_batch(std::slice::from_ref(obs));
                 actor.act(net, &x)
+            }
+            // a lidar policy reads the env's rays after the 115 values (the sweep has checked
+            // that the env gives as many as the checkpoint reads)
+            _ if self.ckpt.meta.obs_dim != OBS_DIM => {
+                let row = [&obs[..], env.lidar()].concat();
+                self.ckpt.act_batch(&[row], &self.device)[0]
             }
             _ => self.ckpt.act_batch(std::slice::from_ref(obs), &self.device)[0],
         }

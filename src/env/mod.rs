@@ -11,4 +11,4 @@ pub use config::{EnvConfig, MixScenario, scenario_mix, training_mix};
 pub use episode::{Outcome, Step, StepInfo};
 pub use error::EnvError;
 pub use single::{CrowdEnv, EnvSnapshot, EnvSystems, native_action};
-pub use vectorised::{VecEnv, VecStep};
+pub use vectorised::{VecEnv, VecStep, policy_rows_into};

@@ -1,6 +1,7 @@
 //! `n` environments stepped in parallel with SB3's `VecEnv` semantics: auto-reset on done, the
 //! terminal observation kept for the truncation bootstrap (SPEC §5, §10.2), and the global β3
-//! combination of SPEC §7.3.
+//! combination of SPEC §7.3. Envs with a lidar report its rays beside the 115 values
+//! ([`VecStep::lidar`]); a policy reads them after the 115 ([`policy_rows_into`]).
 
 use super::config::EnvConfig;
 use super::episode::{Step, StepInfo};
@@ -18,6 +19,8 @@ pub const ENV_SEED_STRIDE: u64 = 1000;
 pub struct VecStep {
     /// Next observations; done envs already show their new episode's first observation.
     pub obs: Vec<Observation>,
+    /// The lidar reading paired with each of `obs` (empty without a lidar).
+    pub lidar: Vec<Vec<f32>>,
     /// r_train = r_env + β3·r_pss − penalty·C.
     pub rewards: Vec<f64>,
     /// The reward terms.
@@ -28,6 +31,8 @@ pub struct VecStep {
     pub truncated: Vec<bool>,
     /// The last observation of episodes that ended this step.
     pub terminal_obs: Vec<Option<Observation>>,
+    /// The lidar reading paired with each of `terminal_obs` (empty without a lidar or an end).
+    pub terminal_lidar: Vec<Vec<f32>>,
     /// Per-step info.
     pub infos: Vec<StepInfo>,
     /// β3 used for this step.
@@ -39,7 +44,17 @@ pub struct VecStep {
 pub struct VecEnv {
     envs: Vec<CrowdEnv>,
     obs: Vec<Observation>,
+    lidar: Vec<Vec<f32>>,
     total_steps: u64,
+}
+
+/// Appends the rows a policy reads, `[obs.len(), 115 + rays]` row-major: each observation's 115
+/// values, then its lidar reading (nothing without a lidar).
+pub fn policy_rows_into(obs: &[Observation], lidar: &[Vec<f32>], out: &mut Vec<f32>) {
+    for (o, l) in obs.iter().zip(lidar) {
+        out.extend_from_slice(o);
+        out.extend_from_slice(l);
+    }
 }
 
 impl VecEnv {
@@ -55,6 +70,7 @@ impl VecEnv {
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Self {
             obs: Vec::with_capacity(envs.len()),
+            lidar: Vec::with_capacity(envs.len()),
             envs,
             total_steps: 0,
         })
@@ -68,6 +84,14 @@ impl VecEnv {
     /// Whether there are no envs.
     pub fn is_empty(&self) -> bool {
         self.envs.is_empty()
+    }
+
+    /// Length of the rows a policy reads ([`policy_rows_into`]): the first env's 115 + rays
+    /// (a training mix checks that every env has the same).
+    pub fn obs_dim(&self) -> usize {
+        self.envs
+            .first()
+            .map_or(crate::obs::OBS_DIM, CrowdEnv::obs_dim)
     }
 
     /// Global transition count (β3 runs on it), reset only here.
@@ -113,6 +137,7 @@ impl VecEnv {
             .zip(envs)
             .map(|(e, s)| e.restore_state(s))
             .collect();
+        self.lidar = self.envs.iter().map(|e| e.lidar().to_vec()).collect();
         self.total_steps = total_steps;
         &self.obs
     }
@@ -121,12 +146,18 @@ impl VecEnv {
     pub fn reset(&mut self) -> &[Observation] {
         self.total_steps = 0;
         self.obs = self.envs.par_iter_mut().map(|e| e.reset(None)).collect();
+        self.lidar = self.envs.iter().map(|e| e.lidar().to_vec()).collect();
         &self.obs
     }
 
     /// The current observations.
     pub fn observations(&self) -> &[Observation] {
         &self.obs
+    }
+
+    /// The lidar reading paired with each current observation (empty without a lidar).
+    pub fn lidar(&self) -> &[Vec<f32>] {
+        &self.lidar
     }
 
     /// Steps env i with `actions[i]` (policy actions in [−1, 1]⁵), auto-resetting done envs.
@@ -139,14 +170,21 @@ impl VecEnv {
             self.envs.len(),
             "invariant: one action per env"
         );
-        let results: Vec<(Step, Option<Observation>)> = self
+        // NOTE: a terminal reading is taken before the reset overwrites it; without a lidar
+        // every reading is an empty Vec, which allocates nothing.
+        let results: Vec<(Step, Option<Observation>, Vec<f32>, Vec<f32>)> = self
             .envs
             .par_iter_mut()
             .zip(actions.par_iter())
             .map(|(env, a)| {
                 let step = env.step(a);
+                let terminal_lidar = if step.done() {
+                    env.lidar().to_vec()
+                } else {
+                    Vec::new()
+                };
                 let reset_obs = step.done().then(|| env.reset(None));
-                (step, reset_obs)
+                (step, reset_obs, terminal_lidar, env.lidar().to_vec())
             })
             .collect();
         self.total_steps += self.envs.len() as u64;
@@ -158,7 +196,8 @@ impl VecEnv {
             ..VecStep::default()
         };
         self.obs.clear();
-        for ((step, reset_obs), env) in results.into_iter().zip(&self.envs) {
+        self.lidar.clear();
+        for ((step, reset_obs, terminal_lidar, lidar), env) in results.into_iter().zip(&self.envs) {
             let cfg = &env.config().reward;
             let b3 = beta3(&cfg.beta3, self.total_steps);
             out.rewards
@@ -177,8 +216,11 @@ impl VecEnv {
                 }
             }
             out.infos.push(step.info);
+            out.terminal_lidar.push(terminal_lidar);
+            self.lidar.push(lidar);
         }
         out.obs = self.obs.clone();
+        out.lidar = self.lidar.clone();
         out
     }
 }

@@ -29,8 +29,10 @@ pub enum EvalError {
     },
     /// A learned policy reads observations of another length than the env gives (a lidar).
     #[error(
-        "policy {agent} reads {policy_dim} observation values but scenario {scenario} gives {env_dim} (115 + {} lidar rays); evaluate a policy trained with the same [observation] lidar",
-        .env_dim.saturating_sub(crate::obs::OBS_DIM)
+        "policy {agent} reads {policy_dim} observation values {} but scenario {scenario} gives {env_dim} {}; {}",
+        lidar_note(*.policy_dim),
+        lidar_note(*.env_dim),
+        obs_dim_fix(*.policy_dim)
     )]
     ObsDim {
         /// Agent name.
@@ -66,4 +68,24 @@ pub enum EvalError {
         /// What the plotting backend said.
         reason: String,
     },
+}
+
+/// What an observation of `dim` values holds: `(no lidar)` or `(115 + 32 lidar rays)`.
+fn lidar_note(dim: usize) -> String {
+    match dim.checked_sub(crate::obs::OBS_DIM) {
+        Some(0) | None => "(no lidar)".into(),
+        Some(rays) => format!("(115 + {rays} lidar rays)"),
+    }
+}
+
+/// What to do when a policy of `policy_dim` values meets another width.
+fn obs_dim_fix(policy_dim: usize) -> String {
+    match policy_dim.checked_sub(crate::obs::OBS_DIM) {
+        Some(0) | None => {
+            "evaluate a policy trained with the same [observation] lidar, or this one on a scenario without it".into()
+        }
+        Some(rays) => format!(
+            "evaluate it on a scenario file with [observation] lidar = {{ rays = {rays}, … }}, as in its training"
+        ),
+    }
 }

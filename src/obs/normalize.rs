@@ -20,19 +20,25 @@ pub struct ObsNormalizer {
 }
 
 impl Default for ObsNormalizer {
-    /// SB3's initial state: mean 0, var 1, count 1e-4, ε 1e-8, clip 10.
+    /// SB3's initial state for the paper's 115 values.
     fn default() -> Self {
+        Self::new(OBS_DIM)
+    }
+}
+
+impl ObsNormalizer {
+    /// SB3's initial state for `dim` values (115 + lidar rays): mean 0, var 1, count 1e-4,
+    /// ε 1e-8, clip 10.
+    pub fn new(dim: usize) -> Self {
         Self {
-            mean: vec![0.0; OBS_DIM],
-            var: vec![1.0; OBS_DIM],
+            mean: vec![0.0; dim],
+            var: vec![1.0; dim],
             count: 1e-4,
             epsilon: 1e-8,
             clip: 10.0,
         }
     }
-}
 
-impl ObsNormalizer {
     /// Whether these statistics can normalise `dim`-long observations: `dim` finite means,
     /// `dim` finite variances ≥ 0 with `var + ε > 0`, finite count and ε ≥ 0, clip > 0. Read
     /// statistics come from files, and one NaN turns every action into NaN.

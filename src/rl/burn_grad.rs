@@ -12,7 +12,6 @@ use super::network::{Architecture, Network};
 use super::param_layout::ParamLayout;
 use super::policy::{ACTION_DIM, Tanh};
 use super::ppo::{LossInputs, Losses, ppo_losses_of};
-use crate::obs::OBS_DIM;
 use burn::module::{ModuleMapper, Param};
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
@@ -69,8 +68,9 @@ impl ModuleMapper for ToGradients<'_> {
 /// The minibatch tensors of a shard on `dev`.
 pub fn shard_inputs(s: &Shard<'_>, dev: &Device) -> LossInputs {
     let b = s.returns.len();
+    let dim = s.obs.len() / b.max(1);
     LossInputs {
-        obs: Tensor::from_data(TensorData::new(s.obs.to_vec(), [b, OBS_DIM]), dev),
+        obs: Tensor::from_data(TensorData::new(s.obs.to_vec(), [b, dim]), dev),
         actions: Tensor::from_data(TensorData::new(s.actions.to_vec(), [b, ACTION_DIM]), dev),
         old_log_probs: t1(s.old_log_probs, dev),
         advantages: t1(s.advantages, dev),
@@ -139,9 +139,9 @@ pub fn learner_for(
     device: &Device,
 ) -> Box<dyn ShardGrad> {
     match (layout.architecture(), learner) {
-        (Architecture::Mlp, super::ppo_config::Learner::Fused) => {
-            Box::new(super::fused_mlp::FusedMlpGrad::default())
-        }
+        (Architecture::Mlp, super::ppo_config::Learner::Fused) => Box::new(
+            super::fused_mlp::FusedMlpGrad::new(super::fused_mlp::MlpShape::new(layout.obs_dim())),
+        ),
         (Architecture::Sarl, super::ppo_config::Learner::Fused) => {
             Box::new(super::fused_sarl::FusedSarlGrad::new(layout))
         }
@@ -155,6 +155,7 @@ pub fn learner_for(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::obs::OBS_DIM;
     use crate::rl::ppo_config::PpoConfig;
     use crate::rl::sb3_init::initial_sb3_state_dict;
     use rand::{RngExt, SeedableRng};

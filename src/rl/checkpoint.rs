@@ -22,6 +22,23 @@ pub const FORMAT_VERSION: u32 = 1;
 /// Name of the observation layout the network expects.
 pub const OBS_LAYOUT: &str = "pss_social_115";
 
+/// The `obs_layout` of an observation of `obs_dim` values: [`OBS_LAYOUT`] for the paper's 115,
+/// `pss_social_115+lidar<rays>` with the rays of a lidar after them.
+pub fn obs_layout(obs_dim: usize) -> String {
+    match obs_dim.checked_sub(OBS_DIM) {
+        Some(0) | None => OBS_LAYOUT.to_string(),
+        Some(rays) => format!("{OBS_LAYOUT}+lidar{rays}"),
+    }
+}
+
+/// Whether a network of `arch` can read `obs_dim` values: the paper's 115, or for the MLP
+/// 115 + 1..=360 lidar rays.
+fn reads(arch: Architecture, obs_dim: usize) -> bool {
+    obs_dim == OBS_DIM
+        || (arch == Architecture::Mlp
+            && (OBS_DIM + 1..=OBS_DIM + crate::obs::lidar::MAX_RAYS).contains(&obs_dim))
+}
+
 /// `checkpoint.toml`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -30,7 +47,7 @@ pub struct CheckpointMeta {
     pub format_version: u32,
     /// Network architecture ([`Architecture::name`]).
     pub architecture: String,
-    /// Observation layout ([`OBS_LAYOUT`], SPEC §8).
+    /// Observation layout ([`obs_layout`]: [`OBS_LAYOUT`], SPEC §8, or with a lidar after it).
     pub obs_layout: String,
     /// Observation length.
     pub obs_dim: usize,
@@ -178,17 +195,25 @@ impl Checkpoint {
             )));
         }
         let arch = Architecture::from_name(&meta.architecture)
-            .filter(|_| meta.obs_dim == OBS_DIM && meta.action_dim == ACTION_DIM)
+            .filter(|a| reads(*a, meta.obs_dim) && meta.action_dim == ACTION_DIM)
             .ok_or_else(|| {
                 let known: Vec<&str> = Architecture::ALL.iter().map(|a| a.name()).collect();
                 not(format!(
-                    "architecture {} {}→{} is not supported (this build reads {} with {OBS_DIM}→{ACTION_DIM})",
+                    "architecture {} {}→{} is not supported (this build reads {} with {OBS_DIM}→{ACTION_DIM}, the MLP also with 115 + 1..=360 lidar rays)",
                     one_line(&meta.architecture),
                     meta.obs_dim,
                     meta.action_dim,
                     known.join(", ")
                 ))
             })?;
+        if meta.obs_dim != OBS_DIM && meta.obs_layout != obs_layout(meta.obs_dim) {
+            return Err(not(format!(
+                "obs_layout '{}' does not match obs_dim = {} (expected '{}')",
+                one_line(&meta.obs_layout),
+                meta.obs_dim,
+                obs_layout(meta.obs_dim)
+            )));
+        }
         if !is_plain_name(&meta.agent_name) {
             return Err(not(format!(
                 "agent_name '{}' is not a plain name (letters, digits, '_', '-', '.'; up to 64)",
@@ -198,14 +223,14 @@ impl Checkpoint {
         let normalizer: ObsNormalizer = toml::from_str(&text("normalizer.toml", normalizer_toml)?)
             .map_err(|e| not(format!("normalizer.toml: {}", one_line(e.message()))))?;
         normalizer
-            .check(OBS_DIM)
+            .check(meta.obs_dim)
             .map_err(|reason| not(format!("normalizer.toml: {reason}")))?;
         let model = dir.join("model.bpk");
         let store_err = |reason: String| CheckpointError::Store {
             path: model.clone(),
             reason: one_line(&reason),
         };
-        let mut net = Network::new(arch, device);
+        let mut net = Network::with_obs_dim(arch, meta.obs_dim, device).map_err(not)?;
         let mut store = BurnpackStore::from_bytes(Some(Bytes::from_bytes_vec(model_bpk)));
         // NOTE: the store refuses missing tensors and shape mismatches itself.
         net.load_from(&mut store)
@@ -218,12 +243,9 @@ impl Checkpoint {
         })
     }
 
-    /// Deterministic actions for raw observations: normalise (frozen), then `clip(μ, −1, 1)`.
-    pub fn act_batch(
-        &self,
-        raw: &[crate::obs::Observation],
-        device: &Device,
-    ) -> Vec<[f32; ACTION_DIM]> {
+    /// Deterministic actions for raw observations (`obs_dim` values each: the 115, then the
+    /// lidar rays if it reads them): normalise (frozen), then `clip(μ, −1, 1)`.
+    pub fn act_batch(&self, raw: &[impl AsRef<[f32]>], device: &Device) -> Vec<[f32; ACTION_DIM]> {
         self.net
             .deterministic_actions(&self.normalizer.normalize_batch(raw), device)
     }

@@ -13,7 +13,6 @@
 use super::head_grad::Targets;
 use super::policy::ACTION_DIM;
 use super::rollout::Rollout;
-use crate::obs::OBS_DIM;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, RwLock};
@@ -21,7 +20,7 @@ use std::sync::{Mutex, RwLock};
 /// One shard of a PPO minibatch, gathered into contiguous rows.
 #[derive(Clone, Copy, Debug)]
 pub struct Shard<'a> {
-    /// Normalised observations `[b, 115]`.
+    /// Normalised observations `[b, obs_dim]` (115, plus the lidar's rays).
     pub obs: &'a [f32],
     /// Raw sampled actions `[b, 5]`.
     pub actions: &'a [f32],
@@ -196,7 +195,7 @@ fn shard_grad(
     w.returns.clear();
     for &i in &mb.idx[rows.clone()] {
         w.obs
-            .extend_from_slice(&r.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+            .extend_from_slice(&r.obs[i * r.obs_dim..(i + 1) * r.obs_dim]);
         w.actions
             .extend_from_slice(&r.actions[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
         w.old_log_probs.push(r.log_probs[i]);

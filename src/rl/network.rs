@@ -1,6 +1,7 @@
 //! The networks a checkpoint can hold, behind one interface: the MLP (SPEC §10.1), SARL
 //! (§11.3), DS-RNN (§11.4) and LSTM-RL (§11.5, recurrent: [`Network::forward`] is its first
-//! step of an episode; evaluation carries its state in [`super::lstm_policy::LstmActor`]). All read the same normalised 115-d observation and give an
+//! step of an episode; evaluation carries its state in [`super::lstm_policy::LstmActor`]). All
+//! read the same normalised 115-d observation (the MLP also 115 + lidar rays) and give an
 //! action mean μ `[B,5]` and a value V `[B,1]`; the architecture name in `checkpoint.toml`
 //! says which one a folder holds.
 
@@ -120,6 +121,29 @@ impl Network {
         }
     }
 
+    /// A randomly initialised network of `arch` reading `obs_dim` observation values: the MLP
+    /// reads any width (115 + lidar rays), the others the paper's 115 only.
+    ///
+    /// # Errors
+    /// Another width than 115 for a network other than the MLP (the message names both).
+    pub fn with_obs_dim(arch: Architecture, obs_dim: usize, device: &Device) -> Result<Self, String> {
+        match arch {
+            Architecture::Mlp => Ok(Self::Mlp(ActorCritic::with_input(obs_dim, device))),
+            _ if obs_dim == OBS_DIM => Ok(Self::new(arch, device)),
+            _ => Err(format!(
+                "{arch} reads the paper's {OBS_DIM} observation values, not {obs_dim} (only the MLP reads a lidar)"
+            )),
+        }
+    }
+
+    /// Observation values the network reads.
+    pub fn obs_dim(&self) -> usize {
+        match self {
+            Self::Mlp(n) => n.input(),
+            Self::Sarl(_) | Self::DsRnn(_) | Self::Lstm(_) => OBS_DIM,
+        }
+    }
+
     /// Which network this is.
     pub fn architecture(&self) -> Architecture {
         match self {
@@ -130,7 +154,8 @@ impl Network {
         }
     }
 
-    /// Action mean μ `[B, 5]` and value V `[B, 1]` of normalised observations `[B, 115]`.
+    /// Action mean μ `[B, 5]` and value V `[B, 1]` of normalised observations
+    /// `[B, obs_dim]`.
     pub fn forward(&self, obs_n: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         match self {
             Self::Mlp(n) => n.forward(obs_n),
@@ -141,10 +166,11 @@ impl Network {
     }
 
     /// Deterministic actions `clip(μ, −1, 1)` for a batch of normalised observations
-    /// (row-major `[B, 115]`), as SB3's `predict(deterministic=True)` sends them.
+    /// (row-major `[B, obs_dim]`), as SB3's `predict(deterministic=True)` sends them.
     pub fn deterministic_actions(&self, obs_n: &[f32], device: &Device) -> Vec<[f32; ACTION_DIM]> {
-        let b = obs_n.len() / OBS_DIM;
-        let x = Tensor::<2>::from_data(TensorData::new(obs_n.to_vec(), [b, OBS_DIM]), device);
+        let dim = self.obs_dim();
+        let b = obs_n.len() / dim;
+        let x = Tensor::<2>::from_data(TensorData::new(obs_n.to_vec(), [b, dim]), device);
         let (mu, _) = self.forward(x);
         let flat: Vec<f32> = mu.into_data().try_to_vec::<f32>().unwrap_or_default();
         flat.chunks_exact(ACTION_DIM)

@@ -2,12 +2,13 @@
 //! gradient shards and `adam.bin` work on.
 //!
 //! - MLP: the fused learner's layout ([`super::fused_mlp`]), unchanged, so MLP training and
-//!   its resumed runs stay bit-identical.
+//!   its resumed runs stay bit-identical; its first layer is as wide as the observation (115,
+//!   or 115 + rays with a lidar).
 //! - SARL, DS-RNN: the SB3 state dict in its name order (`BTreeMap`, PyTorch layout), without
 //!   the `pi_`/`vf_features_extractor` aliases (one shared extractor) and without buffers
 //!   (SARL's `hard_mask`), which are kept aside and put back when a network is rebuilt.
 
-use super::fused_mlp;
+use super::fused_mlp::{self, MlpShape};
 use super::network::{Architecture, Network};
 use super::sarl;
 use super::sb3_layers::{EXTRACTOR_ALIASES, put_extractor_aliases};
@@ -27,6 +28,8 @@ struct Slot {
 #[derive(Clone, Debug)]
 pub struct ParamLayout {
     arch: Architecture,
+    /// The MLP's layout (the paper's for the other networks, which read 115 values only).
+    mlp: MlpShape,
     /// Empty for the MLP (its layout is [`fused_mlp`]'s).
     slots: Vec<Slot>,
     /// Buffers, put back into every rebuilt state dict.
@@ -46,15 +49,11 @@ fn buffers(arch: Architecture) -> &'static [&'static str] {
 }
 
 impl ParamLayout {
-    /// The layout of `arch`, read off a freshly built network's state dict.
+    /// The layout of `arch` reading the paper's 115 values, read off a freshly built network's
+    /// state dict.
     pub fn of(arch: Architecture) -> Self {
         if arch == Architecture::Mlp {
-            return Self {
-                arch,
-                slots: Vec::new(),
-                fixed: StateDict::new(),
-                n: fused_mlp::N_PARAMS,
-            };
+            return Self::mlp(MlpShape::PAPER);
         }
         let template = Network::new(arch, &Device::flex()).to_sb3_state_dict();
         let mut slots = Vec::new();
@@ -78,10 +77,40 @@ impl ParamLayout {
         }
         Self {
             arch,
+            mlp: MlpShape::PAPER,
             slots,
             fixed,
             n,
         }
+    }
+
+    /// The layout of an MLP of `shape`.
+    pub fn mlp(shape: MlpShape) -> Self {
+        Self {
+            arch: Architecture::Mlp,
+            mlp: shape,
+            slots: Vec::new(),
+            fixed: StateDict::new(),
+            n: shape.n_params(),
+        }
+    }
+
+    /// The layout of `net` (an MLP's input width included).
+    pub fn of_network(net: &Network) -> Self {
+        match net.architecture() {
+            Architecture::Mlp => Self::mlp(MlpShape::new(net.obs_dim())),
+            arch => Self::of(arch),
+        }
+    }
+
+    /// Observation values the network reads.
+    pub fn obs_dim(&self) -> usize {
+        self.mlp.input
+    }
+
+    /// The MLP's layout, if this is the MLP.
+    pub fn mlp_shape(&self) -> Option<MlpShape> {
+        (self.arch == Architecture::Mlp).then_some(self.mlp)
     }
 
     /// The architecture.
@@ -97,7 +126,7 @@ impl ParamLayout {
     /// Where `log_std` is.
     pub fn log_std(&self) -> Range<usize> {
         if self.arch == Architecture::Mlp {
-            return fused_mlp::LOG_STD..fused_mlp::N_PARAMS;
+            return self.mlp.log_std()..self.mlp.n_params();
         }
         self.range("log_std")
             .expect("invariant: every network has a log_std")
@@ -128,7 +157,7 @@ impl ParamLayout {
     /// A tensor is missing, has another shape or holds a non-finite value.
     pub fn flat_from_state_dict(&self, sd: &StateDict) -> Result<Vec<f32>, StateDictError> {
         if self.arch == Architecture::Mlp {
-            return fused_mlp::flat_from_state_dict(sd);
+            return self.mlp.flat_from_state_dict(sd);
         }
         let mut sd = sd.clone();
         let mut flat = vec![0.0; self.n];
@@ -177,7 +206,7 @@ impl ParamLayout {
     pub fn gather(&self, sd: &StateDict) -> Vec<f32> {
         let mut flat = vec![0.0; self.n];
         if self.arch == Architecture::Mlp {
-            for (name, range) in fused_mlp::tensor_ranges() {
+            for (name, range) in self.mlp.tensor_ranges() {
                 flat[range].copy_from_slice(&sd[name].values);
             }
             return flat;
@@ -191,8 +220,17 @@ impl ParamLayout {
 
     /// The network of flat parameters on `device`.
     pub fn network_from_flat(&self, flat: &[f32], device: &Device) -> Network {
-        Network::from_sb3_state_dict(self.arch, &self.state_dict_from_flat(flat), device)
-            .expect("invariant: the layout's state dict fits its network")
+        let sd = self.state_dict_from_flat(flat);
+        match self.arch {
+            Architecture::Mlp => super::policy::ActorCritic::from_sb3_state_dict_with_input(
+                &sd,
+                self.mlp.input,
+                device,
+            )
+            .map(Network::Mlp),
+            arch => Network::from_sb3_state_dict(arch, &sd, device),
+        }
+        .expect("invariant: the layout's state dict fits its network")
     }
 }
 
@@ -211,6 +249,27 @@ mod tests {
             ParamLayout::of(Architecture::Mlp).n_params(),
             fused_mlp::N_PARAMS
         );
+    }
+
+    #[test]
+    fn a_lidar_mlp_round_trips_at_its_width() {
+        let device = Device::flex();
+        let net = Network::with_obs_dim(Architecture::Mlp, 147, &device).unwrap();
+        let layout = ParamLayout::of_network(&net);
+        assert_eq!(layout.obs_dim(), 147);
+        // only the first layers grow: 128 more weights per ray
+        assert_eq!(layout.n_params(), fused_mlp::N_PARAMS + 128 * 32);
+        let flat = layout.flat_from_network(&net);
+        assert_eq!(MlpShape::of_params(flat.len()), Some(MlpShape::new(147)));
+        let back = layout.network_from_flat(&flat, &device);
+        assert_eq!(back.obs_dim(), 147);
+        assert!(back.to_sb3_state_dict() == net.to_sb3_state_dict());
+        assert_eq!(layout.flat_from_state_dict(&net.to_sb3_state_dict()).unwrap(), flat);
+        // the paper's 115-wide dict does not fit a 147-wide layout
+        let paper = Network::new(Architecture::Mlp, &device).to_sb3_state_dict();
+        assert!(layout.flat_from_state_dict(&paper).is_err());
+        assert!(Network::with_obs_dim(Architecture::Sarl, 147, &device).is_err());
+        assert_eq!(MlpShape::of_params(fused_mlp::N_PARAMS + 1), None);
     }
 
     #[test]

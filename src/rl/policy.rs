@@ -7,6 +7,9 @@
 //!                └─ vf: Linear(115,64) → tanh → Linear(64,64) → tanh → value_net(64,1)  = V
 //! log_std [5], state-independent;  π(a|s) = N(μ, diag(exp(log_std)²))
 //! ```
+//!
+//! With a lidar the first layers read 115 + rays values ([`ActorCritic::with_input`]); the rest
+//! is the same network, and the architecture name stays (`checkpoint.toml`'s `obs_dim` tells).
 
 use super::sb3_layers::{expect_consumed, put_linear, put_param, take_linear, take_param};
 use super::state_dict::{StateDict, StateDictError};
@@ -19,7 +22,7 @@ use burn::tensor::{Device, Tensor};
 pub const ACTION_DIM: usize = 5;
 /// Hidden width of both trunks.
 pub const HIDDEN: usize = 64;
-/// Name of this architecture in checkpoint metadata.
+/// Name of this architecture in checkpoint metadata (any input width: `obs_dim` says which).
 pub const ARCH: &str = "sb3_mlp_115_64x64_tanh";
 
 /// How the hidden activations compute tanh.
@@ -68,19 +71,29 @@ impl ActorCritic {
     /// A randomly initialised network (burn's default init; training re-initialises
     /// orthogonally, SPEC §10.1).
     pub fn new(device: &Device) -> Self {
+        Self::with_input(OBS_DIM, device)
+    }
+
+    /// [`ActorCritic::new`] reading `input` observation values (115 + lidar rays).
+    pub fn with_input(input: usize, device: &Device) -> Self {
         let lin = |i, o| LinearConfig::new(i, o).init(device);
         Self {
-            pi1: lin(OBS_DIM, HIDDEN),
+            pi1: lin(input, HIDDEN),
             pi2: lin(HIDDEN, HIDDEN),
             action: lin(HIDDEN, ACTION_DIM),
-            vf1: lin(OBS_DIM, HIDDEN),
+            vf1: lin(input, HIDDEN),
             vf2: lin(HIDDEN, HIDDEN),
             value: lin(HIDDEN, 1),
             log_std: Param::from_tensor(Tensor::zeros([ACTION_DIM], device)),
         }
     }
 
-    /// Action mean μ `[B, 5]` and value V `[B, 1]` of normalised observations `[B, 115]`.
+    /// Observation values the network reads (burn's `Linear` weight is `[in, out]`).
+    pub fn input(&self) -> usize {
+        self.pi1.weight.dims()[0]
+    }
+
+    /// Action mean μ `[B, 5]` and value V `[B, 1]` of normalised observations `[B, in]`.
     pub fn forward(&self, obs_n: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         self.forward_with(obs_n, Tanh::Exact)
     }
@@ -124,16 +137,28 @@ impl ActorCritic {
     /// A tensor is missing, has another shape, or the dict holds tensors of another
     /// architecture (SARL, DS-RNN, …).
     pub fn from_sb3_state_dict(sd: &StateDict, device: &Device) -> Result<Self, StateDictError> {
+        Self::from_sb3_state_dict_with_input(sd, OBS_DIM, device)
+    }
+
+    /// [`ActorCritic::from_sb3_state_dict`] of a network reading `input` values.
+    ///
+    /// # Errors
+    /// As [`ActorCritic::from_sb3_state_dict`].
+    pub fn from_sb3_state_dict_with_input(
+        sd: &StateDict,
+        input: usize,
+        device: &Device,
+    ) -> Result<Self, StateDictError> {
         let mut sd = sd.clone();
         // PyTorch stores (out, in); burn's Linear holds (in, out): take_linear transposes.
         let mut lin = |prefix: &str, i: usize, o: usize| {
             take_linear(&mut sd, prefix, (i, o), true, ARCH, device)
         };
         let net = Self {
-            pi1: lin("mlp_extractor.policy_net.0", OBS_DIM, HIDDEN)?,
+            pi1: lin("mlp_extractor.policy_net.0", input, HIDDEN)?,
             pi2: lin("mlp_extractor.policy_net.2", HIDDEN, HIDDEN)?,
             action: lin("action_net", HIDDEN, ACTION_DIM)?,
-            vf1: lin("mlp_extractor.value_net.0", OBS_DIM, HIDDEN)?,
+            vf1: lin("mlp_extractor.value_net.0", input, HIDDEN)?,
             vf2: lin("mlp_extractor.value_net.2", HIDDEN, HIDDEN)?,
             value: lin("value_net", HIDDEN, 1)?,
             log_std: take_param(&mut sd, "log_std", [ACTION_DIM], ARCH, device)?,

@@ -68,6 +68,12 @@ pub struct Ppo {
 
 /// A state dict of the SB3 architecture with SB3's initialisation [PPO-1].
 pub fn initial_state_dict(cfg: &PpoConfig, rng: &mut impl rand::Rng) -> StateDict {
+    initial_mlp_state_dict(cfg, OBS_DIM, rng)
+}
+
+/// [`initial_state_dict`] of an MLP reading `input` values (115 + lidar rays); the draws come
+/// in the same order for any width.
+pub fn initial_mlp_state_dict(cfg: &PpoConfig, input: usize, rng: &mut impl rand::Rng) -> StateDict {
     let mut sd = StateDict::new();
     let mut linear = |name: &str, i: usize, o: usize, gain: f64| {
         let w = if cfg.ortho_init {
@@ -95,9 +101,9 @@ pub fn initial_state_dict(cfg: &PpoConfig, rng: &mut impl rand::Rng) -> StateDic
         );
     };
     let s2 = std::f64::consts::SQRT_2;
-    linear("mlp_extractor.policy_net.0", OBS_DIM, HIDDEN, s2);
+    linear("mlp_extractor.policy_net.0", input, HIDDEN, s2);
     linear("mlp_extractor.policy_net.2", HIDDEN, HIDDEN, s2);
-    linear("mlp_extractor.value_net.0", OBS_DIM, HIDDEN, s2);
+    linear("mlp_extractor.value_net.0", input, HIDDEN, s2);
     linear("mlp_extractor.value_net.2", HIDDEN, HIDDEN, s2);
     linear("action_net", HIDDEN, ACTION_DIM, 0.01);
     linear("value_net", HIDDEN, 1, 1.0);
@@ -115,7 +121,7 @@ impl Ppo {
     /// A learner starting from `model`; `device` runs the burn learner and holds the
     /// inference copies [PPO-2].
     pub fn new(model: &Network, cfg: PpoConfig, device: &Device) -> Self {
-        let layout = Arc::new(ParamLayout::of(model.architecture()));
+        let layout = Arc::new(ParamLayout::of_network(model));
         let params = layout.flat_from_network(model);
         let workers = (0..cfg.update_shards.max(1))
             .map(|_| Worker::new(learner_for(&layout, cfg.learner, device)))
@@ -324,18 +330,25 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     fn net(seed: u64) -> (ActorCritic, Vec<f32>) {
+        net_of(seed, OBS_DIM)
+    }
+
+    /// An MLP reading `input` values (115 + lidar rays) and its flat parameters.
+    fn net_of(seed: u64, input: usize) -> (ActorCritic, Vec<f32>) {
         let cfg = PpoConfig::default();
+        let shape = fused_mlp::MlpShape::new(input);
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
-        let sd = initial_state_dict(&cfg, &mut rng);
-        let mut flat = fused_mlp::flat_from_state_dict(&sd).unwrap();
+        let sd = initial_mlp_state_dict(&cfg, input, &mut rng);
+        let mut flat = shape.flat_from_state_dict(&sd).unwrap();
         // non-trivial heads and log σ, so every gradient term is exercised
         for (k, p) in flat.iter_mut().enumerate() {
-            if k >= fused_mlp::WACT {
+            if k >= shape.wact() {
                 *p += rng.random_range(-0.3..0.3);
             }
         }
-        let model = ActorCritic::from_sb3_state_dict(
+        let model = ActorCritic::from_sb3_state_dict_with_input(
             &fused_mlp::state_dict_from_flat(&flat),
+            input,
             &Device::flex(),
         )
         .unwrap();
@@ -406,12 +419,16 @@ mod tests {
     }
 
     fn random_batch(b: usize, seed: u64) -> [Vec<f32>; 5] {
+        random_batch_of(b, OBS_DIM, seed)
+    }
+
+    fn random_batch_of(b: usize, input: usize, seed: u64) -> [Vec<f32>; 5] {
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
         let mut v =
             |n: usize, r: f32| -> Vec<f32> { (0..n).map(|_| rng.random_range(-r..r)).collect() };
         // log-ratios within ±0.4, so clipped and unclipped samples of both signs occur
         [
-            v(b * OBS_DIM, 3.0),
+            v(b * input, 3.0),
             v(b * 5, 1.5),
             v(b, 0.4),
             v(b, 2.0),
@@ -430,38 +447,55 @@ mod tests {
             values: vec![0.0; b],
             rewards: vec![0.0; b],
             episode_starts: vec![false; b],
+            ..Rollout::default()
         }
     }
 
     #[test]
     fn fused_gradient_equals_burn_autodiff() {
-        let (_, flat) = net(3);
+        fused_gradient_equals_burn_autodiff_at(OBS_DIM);
+    }
+
+    #[test]
+    fn fused_gradient_equals_burn_autodiff_with_a_lidar() {
+        // 115 + 32 rays: every offset past W1 moves, and W1's rows are 147 wide
+        fused_gradient_equals_burn_autodiff_at(OBS_DIM + 32);
+    }
+
+    fn fused_gradient_equals_burn_autodiff_at(input: usize) {
+        let shape = fused_mlp::MlpShape::new(input);
+        let (_, flat) = net_of(3, input);
+        assert_eq!(flat.len(), shape.n_params());
         let b = 37;
-        let [obs, act, shift, adv, ret] = random_batch(b, 5);
+        let [obs, act, shift, adv, ret] = random_batch_of(b, input, 5);
         let mut ws = Workspace::default();
         fused_mlp::forward(&flat, &obs, &mut ws);
-        let old = shifted_old_log_probs(&act, &ws.mu, &flat[fused_mlp::LOG_STD..], &shift);
+        let old = shifted_old_log_probs(&act, &ws.mu, &flat[shape.log_std()..], &shift);
         let shard = whole_batch(&obs, &act, &old, &adv, &ret);
         let coefs = LossCoefs::of(&PpoConfig::default());
-        let mut fused = vec![0.0; N_PARAMS];
+        let mut fused = vec![0.0; shape.n_params()];
         let sf = fused_mlp::loss_grad(&flat, &shard, coefs, &mut ws, &mut fused);
-        let mut burn = vec![0.0; N_PARAMS];
-        let sb = BurnGrad::new(
-            Arc::new(ParamLayout::of(Architecture::Mlp)),
-            &Device::flex(),
-        )
-        .loss_grad(&flat, &shard, coefs, &mut burn);
+        let mut burn = vec![0.0; shape.n_params()];
+        let sb = BurnGrad::new(Arc::new(ParamLayout::mlp(shape)), &Device::flex())
+            .loss_grad(&flat, &shard, coefs, &mut burn);
         assert_stats_agree(&sf, &sb, b);
         // every tensor's gradient, relative to its own scale
         let segments = [
-            ("W1", fused_mlp::W1, fused_mlp::B1),
-            ("b1", fused_mlp::B1, fused_mlp::W2PI),
-            ("W2", fused_mlp::W2PI, fused_mlp::B2),
-            ("b2", fused_mlp::B2, fused_mlp::WACT),
-            ("action_net", fused_mlp::WACT, fused_mlp::WV),
-            ("value_net", fused_mlp::WV, fused_mlp::LOG_STD),
-            ("log_std", fused_mlp::LOG_STD, N_PARAMS),
+            ("W1", shape.w1(), shape.b1()),
+            ("b1", shape.b1(), shape.w2pi()),
+            ("W2", shape.w2pi(), shape.b2()),
+            ("b2", shape.b2(), shape.wact()),
+            ("action_net", shape.wact(), shape.wv()),
+            ("value_net", shape.wv(), shape.log_std()),
+            ("log_std", shape.log_std(), shape.n_params()),
         ];
+        // the paper's constants are the 115 shape's offsets
+        if input == OBS_DIM {
+            assert_eq!(
+                (fused_mlp::B1, fused_mlp::WACT, N_PARAMS),
+                (shape.b1(), shape.wact(), shape.n_params())
+            );
+        }
         for (name, a, z) in segments {
             let scale = burn[a..z].iter().map(|g| g.abs()).fold(0.0f32, f32::max);
             assert!(scale > 0.0, "{name}: zero gradient");

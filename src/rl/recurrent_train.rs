@@ -30,7 +30,7 @@ use super::train::{
 };
 use super::trainer_book::{
     TrainerBook, check_env_count, first_observations, load_optimizer, load_periodic,
-    open_run_metrics, save_periodic, write_metrics_row,
+    open_run_metrics, rows, save_periodic, write_metrics_row,
 };
 use crate::env::VecEnv;
 use crate::obs::ObsNormalizer;
@@ -174,7 +174,7 @@ pub fn train_recurrent(
         venv,
         ppo,
         normalizer,
-        book: TrainerBook::new(state, opts.resume, p.n_envs),
+        book: TrainerBook::new(state, opts.resume, p.n_envs, crate::obs::OBS_DIM),
         lstm_states,
     };
     t.venv.set_total_steps(t.book.state.timesteps);
@@ -196,7 +196,9 @@ impl RecurrentTrainer<'_> {
             self.opts.resume,
             n_envs,
         );
-        let mut obs_n = self.normalizer.normalize_batch(&raw);
+        let mut obs_n = self
+            .normalizer
+            .normalize_batch(&rows(&raw, crate::obs::OBS_DIM));
         let mut summary = TrainSummary::default();
         let mut rollout = RecurrentRollout {
             base: Rollout {

@@ -1,11 +1,13 @@
 //! The rollout buffer and SB3's GAE (`RolloutBuffer.compute_returns_and_advantage`).
 
 /// One rollout of `n_steps × n_envs` transitions, time-major.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Rollout {
     /// Envs.
     pub n_envs: usize,
-    /// Normalised observations fed to the policy, `[T·E, 115]` row-major.
+    /// Values per observation row: 115, plus the lidar's rays.
+    pub obs_dim: usize,
+    /// Normalised observations fed to the policy, `[T·E, obs_dim]` row-major.
     pub obs: Vec<f32>,
     /// Raw (unclipped) sampled actions, `[T·E, 5]`.
     pub actions: Vec<f32>,
@@ -17,6 +19,22 @@ pub struct Rollout {
     pub rewards: Vec<f32>,
     /// Whether s was the first state of an episode, `[T·E]`.
     pub episode_starts: Vec<bool>,
+}
+
+impl Default for Rollout {
+    /// An empty rollout of the paper's 115-value rows.
+    fn default() -> Self {
+        Self {
+            n_envs: 0,
+            obs_dim: crate::obs::OBS_DIM,
+            obs: Vec::new(),
+            actions: Vec::new(),
+            log_probs: Vec::new(),
+            values: Vec::new(),
+            rewards: Vec::new(),
+            episode_starts: Vec::new(),
+        }
+    }
 }
 
 impl Rollout {

@@ -21,6 +21,8 @@ use burn::tensor::{Device, Tensor, TensorData};
 pub enum RolloutNet {
     /// The fused MLP over flat parameters.
     Fused {
+        /// Values per observation row.
+        obs_dim: usize,
         /// [`fused_mlp`] layout.
         params: Vec<f32>,
         /// Activations.
@@ -62,6 +64,7 @@ impl RolloutNet {
     pub fn new(layout: &ParamLayout, params: &[f32], learner: Learner, device: &Device) -> Self {
         match (layout.architecture(), learner) {
             (Architecture::Mlp, _) => Self::Fused {
+                obs_dim: layout.obs_dim(),
                 params: params.to_vec(),
                 ws: Workspace::default(),
             },
@@ -86,11 +89,16 @@ impl RolloutNet {
         }
     }
 
-    /// μ `[B, 5]` and V `[B]` of `obs_n` `[B, 115]` (row-major).
+    /// μ `[B, 5]` and V `[B]` of `obs_n` `[B, obs_dim]` (row-major).
     pub fn forward(&mut self, obs_n: &[f32]) -> (&[f32], &[f32]) {
         let b = obs_n.len() / OBS_DIM;
         match self {
-            Self::Fused { params, ws } => {
+            Self::Fused {
+                obs_dim,
+                params,
+                ws,
+            } => {
+                let b = obs_n.len() / *obs_dim;
                 fused_mlp::forward(params, obs_n, ws);
                 (&ws.mu[..b * ACTION_DIM], &ws.v[..b])
             }
@@ -103,8 +111,11 @@ impl RolloutNet {
                 (&ws.mu[..b * ACTION_DIM], &ws.v[..b])
             }
             Self::Module { net, device, mu, v } => {
-                let x =
-                    Tensor::<2>::from_data(TensorData::new(obs_n.to_vec(), [b, OBS_DIM]), &*device);
+                let dim = net.obs_dim();
+                let x = Tensor::<2>::from_data(
+                    TensorData::new(obs_n.to_vec(), [obs_n.len() / dim, dim]),
+                    &*device,
+                );
                 let (m, val) = net.forward(x);
                 *mu = m.into_data().try_to_vec::<f32>().unwrap_or_default();
                 *v = val.into_data().try_to_vec::<f32>().unwrap_or_default();

@@ -9,7 +9,8 @@
 use super::init::orthogonal;
 use super::network::{Architecture, Network};
 use super::param_layout::ParamLayout;
-use super::ppo::initial_state_dict;
+use super::policy::ActorCritic;
+use super::ppo::{initial_mlp_state_dict, initial_state_dict};
 use super::ppo_config::PpoConfig;
 use super::state_dict::{StateDict, StateDictError};
 use burn::tensor::Device;
@@ -75,6 +76,25 @@ pub fn initial_network(
     device: &Device,
 ) -> Result<Network, StateDictError> {
     Network::from_sb3_state_dict(arch, &initial_sb3_state_dict(arch, cfg, rng), device)
+}
+
+/// [`initial_network`] reading `obs_dim` observation values: an MLP of any width (115 + lidar
+/// rays); the other networks read 115 only, which the training mix has checked.
+///
+/// # Errors
+/// As [`initial_network`].
+pub fn initial_network_for(
+    arch: Architecture,
+    obs_dim: usize,
+    cfg: &PpoConfig,
+    rng: &mut impl rand::Rng,
+    device: &Device,
+) -> Result<Network, StateDictError> {
+    if arch == Architecture::Mlp {
+        let sd = initial_mlp_state_dict(cfg, obs_dim, rng);
+        return ActorCritic::from_sb3_state_dict_with_input(&sd, obs_dim, device).map(Network::Mlp);
+    }
+    initial_network(arch, cfg, rng, device)
 }
 
 #[cfg(test)]

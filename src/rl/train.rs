@@ -10,6 +10,9 @@
 //! 4. the normaliser is updated with the new raw observations, then normalises them (and the
 //!    terminal observations of finished episodes);
 //! 5. truncated episodes bootstrap `r += γ·V(terminal_obs)`; the best rule may save.
+//!
+//! With a lidar (scenario files with `[observation] lidar`, the MLP only) every row the
+//! normaliser, the rollout and the network see is the 115 values followed by the rays.
 
 use super::DeviceKind;
 use super::checkpoint::Checkpoint;
@@ -23,12 +26,12 @@ use super::ppo_config::BestCheck;
 use super::rollout::{Rollout, gae_advantages};
 use super::rollout_net::RolloutNet;
 use super::run_config::RunConfig;
-use super::sb3_init::initial_network;
+use super::sb3_init::initial_network_for;
 use super::trainer_book::{
     TrainerBook, check_env_count, first_observations, load_optimizer, load_periodic,
-    open_run_metrics, save_periodic, write_metrics_row,
+    open_run_metrics, rows, save_periodic, write_metrics_row,
 };
-use crate::env::{EnvConfig, EnvError, MixScenario, VecEnv, training_mix};
+use crate::env::{EnvConfig, EnvError, MixScenario, VecEnv, policy_rows_into, training_mix};
 use crate::obs::{OBS_DIM, ObsNormalizer};
 use crate::sim::rng::RngMode;
 use rand::SeedableRng;
@@ -218,6 +221,16 @@ pub struct TrainSummary {
     pub best_at: u64,
     /// Stopped by the stop flag.
     pub interrupted: bool,
+    /// Observation values the network read (115 + lidar rays).
+    pub obs_dim: usize,
+}
+
+/// `115` or `147 (115 + 32 lidar rays)`, for messages.
+pub(crate) fn describe_width(dim: usize) -> String {
+    match dim.checked_sub(OBS_DIM) {
+        Some(0) | None => format!("{dim}"),
+        Some(rays) => format!("{dim} (115 + {rays} lidar rays)"),
+    }
 }
 
 pub(crate) fn mix(seed: u64, salt: u64) -> u64 {
@@ -242,7 +255,7 @@ pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> TrainError + '_ {
 ///
 /// # Errors
 /// A bad scenario mix, scenario file or density range, envs whose observations differ in
-/// length, or a lidar (not trainable yet).
+/// length, or a lidar for a network that reads the paper's 115 values only (all but the MLP).
 pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainError> {
     let t = &cfg.train;
     let rng: RngMode = t.rng.parse().map_err(TrainError::Config)?;
@@ -279,11 +292,14 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
             dims[0].1, dims[0].0
         )));
     }
-    // LIMITATION: every network here reads exactly the paper's 115 inputs (fixed layouts).
-    if dims[0].0 != OBS_DIM {
+    // LIMITATION: SARL, DS-RNN and LSTM-RL split the 115 values into fixed slots and scalars;
+    // only the MLP's first layer takes any width.
+    if dims[0].0 != OBS_DIM && cfg.ppo.network != Architecture::Mlp {
         return Err(TrainError::Config(format!(
-            "train.scenario_mix: scenario {} has a lidar ({} observation values); training reads the paper's {OBS_DIM} only, remove [observation] lidar from the file",
-            dims[0].1, dims[0].0
+            "train.scenario_mix: scenario {} has a lidar ({} observation values) but [ppo] network = \"{}\" reads the paper's {OBS_DIM} only; train it with network = \"mlp\" or remove [observation] lidar from the file",
+            dims[0].1,
+            describe_width(dims[0].0),
+            network_key(cfg.ppo.network)
         )));
     }
     Ok(configs)
@@ -335,8 +351,10 @@ pub fn train(
     }
     let device = opts.device.device();
     let configs = training_env_configs(cfg)?;
+    // NOTE: the mix has one width (checked above): 115, plus the rays of its lidar.
+    let obs_dim = configs[0].obs.obs_dim();
     let mut state = TrainerState::default();
-    let mut normalizer = ObsNormalizer::default();
+    let mut normalizer = ObsNormalizer::new(obs_dim);
     let model = if opts.resume {
         let (ck, periodic_state) = load_periodic(opts, &device)?;
         normalizer = ck.normalizer;
@@ -348,10 +366,18 @@ pub fn train(
                 network_key(p.network)
             )));
         }
+        if ck.meta.obs_dim != obs_dim {
+            return Err(TrainError::Config(format!(
+                "periodic/ holds a network reading {} observation values but the config's scenario mix gives {}; resume with the same config (the same [observation] lidar)",
+                describe_width(ck.meta.obs_dim),
+                describe_width(obs_dim)
+            )));
+        }
         ck.net
     } else {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(opts.seed, 1));
-        initial_network(p.network, p, &mut rng, &device).map_err(CheckpointError::from)?
+        initial_network_for(p.network, obs_dim, p, &mut rng, &device)
+            .map_err(CheckpointError::from)?
     };
     let mut ppo = Ppo::new(&model, p.clone(), &device);
     if opts.resume {
@@ -369,7 +395,7 @@ pub fn train(
         venv,
         ppo,
         normalizer,
-        book: TrainerBook::new(state, opts.resume, p.n_envs),
+        book: TrainerBook::new(state, opts.resume, p.n_envs, obs_dim),
     };
     t.run(on_progress)
 }
@@ -382,17 +408,20 @@ impl Trainer<'_> {
         let n_envs = p.n_envs;
         let metrics_path = self.opts.out.join("metrics.csv");
         let mut metrics = open_run_metrics(self.opts, &self.book.state)?;
-        let (raw, mut episode_starts) = first_observations(
+        // `raw`: the rows of the latest VecEnv step, `[E, obs_dim]`, before normalisation
+        let (mut raw, mut episode_starts) = first_observations(
             &mut self.book,
             &mut self.venv,
             &mut self.normalizer,
             self.opts.resume,
             n_envs,
         );
-        let mut obs_n = self.normalizer.normalize_batch(&raw);
+        let obs_dim = self.book.obs_dim;
+        let mut obs_n = self.normalizer.normalize_batch(&rows(&raw, obs_dim));
         let mut summary = TrainSummary::default();
         let mut rollout = Rollout {
             n_envs,
+            obs_dim,
             ..Default::default()
         };
         let mut next_periodic =
@@ -431,18 +460,24 @@ impl Trainer<'_> {
                 let step = self.venv.step(&clipped);
                 summary.env_s += env_start.elapsed().as_secs_f64();
                 self.book.state.timesteps += n_envs as u64;
-                self.normalizer.update(&step.obs);
+                raw.clear();
+                policy_rows_into(&step.obs, &step.lidar, &mut raw);
+                let raw_rows = rows(&raw, obs_dim);
+                self.normalizer.update(&raw_rows);
                 next_obs_n.clear();
-                self.normalizer.normalize_into(&step.obs, &mut next_obs_n);
+                self.normalizer.normalize_into(&raw_rows, &mut next_obs_n);
                 let mut rewards: Vec<f32> = step.rewards.iter().map(|r| *r as f32).collect();
                 // truncation bootstrap from the (normalised) terminal observation
                 let truncated: Vec<usize> = (0..n_envs)
                     .filter(|&e| step.truncated[e] && !step.terminated[e])
                     .collect();
                 if !truncated.is_empty() {
-                    let terminal: Vec<&[f32]> = truncated
+                    let terminal: Vec<Vec<f32>> = truncated
                         .iter()
-                        .map(|&e| &step.terminal_obs[e].as_ref().unwrap_or(&step.obs[e])[..])
+                        .map(|&e| match &step.terminal_obs[e] {
+                            Some(last) => [&last[..], &step.terminal_lidar[e]].concat(),
+                            None => [&step.obs[e][..], &step.lidar[e]].concat(),
+                        })
                         .collect();
                     term.clear();
                     self.normalizer.normalize_into(&terminal, &mut term);

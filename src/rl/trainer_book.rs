@@ -4,7 +4,7 @@
 //! the `periodic/` checkpoint. Only the rollouts differ between the loops; this is the rest.
 
 use super::adam::AdamFileError;
-use super::checkpoint::{Checkpoint, CheckpointMeta, FORMAT_VERSION, OBS_LAYOUT};
+use super::checkpoint::{Checkpoint, CheckpointMeta, FORMAT_VERSION, obs_layout};
 use super::error::CheckpointError;
 use super::metrics_log::open_metrics;
 use super::policy::ACTION_DIM;
@@ -16,8 +16,8 @@ use super::train::{
     EpisodeSummary, Progress, TrainError, TrainOptions, TrainSummary, TrainerState, UpdateRecord,
     io,
 };
-use crate::env::{VecEnv, VecStep};
-use crate::obs::{OBS_DIM, ObsNormalizer, Observation};
+use crate::env::{VecEnv, VecStep, policy_rows_into};
+use crate::obs::ObsNormalizer;
 use crate::reward::beta3;
 use burn::tensor::Device;
 use std::collections::VecDeque;
@@ -35,11 +35,14 @@ pub(crate) struct TrainerBook {
     pub recent: VecDeque<EpisodeSummary>,
     /// Σ r_env of each env's running episode.
     pub ep_returns: Vec<f64>,
+    /// Observation values the trained network reads (115 + lidar rays), for checkpoints.
+    pub obs_dim: usize,
 }
 
 impl TrainerBook {
-    /// The book of a fresh run (zero returns) or of a resumed `state`.
-    pub fn new(state: TrainerState, resume: bool, n_envs: usize) -> Self {
+    /// The book of a fresh run (zero returns) or of a resumed `state`, training a network that
+    /// reads `obs_dim` values.
+    pub fn new(state: TrainerState, resume: bool, n_envs: usize, obs_dim: usize) -> Self {
         let recent = state.recent.iter().copied().collect();
         let ep_returns = if resume {
             state.ep_returns.clone()
@@ -50,6 +53,7 @@ impl TrainerBook {
             state,
             recent,
             ep_returns,
+            obs_dim,
         }
     }
 
@@ -124,8 +128,8 @@ impl TrainerBook {
         CheckpointMeta {
             format_version: FORMAT_VERSION,
             architecture,
-            obs_layout: OBS_LAYOUT.into(),
-            obs_dim: OBS_DIM,
+            obs_layout: obs_layout(self.obs_dim),
+            obs_dim: self.obs_dim,
             action_dim: ACTION_DIM,
             agent_name: cfg.name.clone(),
             seed: Some(opts.seed),
@@ -203,29 +207,41 @@ impl TrainerBook {
         summary.timesteps = self.state.timesteps;
         summary.best_score = self.state.best_score;
         summary.best_at = self.state.best_at;
+        summary.obs_dim = self.obs_dim;
         summary
     }
 }
 
-/// The first observations of the run: a resumed run restores its envs from the state, a
-/// fresh one resets them and feeds the normaliser; with each env's episode-start flag.
+/// The first observations of the run, as the policy reads them (`[E, 115 + rays]` row-major,
+/// [`policy_rows_into`]): a resumed run restores its envs from the state, a fresh one resets
+/// them and feeds the normaliser; with each env's episode-start flag.
 pub(crate) fn first_observations(
     book: &mut TrainerBook,
     venv: &mut VecEnv,
     normalizer: &mut ObsNormalizer,
     resume: bool,
     n_envs: usize,
-) -> (Vec<Observation>, Vec<bool>) {
-    if resume {
+) -> (Vec<f32>, Vec<bool>) {
+    let starts = if resume {
         let envs = std::mem::take(&mut book.state.envs);
-        let raw = venv.restore_state(&envs, book.state.timesteps).to_vec();
-        (raw, book.state.episode_starts.clone())
+        venv.restore_state(&envs, book.state.timesteps);
+        book.state.episode_starts.clone()
     } else {
-        let raw = venv.reset().to_vec();
+        venv.reset();
         venv.set_total_steps(book.state.timesteps);
-        normalizer.update(&raw);
-        (raw, vec![true; n_envs])
+        vec![true; n_envs]
+    };
+    let mut raw = Vec::new();
+    policy_rows_into(venv.observations(), venv.lidar(), &mut raw);
+    if !resume {
+        normalizer.update(&rows(&raw, venv.obs_dim()));
     }
+    (raw, starts)
+}
+
+/// The rows of a row-major `[·, dim]` buffer, for the normaliser.
+pub(crate) fn rows(flat: &[f32], dim: usize) -> Vec<&[f32]> {
+    flat.chunks_exact(dim).collect()
 }
 
 /// `out/metrics.csv` when the run writes, continued after the resumed update.
