@@ -1,6 +1,6 @@
 //! The optional `[observation] lidar` of scenario files: hand-computed readings in the env,
 //! the 115 values untouched, one-line errors for bad settings and for a policy of another
-//! observation length, the training mix refusing it, and the rays in recordings.
+//! observation length, and the rays in recordings (training: `tests/lidar_training.rs`).
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! `throng train` on a mix naming scenario files: one update on the doorway file beside the
 //! random scenario checkpoints, and the checkpoint evaluates on the file; a file with a lidar
-//! is refused with one line (the networks read the paper's 115 inputs only).
+//! beside one without is refused with one line (a mix has one observation width; lidar
+//! training itself is `tests/lidar_training.rs`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -85,7 +86,10 @@ fn bad_file_mixes_are_one_line_errors() {
         + "\n[observation]\nlidar = { rays = 16, range = 3.0 }\n";
     std::fs::write(&lidar, text).unwrap();
     for (mix, needle) in [
-        (format!("file:{}:1.0", lidar.display()), "lidar"),
+        (
+            format!("file:{}:0.5,random:0.5", lidar.display()),
+            "needs the same [observation] lidar",
+        ),
         (
             format!("file:{}/missing.toml:1.0", d.display()),
             "missing.toml",

@@ -225,11 +225,11 @@ pub struct TrainSummary {
     pub obs_dim: usize,
 }
 
-/// `115` or `147 (115 + 32 lidar rays)`, for messages.
-pub(crate) fn describe_width(dim: usize) -> String {
+/// `115 observation values` or `147 observation values (115 + 32 lidar rays)`, for messages.
+fn describe_width(dim: usize) -> String {
     match dim.checked_sub(OBS_DIM) {
-        Some(0) | None => format!("{dim}"),
-        Some(rays) => format!("{dim} (115 + {rays} lidar rays)"),
+        Some(0) | None => format!("{dim} observation values"),
+        Some(rays) => format!("{dim} observation values (115 + {rays} lidar rays)"),
     }
 }
 
@@ -296,7 +296,7 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
     // only the MLP's first layer takes any width.
     if dims[0].0 != OBS_DIM && cfg.ppo.network != Architecture::Mlp {
         return Err(TrainError::Config(format!(
-            "train.scenario_mix: scenario {} has a lidar ({} observation values) but [ppo] network = \"{}\" reads the paper's {OBS_DIM} only; train it with network = \"mlp\" or remove [observation] lidar from the file",
+            "train.scenario_mix: scenario {} gives {} but [ppo] network = \"{}\" reads the paper's {OBS_DIM} only; train it with network = \"mlp\" or remove [observation] lidar from the file",
             dims[0].1,
             describe_width(dims[0].0),
             network_key(cfg.ppo.network)
@@ -368,7 +368,7 @@ pub fn train(
         }
         if ck.meta.obs_dim != obs_dim {
             return Err(TrainError::Config(format!(
-                "periodic/ holds a network reading {} observation values but the config's scenario mix gives {}; resume with the same config (the same [observation] lidar)",
+                "periodic/ holds a network reading {} but the config's scenario mix gives {}; resume with the same config (the same [observation] lidar)",
                 describe_width(ck.meta.obs_dim),
                 describe_width(obs_dim)
             )));
