@@ -192,10 +192,7 @@ fn resuming_a_lidar_run_keeps_its_width() {
     assert_ok(&train(&cfg, &run, &[]));
     assert_ok(&train(&cfg, &run, &["--resume", "--timesteps", "256"]));
     let ck = load(&run.join("periodic"));
-    assert_eq!(
-        (ck.meta.obs_dim, ck.meta.num_timesteps),
-        (147, Some(256))
-    );
+    assert_eq!((ck.meta.obs_dim, ck.meta.num_timesteps), (147, Some(256)));
     let metrics = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
     let updates: Vec<&str> = metrics
         .lines()
@@ -317,23 +314,37 @@ fn the_lidar_files_are_the_shipped_scenarios_with_a_32_ray_lidar() {
         lidar.lidar = None;
         lidar.name = plain.name.clone();
         lidar.path = plain.path.clone();
-        assert!(lidar == plain, "{name}: the lidar copy drifted from the file");
+        assert!(
+            lidar == plain,
+            "{name}: the lidar copy drifted from the file"
+        );
     }
 }
 
 #[test]
 fn the_shipped_lidar_config_is_pss_social_files_on_the_lidar_files() {
     let root = env!("CARGO_MANIFEST_DIR");
-    let cfg = RunConfig::load(&Path::new(root).join("assets/configs/pss_social_lidar.toml")).unwrap();
-    let files = RunConfig::load(&Path::new(root).join("assets/configs/pss_social_files.toml")).unwrap();
-    assert_eq!(cfg.train.scenario_mix, files.train.scenario_mix.replace("scenarios/", "scenarios/lidar/"));
+    let cfg =
+        RunConfig::load(&Path::new(root).join("assets/configs/pss_social_lidar.toml")).unwrap();
+    let files =
+        RunConfig::load(&Path::new(root).join("assets/configs/pss_social_files.toml")).unwrap();
+    assert_eq!(
+        cfg.train.scenario_mix,
+        files
+            .train
+            .scenario_mix
+            .replace("scenarios/", "scenarios/lidar/")
+    );
     let mut same = cfg.clone();
     same.name = files.name.clone();
     same.train.scenario_mix = files.train.scenario_mix.clone();
     assert!(same == files, "only the name and the mix differ");
     // the mix names paths relative to the repository root, where `throng train` runs
     let mut here = cfg.clone();
-    here.train.scenario_mix = cfg.train.scenario_mix.replace("file:", &format!("file:{root}/"));
+    here.train.scenario_mix = cfg
+        .train
+        .scenario_mix
+        .replace("file:", &format!("file:{root}/"));
     let envs = training_env_configs(&here).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(envs.len(), 64);
     assert!(envs.iter().all(|e| e.obs.obs_dim() == 147));

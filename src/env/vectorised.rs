@@ -48,6 +48,17 @@ pub struct VecEnv {
     total_steps: u64,
 }
 
+/// One env's part of a [`VecEnv::step`].
+struct EnvStep {
+    step: Step,
+    /// The first observation of the next episode, if this one ended.
+    reset_obs: Option<Observation>,
+    /// The lidar reading of `step.obs` if the episode ended (else empty).
+    terminal_lidar: Vec<f32>,
+    /// The reading of the observation the env shows now.
+    lidar: Vec<f32>,
+}
+
 /// Appends the rows a policy reads, `[obs.len(), 115 + rays]` row-major: each observation's 115
 /// values, then its lidar reading (nothing without a lidar).
 pub fn policy_rows_into(obs: &[Observation], lidar: &[Vec<f32>], out: &mut Vec<f32>) {
@@ -172,7 +183,7 @@ impl VecEnv {
         );
         // NOTE: a terminal reading is taken before the reset overwrites it; without a lidar
         // every reading is an empty Vec, which allocates nothing.
-        let results: Vec<(Step, Option<Observation>, Vec<f32>, Vec<f32>)> = self
+        let results: Vec<EnvStep> = self
             .envs
             .par_iter_mut()
             .zip(actions.par_iter())
@@ -184,7 +195,12 @@ impl VecEnv {
                     Vec::new()
                 };
                 let reset_obs = step.done().then(|| env.reset(None));
-                (step, reset_obs, terminal_lidar, env.lidar().to_vec())
+                EnvStep {
+                    step,
+                    reset_obs,
+                    terminal_lidar,
+                    lidar: env.lidar().to_vec(),
+                }
             })
             .collect();
         self.total_steps += self.envs.len() as u64;
@@ -197,7 +213,13 @@ impl VecEnv {
         };
         self.obs.clear();
         self.lidar.clear();
-        for ((step, reset_obs, terminal_lidar, lidar), env) in results.into_iter().zip(&self.envs) {
+        for (r, env) in results.into_iter().zip(&self.envs) {
+            let EnvStep {
+                step,
+                reset_obs,
+                terminal_lidar,
+                lidar,
+            } = r;
             let cfg = &env.config().reward;
             let b3 = beta3(&cfg.beta3, self.total_steps);
             out.rewards

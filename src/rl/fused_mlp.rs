@@ -111,7 +111,11 @@ impl MlpShape {
         let i = self.input;
         [
             ("mlp_extractor.policy_net.0.weight", [H, i], self.w1()),
-            ("mlp_extractor.value_net.0.weight", [H, i], self.w1() + H * i),
+            (
+                "mlp_extractor.value_net.0.weight",
+                [H, i],
+                self.w1() + H * i,
+            ),
             ("mlp_extractor.policy_net.0.bias", [H, 1], self.b1()),
             ("mlp_extractor.value_net.0.bias", [H, 1], self.b1() + H),
             ("mlp_extractor.policy_net.2.weight", [H, H], self.w2pi()),
@@ -318,7 +322,11 @@ pub fn loss_grad(
     grad: &mut [f32],
 ) -> ShardStats {
     let o = shape_of(p);
-    assert_eq!(grad.len(), o.n_params(), "gradient buffer of another network");
+    assert_eq!(
+        grad.len(),
+        o.n_params(),
+        "gradient buffer of another network"
+    );
     let b = s.returns.len();
     forward(p, s.obs, ws);
     let (st, d_log_std) = head_loss_grad(

@@ -126,7 +126,11 @@ impl Network {
     ///
     /// # Errors
     /// Another width than 115 for a network other than the MLP (the message names both).
-    pub fn with_obs_dim(arch: Architecture, obs_dim: usize, device: &Device) -> Result<Self, String> {
+    pub fn with_obs_dim(
+        arch: Architecture,
+        obs_dim: usize,
+        device: &Device,
+    ) -> Result<Self, String> {
         match arch {
             Architecture::Mlp => Ok(Self::Mlp(ActorCritic::with_input(obs_dim, device))),
             _ if obs_dim == OBS_DIM => Ok(Self::new(arch, device)),

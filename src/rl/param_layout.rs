@@ -264,7 +264,12 @@ mod tests {
         let back = layout.network_from_flat(&flat, &device);
         assert_eq!(back.obs_dim(), 147);
         assert!(back.to_sb3_state_dict() == net.to_sb3_state_dict());
-        assert_eq!(layout.flat_from_state_dict(&net.to_sb3_state_dict()).unwrap(), flat);
+        assert_eq!(
+            layout
+                .flat_from_state_dict(&net.to_sb3_state_dict())
+                .unwrap(),
+            flat
+        );
         // the paper's 115-wide dict does not fit a 147-wide layout
         let paper = Network::new(Architecture::Mlp, &device).to_sb3_state_dict();
         assert!(layout.flat_from_state_dict(&paper).is_err());

@@ -73,7 +73,11 @@ pub fn initial_state_dict(cfg: &PpoConfig, rng: &mut impl rand::Rng) -> StateDic
 
 /// [`initial_state_dict`] of an MLP reading `input` values (115 + lidar rays); the draws come
 /// in the same order for any width.
-pub fn initial_mlp_state_dict(cfg: &PpoConfig, input: usize, rng: &mut impl rand::Rng) -> StateDict {
+pub fn initial_mlp_state_dict(
+    cfg: &PpoConfig,
+    input: usize,
+    rng: &mut impl rand::Rng,
+) -> StateDict {
     let mut sd = StateDict::new();
     let mut linear = |name: &str, i: usize, o: usize, gain: f64| {
         let w = if cfg.ortho_init {
@@ -325,7 +329,6 @@ mod tests {
     use crate::rl::fused_mlp::{N_PARAMS, Workspace};
     use crate::rl::gaussian;
     use crate::rl::grad_check::{assert_stats_agree, shifted_old_log_probs, whole_batch};
-    use crate::rl::network::Architecture;
     use burn::tensor::TensorData;
     use rand::{RngExt, SeedableRng};
 

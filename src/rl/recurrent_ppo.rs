@@ -332,7 +332,8 @@ mod tests {
             |k: usize, r: f32| -> Vec<f32> { (0..k).map(|_| rng.random_range(-r..r)).collect() };
         let base = Rollout {
             n_envs: envs,
-            obs: v(n * 4, 1.0),
+            obs_dim: SMALL.dims.input,
+            obs: v(n * SMALL.dims.input, 1.0),
             actions: v(n * 2, 1.0),
             log_probs: v(n, 0.3).iter().map(|x| x - 2.0).collect(),
             values: vec![0.0; n],
