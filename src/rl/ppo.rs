@@ -265,7 +265,7 @@ pub struct Losses {
 
 /// A minibatch as tensors.
 pub struct LossInputs {
-    /// Normalised observations `[b, 115]`.
+    /// Normalised observations `[b, obs_dim]` (115, plus the lidar rays for the MLP).
     pub obs: Tensor<2>,
     /// Raw sampled actions `[b, 5]`.
     pub actions: Tensor<2>,
