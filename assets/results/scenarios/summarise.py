@@ -1,5 +1,6 @@
-"""One row per (scenario, agent) from each scenario's episodes.csv: the paper's rates beside
-the obstacle metrics. Usage: summarise.py OUT_DIR SCENARIO..."""
+"""One row per (scenario, agent) from each scenario's episodes.csv (and lidar/episodes.csv, the
+lidar policy on the scenario's lidar variant, when present): the paper's rates beside the
+obstacle metrics. Usage: summarise.py OUT_DIR SCENARIO..."""
 import csv
 import math
 import os
@@ -9,9 +10,13 @@ out_dir, scenarios = sys.argv[1], sys.argv[2:]
 rows = []
 for s in scenarios:
     by_agent = {}
-    with open(os.path.join(out_dir, s, "episodes.csv"), newline="") as f:
-        for r in csv.DictReader(f):
-            by_agent.setdefault(r["agent"], []).append(r)
+    for part in ("episodes.csv", os.path.join("lidar", "episodes.csv")):
+        path = os.path.join(out_dir, s, part)
+        if not os.path.exists(path):
+            continue
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                by_agent.setdefault(r["agent"], []).append(r)
     for agent, eps in by_agent.items():
         n = len(eps)
         mean = lambda key: sum(float(e[key]) for e in eps) / n
