@@ -3,21 +3,8 @@
 
 mod common;
 
+use common::cli::throng_ok as throng;
 use std::path::Path;
-use std::process::Command;
-
-fn throng(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_throng"))
-        .args(args)
-        .output()
-        .expect("run throng");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
 
 fn index(dir: &Path) -> Vec<csv::StringRecord> {
     let mut r = csv::Reader::from_path(dir.join("index.csv")).expect("index.csv");

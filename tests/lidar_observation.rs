@@ -12,27 +12,11 @@ use throng::eval::{Baseline, BaselineSpec, EvalError, Policy, PolicySpec, SweepC
 use throng::sim::scenario_file::{ScenarioFile, parse_scenario};
 use throng::viz::{EpisodeMeta, RecordRequest, record_cell};
 
-/// A 4×4 arena with walls, a box whose near face is x = 0.75, the robot at the origin and no
-/// pedestrians; `extra` is appended (e.g. an `[observation]` table).
+/// `tests/data/lidar_box.toml` (a box whose near face is x = 0.75 in front of the robot at the
+/// origin, no pedestrians) with `extra` appended (e.g. an `[observation]` table).
 fn file(extra: &str) -> Arc<ScenarioFile> {
-    let text = format!(
-        r#"
-schema = "throng.scenario/1"
-name = "lidar_box"
-[arena]
-min = [-2.0, -2.0]
-max = [2.0, 2.0]
-walls = true
-[[obstacle]]
-kind = "box"
-center = [1.0, 0.0]
-half_extents = [0.25, 1.5]
-[robot]
-start = [0.0, 0.0]
-goal = [-1.5, 0.0]
-{extra}
-"#
-    );
+    let base = std::fs::read_to_string(common::data_path("lidar_box.toml")).unwrap();
+    let text = format!("{base}\n{extra}\n");
     Arc::new(parse_scenario(&text, Path::new("lidar_box.toml")).unwrap_or_else(|e| panic!("{e}")))
 }
 

@@ -5,8 +5,11 @@
 //! mixes of several widths are refused with one line; the shipped lidar files and config are
 //! the plain ones plus the lidar.
 
+mod common;
+
+use common::cli::{shipped_scenario as shipped, throng, throng_with};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::Arc;
 use throng::cli::policies::CheckpointSpec;
 use throng::env::{CrowdEnv, EnvConfig};
@@ -19,14 +22,7 @@ use throng::rl::{Architecture, Checkpoint, CheckpointMeta, DeviceKind, Network};
 use throng::sim::scenario_file::{LidarConfig, load_scenario_file};
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("throng-lidar-train-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn shipped(name: &str) -> String {
-    format!("{}/assets/scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
+    common::cli::fresh_dir("lidar-train", name)
 }
 
 /// The two small lidar files (doorway: 10 pedestrians, crossing flows: 16).
@@ -48,18 +44,6 @@ fn config(d: &Path, name: &str, network: &str, mix: &str, updates: u64) -> PathB
     let p = d.join(name);
     std::fs::write(&p, text).unwrap();
     p
-}
-
-fn throng(args: &[&str]) -> Output {
-    throng_with(args, &[])
-}
-
-fn throng_with(args: &[&str], env: &[(&str, &str)]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_throng"))
-        .args(args)
-        .envs(env.iter().copied())
-        .output()
-        .unwrap()
 }
 
 fn stderr(out: &Output) -> String {

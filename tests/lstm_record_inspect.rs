@@ -4,24 +4,12 @@
 
 mod common;
 
+use common::cli::throng_ok;
 use std::path::Path;
-use std::process::Command;
 use throng::rl::Architecture;
 use throng::rl::DeviceKind;
 use throng::rl::run_config::RunConfig;
 use throng::rl::train::{TrainOptions, train};
-
-fn throng(args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_throng"))
-        .args(args)
-        .output()
-        .expect("run throng");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
 
 /// A small LSTM policy trained for 4 updates: far from good, so its episodes differ.
 fn tiny_lstm(out: &Path) {
@@ -71,7 +59,7 @@ fn lstm_recordings_replay_the_episodes_of_the_sweep() {
     let policy = tmp.join("run/final");
     let policy = policy.to_str().unwrap();
     let results = tmp.join("results");
-    throng(&[
+    throng_ok(&[
         "eval",
         "--policy",
         policy,
@@ -89,7 +77,7 @@ fn lstm_recordings_replay_the_episodes_of_the_sweep() {
 
     // record episodes 0..6 of the cell, then compare each with the sweep's row
     let rec = tmp.join("rec");
-    throng(&[
+    throng_ok(&[
         "record",
         "--policy",
         policy,
@@ -126,7 +114,7 @@ fn lstm_recordings_replay_the_episodes_of_the_sweep() {
 
     // inspect records the sweep's failures with the same outcomes
     let triage = tmp.join("triage");
-    throng(&[
+    throng_ok(&[
         "inspect",
         "--policy",
         policy,

@@ -3,18 +3,13 @@
 //! beside one without is refused with one line (a mix has one observation width; lidar
 //! training itself is `tests/lidar_training.rs`).
 
+mod common;
+
+use common::cli::{shipped_scenario as shipped, throng};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("throng-files-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn shipped(name: &str) -> String {
-    format!("{}/assets/scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
+    common::cli::fresh_dir("files", name)
 }
 
 /// 2 envs × 64 steps, one update.
@@ -26,13 +21,6 @@ fn config(d: &Path, mix: &str) -> PathBuf {
     let p = d.join("files.toml");
     std::fs::write(&p, text).unwrap();
     p
-}
-
-fn throng(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_throng"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]

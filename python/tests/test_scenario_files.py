@@ -17,23 +17,9 @@ SCENARIOS = REPO / "assets" / "scenarios"
 DOORWAY = SCENARIOS / "doorway.toml"
 PLUS_X = np.array([-1, -1, 1, -1, -1], np.float32)  # full throttle along +x, nothing else
 
-# A 4×4 arena with walls, a box whose near face is x = 0.75, the robot at the origin and no
-# pedestrians (tests/lidar_observation.rs): ray k points at k·90° from +x in the world frame.
-LIDAR_BOX = """
-schema = "throng.scenario/1"
-name = "lidar_box"
-[arena]
-min = [-2.0, -2.0]
-max = [2.0, 2.0]
-walls = true
-[[obstacle]]
-kind = "box"
-center = [1.0, 0.0]
-half_extents = [0.25, 1.5]
-[robot]
-start = [0.0, 0.0]
-goal = [-1.5, 0.0]
-"""
+# A box whose near face is x = 0.75 in front of the robot at the origin, no pedestrians
+# (shared with tests/lidar_observation.rs): ray k points at k·90° from +x in the world frame.
+LIDAR_BOX = (REPO / "tests" / "data" / "lidar_box.toml").read_text()
 LIDAR = "\n[observation]\nlidar = { rays = %d, range = %s }\n"
 
 

@@ -1,6 +1,7 @@
 //! Shared test helpers: the one place that finds reference data.
 #![allow(dead_code)] // each test file uses a different subset
 
+pub mod cli;
 pub mod metrics;
 pub mod rrd;
 
