@@ -197,3 +197,54 @@ fn orca_robot_never_enters_a_wall_over_100_episodes() {
         assert!(e.min_obstacle_clearance >= 0.0);
     }
 }
+
+/// `crossing_flows.toml` with `models[g]` as group g's model.
+fn crossing_with(models: [&str; 2]) -> Arc<ScenarioFile> {
+    let base = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/crossing_flows.toml"),
+    )
+    .unwrap();
+    let mut parts = base.split("[[ped_group]]\n");
+    let mut text = parts.next().unwrap().to_string();
+    for (g, part) in parts.enumerate() {
+        text += &format!("[[ped_group]]\nmodel = \"{}\"\n{part}", models[g]);
+    }
+    Arc::new(
+        parse_scenario(&text, Path::new("crossing_mixed.toml")).unwrap_or_else(|e| panic!("{e}")),
+    )
+}
+
+#[test]
+fn a_file_crowd_may_mix_sfm_and_orca_groups() {
+    // Every step a pedestrian's action comes from its own group's model, computed from the
+    // whole crowd's pre-step state; so after the first step each group of the mixed crowd moves
+    // as in the crowd of its model alone (same seed, same layout: the velocities, as the
+    // positions of a step from rest do not depend on its action), and the pure crowds differ.
+    let eastbound = 0..8; // the first group's slots
+    let northbound = 8..16;
+    let step1 = |models: [&str; 2]| {
+        let mut env = env_of(crossing_with(models), 7);
+        env.reset(None);
+        env.step(&[0.0; 5]);
+        env.snapshot().ped_vel.clone()
+    };
+    let (sfm, orca, mixed) = (
+        step1(["sfm", "sfm"]),
+        step1(["orca", "orca"]),
+        step1(["sfm", "orca"]),
+    );
+    assert_eq!(mixed[eastbound.clone()], sfm[eastbound.clone()]);
+    assert_eq!(mixed[northbound.clone()], orca[northbound.clone()]);
+    assert_ne!(sfm[northbound.clone()], orca[northbound]);
+    assert_ne!(sfm[eastbound.clone()], orca[eastbound]);
+    // and the reverse assignment
+    let reverse = step1(["orca", "sfm"]);
+    assert_eq!(reverse[0..8], orca[0..8]);
+    assert_eq!(reverse[8..16], sfm[8..16]);
+    // whole episodes run
+    let mut env = env_of(crossing_with(["sfm", "orca"]), 7);
+    for _ in 0..3 {
+        env.reset(None);
+        while !env.step(&[0.0; 5]).done() {}
+    }
+}

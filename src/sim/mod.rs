@@ -85,9 +85,10 @@ pub fn build_step_schedule() -> Schedule {
     );
     schedule.add_systems((
         (
-            steering::steer_pedestrians_sfm.run_if(resource_equals(steering::PedestrianModel::Sfm)),
+            steering::steer_pedestrians_sfm
+                .run_if(steering::model_in_use(steering::PedestrianModel::Sfm)),
             steering::steer_pedestrians_orca
-                .run_if(resource_equals(steering::PedestrianModel::Orca)),
+                .run_if(steering::model_in_use(steering::PedestrianModel::Orca)),
         )
             .chain()
             .in_set(SimSystems::Steer),

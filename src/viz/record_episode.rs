@@ -226,7 +226,13 @@ impl Scene {
                 .map(|o| o.outline().into_iter().map(arr).collect())
                 .collect(),
             sensitivity: wp.sensitivity,
-            sfm: (cfg.pedestrians == PedestrianModel::Sfm).then_some(sfm),
+            // the SFM arrows only where the SFM steers everyone (not in a mixed file crowd)
+            sfm: (cfg.pedestrians == PedestrianModel::Sfm
+                && cfg
+                    .file
+                    .as_ref()
+                    .is_none_or(|f| f.groups.iter().all(|g| g.model == PedestrianModel::Sfm)))
+            .then_some(sfm),
             obs: cfg.obs,
             robot_goal: [0.0; 2],
             ped_goals: Vec::new(),

@@ -252,7 +252,8 @@ impl ScenarioFile {
         self.groups.iter().map(|g| g.count.1).sum()
     }
 
-    /// The steering model of its pedestrians (one per file; the SFM without groups).
+    /// The world's steering model: the first group's (the SFM without groups); groups with
+    /// another model steer their own pedestrians (`steering::model_of`).
     pub fn pedestrian_model(&self) -> PedestrianModel {
         self.groups
             .first()

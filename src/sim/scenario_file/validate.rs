@@ -161,12 +161,6 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
             format!("the groups hold up to {total} pedestrians; at most {MAX_FILE_PEDESTRIANS} are supported"),
         );
     }
-    if let Some(g) = groups.iter().position(|g| g.model != groups[0].model) {
-        return cx.err(
-            format!("ped_group[{g}].model"),
-            "every group of a file must use the same model (mixed SFM/ORCA crowds are not supported yet)",
-        );
-    }
     file.robot = robot;
     file.groups = groups;
     trial_sampling(&cx, &file)?;

@@ -1,10 +1,12 @@
 //! Pedestrian steering models: each turns the pre-step state into native actions.
 
+pub mod model_choice;
 pub mod orca;
 pub mod orca_agent_tree;
 pub mod orca_obstacles;
 pub mod sfm;
 
+pub use model_choice::{model_in_use, model_of};
 pub use orca::{
     OrcaAgent, OrcaParams, PedestrianModel, orca_velocity, orca_velocity_in,
     orca_velocity_with_obstacles, steer_pedestrians_orca, velocity_to_native_action,

@@ -5,12 +5,14 @@
 //! Used by the ORCA robot (SPEC §11.1, a fresh one-step simulator every step) and, as a named
 //! option, by pedestrians ([`PedestrianModel::Orca`], CrowdNav-style crowds).
 
+use super::model_choice::ModelChoice;
 use super::orca_agent_tree::AgentTree;
 use super::orca_obstacles::OrcaObstacles;
 use crate::sim::components::{
     Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Velocity,
 };
 use crate::sim::obstacles::{Obstacle, ObstacleShape};
+use crate::sim::routes::Route;
 use bevy_ecs::prelude::*;
 use glam::{DVec2, Vec2};
 
@@ -385,11 +387,13 @@ impl std::str::FromStr for PedestrianModel {
     }
 }
 
-/// Sets every active pedestrian's native action from an ORCA solve over the robot and the
-/// active pedestrians (the option [`PedestrianModel::Orca`]).
+/// Sets the native action of every pedestrian ORCA steers (all of them under the option
+/// [`PedestrianModel::Orca`], a file group's with `model = "orca"`) from an ORCA solve over the
+/// robot and every active pedestrian.
 #[expect(
     clippy::type_complexity,
-    reason = "a system's queries are its signature"
+    clippy::too_many_arguments,
+    reason = "a system's queries and resources are its signature"
 )]
 pub fn steer_pedestrians_orca(
     params: Res<OrcaParams>,
@@ -402,10 +406,14 @@ pub fn steer_pedestrians_orca(
         Option<&DesiredSpeed>,
     )>,
     goals: Query<&Position>,
-    mut peds: Query<(&AgentIndex, &mut NativeAction, Has<Active>), With<Pedestrian>>,
+    mut peds: Query<
+        (&AgentIndex, &mut NativeAction, Has<Active>, Option<&Route>),
+        With<Pedestrian>,
+    >,
     mut scratch: Local<Vec<(usize, OrcaAgent)>>,
     obstacle_shapes: Query<&Obstacle>,
     mut built: Local<(Vec<ObstacleShape>, OrcaObstacles)>,
+    models: ModelChoice,
 ) {
     let mut shapes: Vec<&Obstacle> = obstacle_shapes.iter().collect();
     shapes.sort_by_key(|o| o.index);
@@ -442,7 +450,11 @@ pub fn steer_pedestrians_orca(
     let solve: Vec<OrcaAgent> = scratch.iter().map(|(_, a)| *a).collect();
     // a new simulator each step, as for the ORCA robot
     let tree = AgentTree::fresh(&solve);
-    for (idx, mut action, active) in &mut peds {
+    for (idx, mut action, active, route) in &mut peds {
+        // another group's model steers it (a mixed file crowd)
+        if models.of(route) != PedestrianModel::Orca {
+            continue;
+        }
         action.0 = match (active, scratch.iter().position(|(i, _)| *i == idx.0)) {
             (true, Some(k)) => {
                 let v = orca_velocity_in(k, &solve, &tree, obstacles, &params);

@@ -1,10 +1,13 @@
 //! The reference social force model (SPEC §3, `_sfm_core_numba`), used by every pedestrian and
 //! by the SFM robot baseline.
 
+use super::model_choice::ModelChoice;
+use super::orca::PedestrianModel;
 use crate::sim::components::{
     Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Velocity,
 };
 use crate::sim::obstacles::Obstacle;
+use crate::sim::routes::Route;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
@@ -198,7 +201,8 @@ pub fn force_to_native_action(f: DVec2) -> [f32; 5] {
 /// arithmetic is unchanged.
 #[expect(
     clippy::type_complexity,
-    reason = "a system's queries are its signature"
+    clippy::too_many_arguments,
+    reason = "a system's queries and resources are its signature"
 )]
 pub fn steer_pedestrians_sfm(
     params: Res<SfmParams>,
@@ -212,10 +216,12 @@ pub fn steer_pedestrians_sfm(
             &mut NativeAction,
             Has<Active>,
             Option<&DesiredSpeed>,
+            Option<&Route>,
         ),
         With<Pedestrian>,
     >,
     mut scratch: Local<Vec<SfmAgent>>,
+    models: ModelChoice,
 ) {
     let mut obstacle_list: Vec<&Obstacle> = obstacles.iter().collect();
     obstacle_list.sort_by_key(|o| o.index);
@@ -233,7 +239,11 @@ pub fn steer_pedestrians_sfm(
             goal: goal.as_dvec2(),
         };
     }
-    for (idx, mut action, active, speed) in &mut peds {
+    for (idx, mut action, active, speed, route) in &mut peds {
+        // another group's model steers it (a mixed file crowd)
+        if models.of(route) != PedestrianModel::Sfm {
+            continue;
+        }
         if !active {
             action.0 = [0.0; 5];
             continue;

@@ -1,0 +1,43 @@
+//! Which model steers each pedestrian. The world's [`PedestrianModel`] steers everyone in the
+//! built-in scenarios; in a scenario file each group names its own, so one crowd may mix SFM
+//! and ORCA pedestrians (each sees the others as plain agents).
+
+use super::orca::PedestrianModel;
+use crate::sim::routes::{ActiveScenario, Route};
+use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
+
+/// The model of a pedestrian: its file group's when it has a route, else the world's.
+pub fn model_of(
+    world: PedestrianModel,
+    scenario: Option<&ActiveScenario>,
+    route: Option<&Route>,
+) -> PedestrianModel {
+    match (scenario, route) {
+        (Some(s), Some(r)) => s.0.groups.get(r.group).map_or(world, |g| g.model),
+        _ => world,
+    }
+}
+
+/// Run condition of a steering system: some pedestrian may use `model`.
+pub fn model_in_use(
+    model: PedestrianModel,
+) -> impl FnMut(Res<PedestrianModel>, Option<Res<ActiveScenario>>) -> bool + Clone {
+    move |world, scenario| {
+        *world == model || scenario.is_some_and(|s| s.0.groups.iter().any(|g| g.model == model))
+    }
+}
+
+/// The world's model and its scenario file, for a steering system to ask [`model_of`].
+#[derive(SystemParam)]
+pub struct ModelChoice<'w> {
+    world: Res<'w, PedestrianModel>,
+    scenario: Option<Res<'w, ActiveScenario>>,
+}
+
+impl ModelChoice<'_> {
+    /// The model of a pedestrian with this route (see [`model_of`]).
+    pub fn of(&self, route: Option<&Route>) -> PedestrianModel {
+        model_of(*self.world, self.scenario.as_deref(), route)
+    }
+}
