@@ -248,3 +248,41 @@ fn a_file_crowd_may_mix_sfm_and_orca_groups() {
         while !env.step(&[0.0; 5]).done() {}
     }
 }
+
+#[test]
+fn a_restored_env_goes_on_exactly_with_routes_and_the_route_stream() {
+    // Respawning flows, looping walkers and a doorway: save mid-episode, go on 100 steps, and
+    // a fresh env restored from the save (as `--resume` does, without a reset) must give the
+    // same steps; pedestrians reach their goals and respawn or turn back meanwhile.
+    for name in [
+        "crossing_flows.toml",
+        "corridor_pillars.toml",
+        "doorway.toml",
+    ] {
+        let file = shipped(name);
+        let mut env = env_of(file.clone(), 3);
+        env.reset(None);
+        for _ in 0..40 {
+            assert!(!env.step(&[0.0; 5]).done());
+        }
+        let snap = env.save_state();
+        assert!(snap.routes.is_some(), "{name}");
+        let run = |env: &mut CrowdEnv| {
+            (0..100)
+                .map(|k| {
+                    let a = [((k % 7) as f32) / 7.0 - 0.5; 5];
+                    let s = env.step(&a);
+                    let out = format!("{:?} {:?}", s, env.snapshot().ped_pos);
+                    if s.done() {
+                        env.reset(None);
+                    }
+                    out
+                })
+                .collect::<Vec<_>>()
+        };
+        let straight = run(&mut env);
+        let mut fresh = env_of(file, 99);
+        fresh.restore_state(&snap);
+        assert_eq!(run(&mut fresh), straight, "{name}");
+    }
+}

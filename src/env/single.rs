@@ -62,6 +62,16 @@ pub struct EnvSnapshot {
     pub episode_collisions: usize,
     /// Φ of the last step (`None` right after reset).
     pub last_phi: Option<f64>,
+    /// File scenarios: obstacle contact steps this episode.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub episode_obstacle_collisions: usize,
+    /// File scenarios: the pedestrians' routes and the route stream (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub routes: Option<sim::routes::RouteSnapshot>,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl CrowdEnv {
@@ -261,6 +271,12 @@ impl CrowdEnv {
             step: self.world.resource::<sim::resources::SimClock>().step,
             episode_collisions: self.episode_collisions,
             last_phi: self.world.resource::<PssState>().last_phi,
+            episode_obstacle_collisions: self.episode_obstacle_collisions,
+            routes: self
+                .config
+                .file
+                .as_ref()
+                .and_then(|_| sim::routes::save_routes(&self.world, &self.entities, self.active)),
         }
     }
 
@@ -275,8 +291,14 @@ impl CrowdEnv {
         };
         self.rng = EnvRng::at(snap.rng);
         self.rng_seed = snap.rng.seed;
+        if let Some(routes) = &snap.routes {
+            // before the observation is built: radii are part of it
+            let radius = self.world.resource::<WorldParams>().agent_radius;
+            sim::routes::restore_routes(&mut self.world, &self.entities, routes, radius);
+        }
         self.reset_to_state(&state, snap.active);
         self.episode_collisions = snap.episode_collisions;
+        self.episode_obstacle_collisions = snap.episode_obstacle_collisions;
         self.world
             .insert_resource(sim::resources::SimClock { step: snap.step });
         self.world.insert_resource(PssState {

@@ -24,7 +24,91 @@ pub struct ActiveScenario(pub Arc<ScenarioFile>);
 
 /// The in-episode stream of respawns and loops, seeded from the layout stream at reset.
 #[derive(Resource, Clone, Debug)]
-pub struct RouteRng(pub FastRng);
+pub struct RouteRng(pub FastRng, pub u64);
+
+/// One active pedestrian's route state, for an env snapshot.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RoutedPed {
+    /// Index of its group in the file.
+    pub group: usize,
+    /// Body radius, m.
+    pub radius: f32,
+    /// Desired speed, m/s.
+    pub speed: f64,
+    /// Current waypoint.
+    pub next: usize,
+    /// Heading back to the spawn region.
+    pub returning: bool,
+}
+
+/// The route state of a file-scenario episode mid-way (what [`apply_routes`] set up and
+/// [`advance_routes`] changed since), so a restored env goes on exactly (`--resume`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RouteSnapshot {
+    /// The active pedestrians, by slot.
+    pub peds: Vec<RoutedPed>,
+    /// Seed of the route stream.
+    pub rng_seed: u64,
+    /// Draws taken from it.
+    pub rng_draws: u64,
+}
+
+/// The route state of the first `active` pedestrian slots (`None` outside file scenarios).
+pub fn save_routes(world: &World, ents: &SimEntities, active: usize) -> Option<RouteSnapshot> {
+    let rng = world.get_resource::<RouteRng>()?;
+    let peds = ents.peds[..active]
+        .iter()
+        .map(|&e| {
+            let e = world.entity(e);
+            let route = e.get::<Route>()?;
+            Some(RoutedPed {
+                group: route.group,
+                radius: e.get::<Radius>()?.0,
+                speed: e.get::<DesiredSpeed>()?.0,
+                next: route.next,
+                returning: route.returning,
+            })
+        })
+        .collect::<Option<Vec<_>>>()?;
+    Some(RouteSnapshot {
+        peds,
+        rng_seed: rng.1,
+        rng_draws: rng.0.draws(),
+    })
+}
+
+/// Restores [`save_routes`]: each active slot's radius, speed and route, the other slots the
+/// plain reference body, and the route stream at its position.
+pub fn restore_routes(
+    world: &mut World,
+    ents: &SimEntities,
+    snap: &RouteSnapshot,
+    default_radius: f32,
+) {
+    for (slot, &e) in ents.peds.iter().enumerate() {
+        let mut ped = world.entity_mut(e);
+        match snap.peds.get(slot) {
+            Some(p) => {
+                ped.insert((
+                    Radius(p.radius),
+                    DesiredSpeed(p.speed),
+                    Route {
+                        group: p.group,
+                        next: p.next,
+                        returning: p.returning,
+                    },
+                ));
+            }
+            None => {
+                ped.insert(Radius(default_radius));
+                ped.remove::<(DesiredSpeed, Route)>();
+            }
+        }
+    }
+    let mut rng = FastRng::new(snap.rng_seed);
+    rng.discard(snap.rng_draws);
+    world.insert_resource(RouteRng(rng, snap.rng_seed));
+}
 
 /// Where an active file-scenario pedestrian is headed.
 #[derive(Component, Clone, Debug, PartialEq)]
@@ -65,7 +149,7 @@ pub fn apply_routes(
             }
         }
     }
-    world.insert_resource(RouteRng(FastRng::new(layout.route_seed)));
+    world.insert_resource(RouteRng(FastRng::new(layout.route_seed), layout.route_seed));
 }
 
 /// What reaching the goal leads to.
