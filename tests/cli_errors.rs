@@ -392,3 +392,75 @@ fn record_rejects_bad_input_with_one_line_and_no_file() {
     );
     let _ = std::fs::remove_dir_all(&tmp);
 }
+
+#[test]
+fn a_crowd_size_beside_a_scenario_file_is_refused_not_ignored() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenarios/doorway.toml");
+    let out = std::env::temp_dir().join(format!("throng-crowds-{}", std::process::id()));
+    let out = out.to_str().unwrap();
+    let needle = "cannot be combined with scenario file";
+    assert_one_line_error(
+        &[
+            "eval",
+            "--policy",
+            "orca",
+            "--scenario",
+            file,
+            "--densities",
+            "11",
+            "--out",
+            out,
+        ],
+        &format!("--densities {needle}"),
+    );
+    assert_one_line_error(
+        &[
+            "inspect",
+            "--policy",
+            "orca",
+            "--scenario",
+            file,
+            "--densities",
+            "11",
+            "--recordings",
+            out,
+        ],
+        &format!("--densities {needle}"),
+    );
+    assert_one_line_error(
+        &[
+            "record",
+            "--policy",
+            "orca",
+            "--scenario",
+            file,
+            "--density",
+            "11",
+            "--out",
+            out,
+        ],
+        &format!("--density {needle}"),
+    );
+    assert!(!std::path::Path::new(out).exists(), "nothing written");
+    // without the size the file's own crowd runs, and the built-in default still applies
+    let (ok, _, err) = throng(&[
+        "eval",
+        "--policy",
+        "orca",
+        "--scenario",
+        file,
+        "--seeds",
+        "1",
+        "--episodes",
+        "1",
+        "--out",
+        out,
+    ]);
+    assert!(ok, "{err}");
+    let per_seed = std::fs::read_to_string(std::path::Path::new(out).join("per_seed.csv")).unwrap();
+    assert!(
+        per_seed.lines().nth(1).unwrap().starts_with("ORCA,10,"),
+        "{per_seed}"
+    );
+    let _ = std::fs::remove_dir_all(out);
+}

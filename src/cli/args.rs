@@ -76,12 +76,16 @@ pub struct ImportSb3Args {
     pub name: Option<String>,
 }
 
+/// The sweep's crowd sizes without `--densities` (SPEC §12.1's N = 11…21).
+pub const DEFAULT_DENSITIES: &str = "11,13,15,17,19,21";
+
 /// The evaluation protocol's flags, shared by `eval` and `inspect`.
 #[derive(Args, Debug)]
 pub struct SweepArgs {
-    /// Pedestrian counts, comma-separated.
-    #[arg(long, default_value = "11,13,15,17,19,21")]
-    pub densities: String,
+    /// Pedestrian counts, comma-separated [default: 11,13,15,17,19,21]; a scenario file sets
+    /// its own crowd, so not with one.
+    #[arg(long)]
+    pub densities: Option<String>,
     /// Layout seeds, comma-separated (the reference RNG seeded per seed, SPEC §12.1).
     #[arg(long, default_value = "9,10,42,123,456")]
     pub seeds: String,
@@ -157,9 +161,9 @@ pub struct RecordArgs {
     /// Policy: `orca`, `sfm`, a throng checkpoint folder or an SB3 `best_model.zip`.
     #[arg(long)]
     pub policy: String,
-    /// Pedestrians N (1..=24).
-    #[arg(long, default_value_t = 21, allow_hyphen_values = true, value_parser = parse_density)]
-    pub density: usize,
+    /// Pedestrians N (1..=24) [default: 21]; a scenario file sets its own crowd, so not with one.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_density)]
+    pub density: Option<usize>,
     /// Layout seed of the evaluation cell.
     #[arg(long, default_value_t = 42, allow_hyphen_values = true, value_parser = parse_seed)]
     pub seed: u64,

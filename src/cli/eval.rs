@@ -1,6 +1,7 @@
 //! `throng eval`: the paper's evaluation sweep for one or more policies.
 
-use super::args::EvalArgs;
+use super::args::{DEFAULT_DENSITIES, EvalArgs};
+use super::crowds::Crowds;
 use super::policies::{default_policy, resolve_policy};
 use super::scenario_arg::resolve_scenario;
 use crate::eval::plots::write_plots;
@@ -85,12 +86,13 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         args.policies.clone()
     };
     let specs = policy_specs(&policies, &args.names, device)?;
-    let densities = parse_list("--densities", &args.sweep.densities)?;
+    let densities = Crowds::from_flag(
+        "--densities",
+        args.sweep.densities.as_deref(),
+        DEFAULT_DENSITIES,
+    )?;
     let cfg = SweepConfig {
-        // NOTE: a scenario file fixes its own crowd; its largest count labels the one cell.
-        densities: file
-            .as_ref()
-            .map_or(densities, |f| vec![f.max_pedestrians()]),
+        densities: densities.resolve(file.as_deref())?,
         seeds: parse_list("--seeds", &args.sweep.seeds)?,
         episodes: args.sweep.episodes,
         scenario,

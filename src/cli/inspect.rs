@@ -71,7 +71,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
     for p in &args.policies {
         policy_key(p)?;
     }
-    let (densities, seeds) = lists(&args.sweep.densities, &args.sweep.seeds)?;
+    let (densities, seeds) = lists(args.sweep.densities.as_deref(), &args.sweep.seeds)?;
     let cfg = sweep_config(
         &args.sweep.env.scenario,
         densities,

@@ -3,6 +3,7 @@
 pub mod allocator;
 pub mod args;
 pub mod bench;
+pub mod crowds;
 pub mod eval;
 pub mod import_sb3;
 pub mod inspect;

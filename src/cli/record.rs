@@ -1,7 +1,8 @@
 //! `throng record`: replays evaluation episodes exactly as the sweep ran them and writes one
 //! Rerun recording (`.rrd`) per episode.
 
-use super::args::RecordArgs;
+use super::args::{DEFAULT_DENSITIES, RecordArgs};
+use super::crowds::Crowds;
 use super::eval::{parse_list, policy_specs, prepare_output};
 use super::scenario_arg::resolve_scenario;
 use crate::eval::{Baseline, SweepConfig};
@@ -36,7 +37,7 @@ fn target(out: Option<&Path>, episodes: usize) -> anyhow::Result<Target> {
 /// The sweep settings shared by `record` and `inspect`.
 pub fn sweep_config(
     scenario: &str,
-    densities: Vec<usize>,
+    densities: Crowds,
     seeds: Vec<u64>,
     episodes: usize,
     k_cap: usize,
@@ -44,10 +45,7 @@ pub fn sweep_config(
 ) -> anyhow::Result<SweepConfig> {
     let (scenario, file) = resolve_scenario(scenario)?;
     let cfg = SweepConfig {
-        // NOTE: a scenario file fixes its own crowd; its largest count labels the one cell.
-        densities: file
-            .as_ref()
-            .map_or(densities, |f| vec![f.max_pedestrians()]),
+        densities: densities.resolve(file.as_deref())?,
         seeds,
         episodes,
         scenario,
@@ -93,7 +91,11 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
     let last = episodes.iter().copied().max().unwrap_or(0);
     let cfg = sweep_config(
         &args.env.scenario,
-        vec![args.density],
+        Crowds {
+            flag: "--density",
+            given: args.density.map(|n| vec![n]),
+            default: vec![21],
+        },
         vec![args.seed],
         last + 1,
         args.env.k_cap,
@@ -164,9 +166,9 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
 }
 
 /// Parses the `--densities` / `--seeds` lists of `inspect` (shared with `eval`).
-pub fn lists(densities: &str, seeds: &str) -> anyhow::Result<(Vec<usize>, Vec<u64>)> {
+pub fn lists(densities: Option<&str>, seeds: &str) -> anyhow::Result<(Crowds, Vec<u64>)> {
     Ok((
-        parse_list("--densities", densities)?,
+        Crowds::from_flag("--densities", densities, DEFAULT_DENSITIES)?,
         parse_list("--seeds", seeds)?,
     ))
 }
