@@ -13,7 +13,6 @@ use throng::eval::PolicySpec;
 use throng::rl::checkpoint::Checkpoint;
 use throng::rl::ppo_config::BestCheck;
 use throng::rl::run_config::RunConfig;
-use throng::rl::train::{TrainOptions, train};
 use throng::rl::{Architecture, DeviceKind};
 use throng::sim::scenarios::Scenario;
 
@@ -39,37 +38,9 @@ fn tiny_config() -> RunConfig {
 fn a_resumed_lstm_run_equals_an_uninterrupted_one_and_evaluates_statefully() {
     let cfg = tiny_config();
     let base = std::env::temp_dir().join(format!("throng-lstm-resume-{}", std::process::id()));
-    let opts = |dir: &str| TrainOptions {
-        seed: 3,
-        out: base.join(dir),
-        device: DeviceKind::Flex,
-        resume: false,
-        max_updates: None,
-        write: true,
-        stop: Default::default(),
-    };
     // the uninterrupted run on one thread, the resumed one on the default pool
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    one.install(|| train(&cfg, &opts("straight"), &mut |_| {}))
-        .unwrap();
-    let cut = TrainOptions {
-        max_updates: Some(2),
-        ..opts("resumed")
-    };
-    train(&cfg, &cut, &mut |_| {}).unwrap();
-    assert!(base.join("resumed/periodic/lstm_states.bin").is_file());
-    train(
-        &cfg,
-        &TrainOptions {
-            resume: true,
-            ..opts("resumed")
-        },
-        &mut |_| {},
-    )
-    .unwrap();
+    let (_, resumed) = common::train::straight_and_resumed(&cfg, 3, &base, 2, Some(1));
+    assert!(resumed.join("periodic/lstm_states.bin").is_file());
     let a = metrics_without_timings(&base.join("straight/metrics.csv"));
     let b = metrics_without_timings(&base.join("resumed/metrics.csv"));
     assert_eq!(a.len(), 5, "header + 4 updates");

@@ -119,31 +119,8 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
     cfg.train.total_timesteps = 8 * 64 * 4;
     cfg.train.checkpoint_every = 8 * 64 * 2;
     let base = std::env::temp_dir().join(format!("throng-resume-{}", std::process::id()));
-    let opts = |dir: &str| TrainOptions {
-        seed: 11,
-        out: base.join(dir),
-        device: DeviceKind::Flex,
-        resume: false,
-        max_updates: None,
-        write: true,
-        stop: Default::default(),
-    };
-    train(&cfg, &opts("straight"), &mut |_| {}).unwrap();
     // the same run cut after 2 updates, then resumed from periodic/
-    let cut = TrainOptions {
-        max_updates: Some(2),
-        ..opts("resumed")
-    };
-    train(&cfg, &cut, &mut |_| {}).unwrap();
-    train(
-        &cfg,
-        &TrainOptions {
-            resume: true,
-            ..opts("resumed")
-        },
-        &mut |_| {},
-    )
-    .unwrap();
+    common::train::straight_and_resumed(&cfg, 11, &base, 2, None);
     let a = metrics_without_timings(&base.join("straight/metrics.csv"));
     let b = metrics_without_timings(&base.join("resumed/metrics.csv"));
     assert_eq!(a.len(), 5, "header + 4 updates");

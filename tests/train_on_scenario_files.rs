@@ -108,9 +108,7 @@ fn a_resumed_file_mix_run_equals_an_uninterrupted_one() {
     // stream included, is `tests/scenario_file_sim.rs`): cut after 2 updates mid-episode,
     // resumed from periodic/, the run equals an uninterrupted one.
     use common::metrics::metrics_without_timings;
-    use throng::rl::DeviceKind;
     use throng::rl::run_config::RunConfig;
-    use throng::rl::train::{TrainOptions, train};
     let mut cfg: RunConfig = toml::from_str("name = \"files_resume\"").unwrap();
     cfg.ppo.n_envs = 2;
     cfg.ppo.n_steps = 64;
@@ -124,35 +122,12 @@ fn a_resumed_file_mix_run_equals_an_uninterrupted_one() {
         shipped("doorway.toml")
     );
     let base = dir("resume");
-    let opts = |name: &str| TrainOptions {
-        seed: 4,
-        out: base.join(name),
-        device: DeviceKind::Flex,
-        resume: false,
-        max_updates: None,
-        write: true,
-        stop: Default::default(),
-    };
-    train(&cfg, &opts("straight"), &mut |_| {}).unwrap();
-    let cut = TrainOptions {
-        max_updates: Some(2),
-        ..opts("resumed")
-    };
-    train(&cfg, &cut, &mut |_| {}).unwrap();
-    let trainer = std::fs::read_to_string(base.join("resumed/periodic/trainer.toml")).unwrap();
+    let (_, resumed) = common::train::straight_and_resumed(&cfg, 4, &base, 2, None);
+    let trainer = std::fs::read_to_string(resumed.join("periodic/trainer.toml")).unwrap();
     assert!(
         trainer.contains("rng_seed"),
-        "the snapshot holds the routes"
+        "the env snapshots hold the routes"
     );
-    train(
-        &cfg,
-        &TrainOptions {
-            resume: true,
-            ..opts("resumed")
-        },
-        &mut |_| {},
-    )
-    .unwrap();
     let a = metrics_without_timings(&base.join("straight/metrics.csv"));
     let b = metrics_without_timings(&base.join("resumed/metrics.csv"));
     assert_eq!(a.len(), 5, "header + 4 updates");

@@ -4,6 +4,7 @@
 pub mod cli;
 pub mod metrics;
 pub mod rrd;
+pub mod train;
 
 use std::io::Write;
 use std::path::PathBuf;

@@ -1,0 +1,54 @@
+//! Training runs for the tests: the options of a quiet run, and a run cut and resumed beside an
+//! uninterrupted one (what every `--resume` test compares).
+
+use std::path::{Path, PathBuf};
+use throng::rl::DeviceKind;
+use throng::rl::run_config::RunConfig;
+use throng::rl::train::{TrainOptions, train};
+
+/// A run of `seed` into `out` on the Flex device, from scratch, to its end.
+pub fn options(seed: u64, out: PathBuf) -> TrainOptions {
+    TrainOptions {
+        seed,
+        out,
+        device: DeviceKind::Flex,
+        resume: false,
+        max_updates: None,
+        write: true,
+        stop: Default::default(),
+    }
+}
+
+/// `cfg` trained into `base/straight`, and again into `base/resumed` cut after `cut` updates
+/// then resumed from its `periodic/`; the straight run on `straight_threads` threads (`None`:
+/// the default pool), so the comparison can span thread counts too.
+pub fn straight_and_resumed(
+    cfg: &RunConfig,
+    seed: u64,
+    base: &Path,
+    cut: usize,
+    straight_threads: Option<usize>,
+) -> (PathBuf, PathBuf) {
+    let straight = options(seed, base.join("straight"));
+    match straight_threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+            .install(|| train(cfg, &straight, &mut |_| {}))
+            .unwrap(),
+        None => train(cfg, &straight, &mut |_| {}).unwrap(),
+    };
+    let resumed = options(seed, base.join("resumed"));
+    let first = TrainOptions {
+        max_updates: Some(cut),
+        ..resumed.clone()
+    };
+    train(cfg, &first, &mut |_| {}).unwrap();
+    let rest = TrainOptions {
+        resume: true,
+        ..resumed
+    };
+    train(cfg, &rest, &mut |_| {}).unwrap();
+    (straight.out, rest.out)
+}
