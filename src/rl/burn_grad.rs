@@ -140,13 +140,13 @@ pub fn learner_for(
 ) -> Box<dyn ShardGrad> {
     match (layout.architecture(), learner) {
         (Architecture::Mlp, super::ppo_config::Learner::Fused) => Box::new(
-            super::fused_mlp::FusedMlpGrad::new(super::fused_mlp::MlpShape::new(layout.obs_dim())),
+            super::fused_mlp::learner(super::fused_mlp::MlpShape::new(layout.obs_dim())),
         ),
         (Architecture::Sarl, super::ppo_config::Learner::Fused) => {
-            Box::new(super::fused_sarl::FusedSarlGrad::new(layout))
+            Box::new(super::fused_sarl::learner(layout))
         }
         (Architecture::DsRnn, super::ppo_config::Learner::Fused) => {
-            Box::new(super::fused_ds_rnn::FusedDsRnnGrad::new(layout))
+            Box::new(super::fused_ds_rnn::learner(layout))
         }
         _ => Box::new(BurnGrad::new(layout.clone(), device)),
     }

@@ -11,15 +11,15 @@
 //! ∂q_h = Σ_k ∂s_k K_{k,h} / 4,   ∂K_{k,h} = ∂s_k q_h / 4
 //! ```
 
-use super::data_parallel::{LossCoefs, Shard, ShardGrad, ShardStats};
+use super::data_parallel::{LossCoefs, Shard, ShardStats};
 use super::ds_rnn::{ACTIVE_RADIUS, EMBED as E, FEATURES as F, HEAD_DIM, HEAD_HIDDEN as H, HEADS};
+use super::fused_grad::FusedGrad;
 use super::fused_layers::{Lin, bias, bias_relu, dot, relu_backward};
-use super::head_grad::head_loss_grad;
+use super::fusion_heads::{FusionHeads, FusionHeadsBuffers};
 use super::kernels::multiversion;
 use super::network::Architecture;
 use super::param_layout::ParamLayout;
-use super::policy::ACTION_DIM as A;
-use super::tanh_head::{TanhHead, TanhHeadBuffers};
+use super::sb3_layers::EXTRACTOR;
 use crate::obs::OBS_DIM;
 use crate::obs::layout::{EGO_DIM, GOAL_DIR, MAX_SLOTS as K, SCALAR_DIM, SCALARS, SLOT_DIM, SLOTS};
 
@@ -41,11 +41,7 @@ pub struct DsRnnParams {
     key: Lin,
     value_proj: Lin,
     out: Lin,
-    fusion1: Lin,
-    fusion2: Lin,
-    pi: TanhHead<2>,
-    vf: TanhHead<2>,
-    log_std: std::ops::Range<usize>,
+    heads: FusionHeads<2>,
 }
 
 impl DsRnnParams {
@@ -59,34 +55,17 @@ impl DsRnnParams {
             Architecture::DsRnn,
             "not the DS-RNN layout"
         );
-        let fx = |n: &str| format!("features_extractor.{n}");
-        let l = |name: &str, i, o| Lin::of(layout, name, i, o);
+        let l = |name: &str, i, o| Lin::of(layout, &format!("{EXTRACTOR}{name}"), i, o);
         Self {
-            ego1: l(&fx("ego_encoder.0"), EGO_IN, E),
-            ego2: l(&fx("ego_encoder.2"), E, E),
-            nb1: l(&fx("neighbor_encoder.0"), NB_IN, E),
-            nb2: l(&fx("neighbor_encoder.2"), E, E),
-            query: l(&fx("attention_query"), E, E),
-            key: l(&fx("attention_key"), E, E),
-            value_proj: l(&fx("attention_value"), E, E),
-            out: l(&fx("attention_out"), E, E),
-            fusion1: l(&fx("fusion.0"), FIN, F),
-            fusion2: l(&fx("fusion.2"), F, F),
-            pi: TanhHead {
-                hidden: [
-                    l("mlp_extractor.policy_net.0", F, H),
-                    l("mlp_extractor.policy_net.2", H, H),
-                ],
-                out: l("action_net", H, A),
-            },
-            vf: TanhHead {
-                hidden: [
-                    l("mlp_extractor.value_net.0", F, H),
-                    l("mlp_extractor.value_net.2", H, H),
-                ],
-                out: l("value_net", H, 1),
-            },
-            log_std: layout.log_std(),
+            ego1: l("ego_encoder.0", EGO_IN, E),
+            ego2: l("ego_encoder.2", E, E),
+            nb1: l("neighbor_encoder.0", NB_IN, E),
+            nb2: l("neighbor_encoder.2", E, E),
+            query: l("attention_query", E, E),
+            key: l("attention_key", E, E),
+            value_proj: l("attention_value", E, E),
+            out: l("attention_out", E, E),
+            heads: FusionHeads::of(layout, FIN, F, F, H),
         }
     }
 }
@@ -107,18 +86,8 @@ pub struct DsRnnWorkspace {
     vv: Vec<f32>,
     w: Vec<f32>,
     att: Vec<f32>,
-    f1: Vec<f32>,
-    feat: Vec<f32>,
-    pi: TanhHeadBuffers<2>,
-    vf: TanhHeadBuffers<2>,
-    /// μ of the last forward pass, `[B, 5]`.
-    pub mu: Vec<f32>,
-    /// V of the last forward pass, `[B]`.
-    pub v: Vec<f32>,
-    dmu: Vec<f32>,
-    dv: Vec<f32>,
-    dfeat: Vec<f32>,
-    df1: Vec<f32>,
+    /// The fusion's and the heads': μ and V of the last forward pass are `heads.mu`, `heads.v`.
+    pub heads: FusionHeadsBuffers<2>,
     dfin: Vec<f32>,
     datt: Vec<f32>,
     dq: Vec<f32>,
@@ -149,14 +118,6 @@ impl DsRnnWorkspace {
             (&mut self.vv, nk * E),
             (&mut self.w, n * HEADS * K),
             (&mut self.att, n * E),
-            (&mut self.f1, n * F),
-            (&mut self.feat, n * F),
-            (&mut self.mu, n * A),
-            (&mut self.v, n),
-            (&mut self.dmu, n * A),
-            (&mut self.dv, n),
-            (&mut self.dfeat, n * F),
-            (&mut self.df1, n * F),
             (&mut self.dfin, n * FIN),
             (&mut self.datt, n * E),
             (&mut self.dq, n * E),
@@ -168,8 +129,6 @@ impl DsRnnWorkspace {
         ] {
             buf.resize(len, 0.0);
         }
-        self.pi.reserve(n, H);
-        self.vf.reserve(n, H);
     }
 }
 
@@ -261,7 +220,8 @@ multiversion! {
     }
 }
 
-/// μ `[B, 5]` and V `[B]` of normalised observations `obs` `[B, 115]` (into `ws.mu`, `ws.v`).
+/// μ `[B, 5]` and V `[B]` of normalised observations `obs` `[B, 115]` (into `ws.heads.mu`,
+/// `ws.heads.v`).
 pub fn forward(l: &DsRnnParams, p: &[f32], obs: &[f32], ws: &mut DsRnnWorkspace) {
     let n = obs.len() / OBS_DIM;
     let nk = n * K;
@@ -298,12 +258,7 @@ pub fn forward(l: &DsRnnParams, p: &[f32], obs: &[f32], ws: &mut DsRnnWorkspace)
     attend_all(n, &ws.q, &ws.kk, &ws.vv, &ws.active, &mut ws.w, &mut ws.att);
     l.out.affine(p, &ws.att, n, E, &mut ws.fin[E..], FIN);
     // fusion and heads
-    l.fusion1.product(p, &ws.fin, n, FIN, &mut ws.f1, F);
-    bias_relu(&mut ws.f1[..n * F], F, bias(p, l.fusion1));
-    l.fusion2.product(p, &ws.f1, n, F, &mut ws.feat, F);
-    bias_relu(&mut ws.feat[..n * F], F, bias(p, l.fusion2));
-    l.pi.forward(p, &ws.feat, n, F, &mut ws.pi, &mut ws.mu);
-    l.vf.forward(p, &ws.feat, n, F, &mut ws.vf, &mut ws.v);
+    l.heads.forward(p, &ws.fin, n, &mut ws.heads);
 }
 
 /// The PPO loss of one shard and its gradient with respect to every DS-RNN parameter (into
@@ -319,30 +274,9 @@ pub fn loss_grad(
     let n = s.returns.len();
     let nk = n * K;
     forward(l, p, s.obs, ws);
-    let (st, d_log_std) = head_loss_grad(
-        &ws.mu[..n * A],
-        &ws.v[..n],
-        &p[l.log_std.clone()],
-        &s.targets(),
-        c,
-        &mut ws.dmu[..n * A],
-        &mut ws.dv[..n],
-    );
-    grad[l.log_std.clone()].copy_from_slice(&d_log_std);
-    // heads: the value head adds to the policy head's ∂feat
-    let (feat, dfeat) = (&ws.feat, &mut ws.dfeat);
-    l.pi.backward(p, feat, n, F, &mut ws.pi, &ws.dmu, dfeat, false, grad);
-    l.vf.backward(p, feat, n, F, &mut ws.vf, &ws.dv, dfeat, true, grad);
-    // fusion
-    relu_backward(&mut ws.dfeat[..n * F], &ws.feat, F, F);
-    l.fusion2.backward_weights(&ws.f1, n, F, &ws.dfeat, F, grad);
-    l.fusion2
-        .backward_input(p, &ws.dfeat, n, F, &mut ws.df1, F, false);
-    relu_backward(&mut ws.df1[..n * F], &ws.f1, F, F);
-    l.fusion1
-        .backward_weights(&ws.fin, n, FIN, &ws.df1, F, grad);
-    l.fusion1
-        .backward_input(p, &ws.df1, n, F, &mut ws.dfin, FIN, false);
+    let st = l
+        .heads
+        .loss_grad(p, &ws.fin, s, c, &mut ws.heads, &mut ws.dfin, grad);
     // attention: ctx = out(att)
     l.out
         .backward_weights(&ws.att, n, E, &ws.dfin[E..], FIN, grad);
@@ -388,66 +322,24 @@ pub fn loss_grad(
     st
 }
 
-/// The fused DS-RNN as a [`ShardGrad`].
-#[derive(Clone, Debug)]
-pub struct FusedDsRnnGrad {
-    params: DsRnnParams,
-    n: usize,
-    ws: DsRnnWorkspace,
-}
-
-impl FusedDsRnnGrad {
-    /// The learner of DS-RNN's `layout`.
-    pub fn new(layout: &ParamLayout) -> Self {
-        Self {
-            params: DsRnnParams::of(layout),
-            n: layout.n_params(),
-            ws: DsRnnWorkspace::default(),
-        }
-    }
-}
-
-impl ShardGrad for FusedDsRnnGrad {
-    fn n_params(&self) -> usize {
-        self.n
-    }
-
-    fn loss_grad(
-        &mut self,
-        params: &[f32],
-        shard: &Shard<'_>,
-        coefs: LossCoefs,
-        grad: &mut [f32],
-    ) -> ShardStats {
-        loss_grad(&self.params, params, shard, coefs, &mut self.ws, grad)
-    }
+/// The fused DS-RNN as a [`ShardGrad`](super::data_parallel::ShardGrad).
+pub fn learner(layout: &ParamLayout) -> FusedGrad<DsRnnParams, DsRnnWorkspace> {
+    FusedGrad::new(DsRnnParams::of(layout), layout.n_params(), loss_grad)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::burn_grad::BurnGrad;
-    use crate::rl::grad_check::{assert_stats_agree, shifted_old_log_probs, whole_batch};
-    use crate::rl::ppo_config::PpoConfig;
-    use crate::rl::sb3_init::initial_sb3_state_dict;
-    use burn::tensor::{Device, Tensor, TensorData};
-    use rand::{RngExt, SeedableRng};
+    use crate::rl::grad_check::{
+        assert_forward_matches_burn, gradients_against_burn, nudged_params_and_obs, tensor_errors,
+    };
     use std::sync::Arc;
 
     /// A batch where slot positions reach past the active radius, so the mask bites; sample 0
     /// has no active slot at all.
     fn setup(seed: u64) -> (Arc<ParamLayout>, Vec<f32>, Vec<f32>) {
-        let layout = Arc::new(ParamLayout::of(Architecture::DsRnn));
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
-        let sd = initial_sb3_state_dict(Architecture::DsRnn, &PpoConfig::default(), &mut rng);
-        let mut p = layout.flat_from_state_dict(&sd).unwrap();
-        for x in p.iter_mut() {
-            *x += rng.random_range(-0.05..0.05);
-        }
         let b = 29;
-        let mut obs: Vec<f32> = (0..b * OBS_DIM)
-            .map(|_| rng.random_range(-2.0..2.0))
-            .collect();
+        let (layout, p, mut obs) = nudged_params_and_obs(Architecture::DsRnn, seed, b);
         for bi in 0..b {
             for k in 0..K {
                 let at = bi * OBS_DIM + SLOTS + k * SLOT_DIM;
@@ -461,53 +353,22 @@ mod tests {
     #[test]
     fn forward_matches_the_burn_module() {
         let (layout, p, obs) = setup(1);
-        let dev = Device::flex();
-        let net = layout.network_from_flat(&p, &dev);
         let b = obs.len() / OBS_DIM;
-        let (mu, v) = net.forward(Tensor::from_data(
-            TensorData::new(obs.clone(), [b, OBS_DIM]),
-            &dev,
-        ));
-        let mu = mu.into_data().try_to_vec::<f32>().unwrap();
-        let v = v.into_data().try_to_vec::<f32>().unwrap();
         let mut ws = DsRnnWorkspace::default();
         forward(&DsRnnParams::of(&layout), &p, &obs, &mut ws);
         let active = ws.active[..b * K].iter().filter(|a| **a).count();
         assert!(active > b && active < b * K - b, "{active} active slots");
-        for (x, y) in mu.iter().zip(&ws.mu).chain(v.iter().zip(&ws.v)) {
-            assert!((x - y).abs() < 1e-4 * (1.0 + x.abs()), "{x} vs {y}");
-        }
+        assert_forward_matches_burn(&layout, &p, &obs, &ws.heads.mu, &ws.heads.v);
     }
 
     #[test]
     fn gradient_equals_burn_autodiff() {
         let (layout, p, obs) = setup(2);
-        let b = obs.len() / OBS_DIM;
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
-        let mut v =
-            |n: usize, r: f32| -> Vec<f32> { (0..n).map(|_| rng.random_range(-r..r)).collect() };
-        let (act, shift, adv, ret) = (v(b * A, 1.5), v(b, 0.4), v(b, 2.0), v(b, 1.0));
-        let params = DsRnnParams::of(&layout);
         let mut ws = DsRnnWorkspace::default();
-        forward(&params, &p, &obs, &mut ws);
-        let old = shifted_old_log_probs(&act, &ws.mu, &p[layout.log_std()], &shift);
-        let shard = whole_batch(&obs, &act, &old, &adv, &ret);
-        let c = LossCoefs::of(&PpoConfig::default());
-        let mut fused = vec![0.0; layout.n_params()];
-        let sf = loss_grad(&params, &p, &shard, c, &mut ws, &mut fused);
-        let mut burn = vec![0.0; layout.n_params()];
-        let sb = BurnGrad::new(layout.clone(), &Device::flex()).loss_grad(&p, &shard, c, &mut burn);
-        assert_stats_agree(&sf, &sb, b);
-        for (name, r) in layout.tensors() {
-            let scale = burn[r.clone()]
-                .iter()
-                .map(|g| g.abs())
-                .fold(0.0f32, f32::max);
-            let worst = fused[r.clone()]
-                .iter()
-                .zip(&burn[r.clone()])
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0f32, f32::max);
+        forward(&DsRnnParams::of(&layout), &p, &obs, &mut ws);
+        let (fused, burn) =
+            gradients_against_burn(&mut learner(&layout), &layout, &p, &obs, &ws.heads.mu);
+        for (name, worst, scale) in tensor_errors(&layout, &fused, &burn) {
             if name == "features_extractor.attention_key.bias" {
                 // SPEC §11.4: its gradient is exactly zero (Σ_k ∂s_k = 0); only rounding is left
                 assert!(worst < 1e-6 && scale < 1e-6, "{name}: {worst}, {scale}");

@@ -15,7 +15,8 @@
 //! run-time value: the products go through `gemm` with run-time sizes either way, so only the
 //! offsets below are computed instead of constant (the 115 constants stay for the paper's net).
 
-use super::data_parallel::{LossCoefs, Shard, ShardGrad, ShardStats};
+use super::data_parallel::{LossCoefs, Shard, ShardStats};
+use super::fused_grad::FusedGrad;
 use super::head_grad::head_loss_grad;
 use super::kernels::{Mat, add_bias, bias_tanh, column_sums, matmul, tanh_backward};
 use super::policy::{ACTION_DIM as A, ARCH, HIDDEN as H};
@@ -409,41 +410,9 @@ fn backward(p: &[f32], x: &[f32], b: usize, ws: &mut Workspace, grad: &mut [f32]
     );
 }
 
-/// The fused MLP as a [`ShardGrad`].
-#[derive(Clone, Debug)]
-pub struct FusedMlpGrad {
-    shape: MlpShape,
-    ws: Workspace,
-}
-
-impl FusedMlpGrad {
-    /// The learner of an MLP of `shape`.
-    pub fn new(shape: MlpShape) -> Self {
-        Self {
-            shape,
-            ws: Workspace::default(),
-        }
-    }
-}
-
-impl Default for FusedMlpGrad {
-    fn default() -> Self {
-        Self::new(MlpShape::PAPER)
-    }
-}
-
-impl ShardGrad for FusedMlpGrad {
-    fn n_params(&self) -> usize {
-        self.shape.n_params()
-    }
-
-    fn loss_grad(
-        &mut self,
-        params: &[f32],
-        shard: &Shard<'_>,
-        coefs: LossCoefs,
-        grad: &mut [f32],
-    ) -> ShardStats {
-        loss_grad(params, shard, coefs, &mut self.ws, grad)
-    }
+/// The fused MLP of `shape` as a [`ShardGrad`](super::data_parallel::ShardGrad).
+pub fn learner(shape: MlpShape) -> FusedGrad<MlpShape, Workspace> {
+    FusedGrad::new(shape, shape.n_params(), |_, p, s, c, ws, grad| {
+        loss_grad(p, s, c, ws, grad)
+    })
 }

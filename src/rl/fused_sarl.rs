@@ -13,18 +13,18 @@
 //! m = N/T                  → ∂Z_k += g_k ∂m/T,  ∂g_k += Z_k·∂m/T − [Σg > 1] (m·∂m)/T
 //! ```
 
-use super::data_parallel::{LossCoefs, Shard, ShardGrad, ShardStats};
+use super::data_parallel::{LossCoefs, Shard, ShardStats};
+use super::fused_grad::FusedGrad;
 use super::fused_layers::{Lin, bias, bias_relu, dot, relu_backward};
-use super::head_grad::head_loss_grad;
+use super::fusion_heads::{FusionHeads, FusionHeadsBuffers};
 use super::kernels::multiversion;
 use super::network::Architecture;
 use super::param_layout::ParamLayout;
-use super::policy::ACTION_DIM as A;
 use super::sarl::{
     EMBED as E, FEATURES as F, FUSION_HIDDEN as FH, GATE_HIDDEN as GH, GATE_PENALTY,
     SCALAR_EMBED as SE, UNMASKED_SLOTS,
 };
-use super::tanh_head::{TanhHead, TanhHeadBuffers};
+use super::sb3_layers::EXTRACTOR;
 use crate::obs::OBS_DIM;
 use crate::obs::layout::{EGO_DIM, MAX_SLOTS as K, SCALAR_DIM, SCALARS, SLOT_DIM, SLOTS};
 
@@ -43,11 +43,7 @@ pub struct SarlParams {
     w_a: Lin,
     ego: Lin,
     scalar: Lin,
-    fusion1: Lin,
-    fusion2: Lin,
-    pi: TanhHead<1>,
-    vf: TanhHead<1>,
-    log_std: std::ops::Range<usize>,
+    heads: FusionHeads<1>,
 }
 
 impl SarlParams {
@@ -61,27 +57,16 @@ impl SarlParams {
             Architecture::Sarl,
             "not the SARL layout"
         );
-        let fx = |n: &str| format!("features_extractor.{n}");
-        let l = |name: &str, i, o| Lin::of(layout, name, i, o);
+        let l = |name: &str, i, o| Lin::of(layout, &format!("{EXTRACTOR}{name}"), i, o);
         Self {
-            gate1: l(&fx("gate_net.0"), SLOT_DIM, GH),
-            gate2: l(&fx("gate_net.2"), GH, 1),
-            pair1: l(&fx("pairwise_encoder.0"), PAIR_IN, E),
-            pair2: l(&fx("pairwise_encoder.2"), E, E),
-            w_a: l(&fx("W_a"), E, E),
-            ego: l(&fx("ego_encoder.0"), EGO_DIM, E),
-            scalar: l(&fx("scalar_encoder.0"), SCALAR_DIM, SE),
-            fusion1: l(&fx("fusion.0"), FIN, FH),
-            fusion2: l(&fx("fusion.2"), FH, F),
-            pi: TanhHead {
-                hidden: [l("mlp_extractor.policy_net.0", F, F)],
-                out: l("action_net", F, A),
-            },
-            vf: TanhHead {
-                hidden: [l("mlp_extractor.value_net.0", F, F)],
-                out: l("value_net", F, 1),
-            },
-            log_std: layout.log_std(),
+            gate1: l("gate_net.0", SLOT_DIM, GH),
+            gate2: l("gate_net.2", GH, 1),
+            pair1: l("pairwise_encoder.0", PAIR_IN, E),
+            pair2: l("pairwise_encoder.2", E, E),
+            w_a: l("W_a", E, E),
+            ego: l("ego_encoder.0", EGO_DIM, E),
+            scalar: l("scalar_encoder.0", SCALAR_DIM, SE),
+            heads: FusionHeads::of(layout, FIN, FH, F, F),
         }
     }
 }
@@ -102,18 +87,8 @@ pub struct SarlWorkspace {
     m: Vec<f32>,
     alpha: Vec<f32>,
     fin: Vec<f32>,
-    f1: Vec<f32>,
-    feat: Vec<f32>,
-    pi: TanhHeadBuffers<1>,
-    vf: TanhHeadBuffers<1>,
-    /// μ of the last forward pass, `[B, 5]`.
-    pub mu: Vec<f32>,
-    /// V of the last forward pass, `[B]`.
-    pub v: Vec<f32>,
-    dmu: Vec<f32>,
-    dv: Vec<f32>,
-    dfeat: Vec<f32>,
-    df1: Vec<f32>,
+    /// The fusion's and the heads': μ and V of the last forward pass are `heads.mu`, `heads.v`.
+    pub heads: FusionHeadsBuffers<1>,
     dfin: Vec<f32>,
     dwz: Vec<f32>,
     dz: Vec<f32>,
@@ -143,14 +118,6 @@ impl SarlWorkspace {
             (&mut self.m, n * E),
             (&mut self.alpha, nk),
             (&mut self.fin, n * FIN),
-            (&mut self.f1, n * FH),
-            (&mut self.feat, n * F),
-            (&mut self.mu, n * A),
-            (&mut self.v, n),
-            (&mut self.dmu, n * A),
-            (&mut self.dv, n),
-            (&mut self.dfeat, n * F),
-            (&mut self.df1, n * FH),
             (&mut self.dfin, n * FIN),
             (&mut self.dwz, nk * E),
             (&mut self.dz, nk * E),
@@ -161,12 +128,11 @@ impl SarlWorkspace {
         ] {
             buf.resize(len, 0.0);
         }
-        self.pi.reserve(n, F);
-        self.vf.reserve(n, F);
     }
 }
 
-/// μ `[B, 5]` and V `[B]` of normalised observations `obs` `[B, 115]` (into `ws.mu`, `ws.v`).
+/// μ `[B, 5]` and V `[B]` of normalised observations `obs` `[B, 115]` (into `ws.heads.mu`,
+/// `ws.heads.v`).
 pub fn forward(l: &SarlParams, p: &[f32], obs: &[f32], ws: &mut SarlWorkspace) {
     let n = obs.len() / OBS_DIM;
     let nk = n * K;
@@ -207,13 +173,8 @@ pub fn forward(l: &SarlParams, p: &[f32], obs: &[f32], ws: &mut SarlWorkspace) {
     l.scalar
         .product(p, &obs[SCALARS..], n, OBS_DIM, &mut ws.fin[2 * E..], FIN);
     bias_relu(&mut ws.fin[2 * E..], FIN, bias(p, l.scalar));
-    l.fusion1.product(p, &ws.fin, n, FIN, &mut ws.f1, FH);
-    bias_relu(&mut ws.f1[..n * FH], FH, bias(p, l.fusion1));
-    l.fusion2.product(p, &ws.f1, n, FH, &mut ws.feat, F);
-    bias_relu(&mut ws.feat[..n * F], F, bias(p, l.fusion2));
-    // heads: tanh(policy_net.0) → action_net, tanh(value_net.0) → value_net
-    l.pi.forward(p, &ws.feat, n, F, &mut ws.pi, &mut ws.mu);
-    l.vf.forward(p, &ws.feat, n, F, &mut ws.vf, &mut ws.v);
+    // fusion.0 → fusion.2, then tanh(policy_net.0) → action_net, tanh(value_net.0) → value_net
+    l.heads.forward(p, &ws.fin, n, &mut ws.heads);
 }
 
 multiversion! {
@@ -326,31 +287,10 @@ pub fn loss_grad(
     let n = s.returns.len();
     let nk = n * K;
     forward(l, p, s.obs, ws);
-    let (st, d_log_std) = head_loss_grad(
-        &ws.mu[..n * A],
-        &ws.v[..n],
-        &p[l.log_std.clone()],
-        &s.targets(),
-        c,
-        &mut ws.dmu[..n * A],
-        &mut ws.dv[..n],
-    );
-    grad[l.log_std.clone()].copy_from_slice(&d_log_std);
-    // heads: the value head adds to the policy head's ∂feat
-    let (feat, dfeat) = (&ws.feat, &mut ws.dfeat);
-    l.pi.backward(p, feat, n, F, &mut ws.pi, &ws.dmu, dfeat, false, grad);
-    l.vf.backward(p, feat, n, F, &mut ws.vf, &ws.dv, dfeat, true, grad);
-    // fusion
-    relu_backward(&mut ws.dfeat[..n * F], &ws.feat, F, F);
-    l.fusion2
-        .backward_weights(&ws.f1, n, FH, &ws.dfeat, F, grad);
-    l.fusion2
-        .backward_input(p, &ws.dfeat, n, F, &mut ws.df1, FH, false);
-    relu_backward(&mut ws.df1[..n * FH], &ws.f1, FH, FH);
-    l.fusion1
-        .backward_weights(&ws.fin, n, FIN, &ws.df1, FH, grad);
-    l.fusion1
-        .backward_input(p, &ws.df1, n, FH, &mut ws.dfin, FIN, false);
+    let st = l
+        .heads
+        .loss_grad(p, &ws.fin, s, c, &mut ws.heads, &mut ws.dfin, grad);
+    // the extractor's parts [relu(ego), crowd, relu(scalars)]
     relu_backward(&mut ws.dfin[..n * FIN], &ws.fin, FIN, E);
     l.ego
         .backward_weights(s.obs, n, OBS_DIM, &ws.dfin, FIN, grad);
@@ -395,132 +335,50 @@ pub fn loss_grad(
     st
 }
 
-/// The fused SARL as a [`ShardGrad`].
-#[derive(Clone, Debug)]
-pub struct FusedSarlGrad {
-    params: SarlParams,
-    n: usize,
-    ws: SarlWorkspace,
-}
-
-impl FusedSarlGrad {
-    /// The learner of SARL's `layout`.
-    pub fn new(layout: &ParamLayout) -> Self {
-        Self {
-            params: SarlParams::of(layout),
-            n: layout.n_params(),
-            ws: SarlWorkspace::default(),
-        }
-    }
-}
-
-impl ShardGrad for FusedSarlGrad {
-    fn n_params(&self) -> usize {
-        self.n
-    }
-
-    fn loss_grad(
-        &mut self,
-        params: &[f32],
-        shard: &Shard<'_>,
-        coefs: LossCoefs,
-        grad: &mut [f32],
-    ) -> ShardStats {
-        loss_grad(&self.params, params, shard, coefs, &mut self.ws, grad)
-    }
+/// The fused SARL as a [`ShardGrad`](super::data_parallel::ShardGrad).
+pub fn learner(layout: &ParamLayout) -> FusedGrad<SarlParams, SarlWorkspace> {
+    FusedGrad::new(SarlParams::of(layout), layout.n_params(), loss_grad)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::burn_grad::BurnGrad;
-    use crate::rl::grad_check::{assert_stats_agree, shifted_old_log_probs, whole_batch};
-    use crate::rl::ppo_config::PpoConfig;
-    use crate::rl::sb3_init::initial_sb3_state_dict;
-    use burn::tensor::{Device, Tensor, TensorData};
-    use rand::{RngExt, SeedableRng};
-    use std::sync::Arc;
+    use crate::rl::grad_check::{
+        assert_forward_matches_burn, gradients_against_burn, nudged_params_and_obs, tensor_errors,
+    };
 
-    fn setup(seed: u64) -> (Arc<ParamLayout>, Vec<f32>, Vec<f32>) {
-        let layout = Arc::new(ParamLayout::of(Architecture::Sarl));
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
-        let sd = initial_sb3_state_dict(Architecture::Sarl, &PpoConfig::default(), &mut rng);
-        let mut p = layout.flat_from_state_dict(&sd).unwrap();
-        // non-zero biases and heads, so every term is exercised
-        for x in p.iter_mut() {
-            *x += rng.random_range(-0.05..0.05);
-        }
-        let b = 37;
-        let obs: Vec<f32> = (0..b * OBS_DIM)
-            .map(|_| rng.random_range(-2.0..2.0))
-            .collect();
-        (layout, p, obs)
-    }
+    const BATCH: usize = 37;
 
     #[test]
     fn forward_matches_the_burn_module() {
-        let (layout, p, obs) = setup(1);
-        let dev = Device::flex();
-        let net = layout.network_from_flat(&p, &dev);
-        let b = obs.len() / OBS_DIM;
-        let (mu, v) = net.forward(Tensor::from_data(
-            TensorData::new(obs.clone(), [b, OBS_DIM]),
-            &dev,
-        ));
-        let (mu, v) = (
-            mu.into_data().try_to_vec::<f32>().unwrap(),
-            v.into_data().try_to_vec::<f32>().unwrap(),
-        );
+        let (layout, p, obs) = nudged_params_and_obs(Architecture::Sarl, 1, BATCH);
         let mut ws = SarlWorkspace::default();
         forward(&SarlParams::of(&layout), &p, &obs, &mut ws);
-        for (x, y) in mu.iter().zip(&ws.mu).chain(v.iter().zip(&ws.v)) {
-            assert!((x - y).abs() < 1e-4 * (1.0 + x.abs()), "{x} vs {y}");
-        }
+        assert_forward_matches_burn(&layout, &p, &obs, &ws.heads.mu, &ws.heads.v);
     }
 
     /// Gates far apart make α one-hot, so the gate layers get no gradient (SPEC §11.3 quirk);
     /// with `tie_gates` (gate_net.2's weight zero) all gates are equal, the penalty cancels and
     /// the gradient reaches them.
     fn gradient_equals_burn_autodiff(tie_gates: bool) -> Vec<String> {
-        let (layout, mut p, obs) = setup(2);
+        let (layout, mut p, obs) = nudged_params_and_obs(Architecture::Sarl, 2, BATCH);
         if tie_gates {
             let r = layout
                 .range("features_extractor.gate_net.2.weight")
                 .unwrap();
             p[r].fill(0.0);
         }
-        let b = obs.len() / OBS_DIM;
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(3);
-        let mut v =
-            |n: usize, r: f32| -> Vec<f32> { (0..n).map(|_| rng.random_range(-r..r)).collect() };
-        let (act, shift, adv, ret) = (v(b * A, 1.5), v(b, 0.4), v(b, 2.0), v(b, 1.0));
         let mut ws = SarlWorkspace::default();
-        let params = SarlParams::of(&layout);
-        forward(&params, &p, &obs, &mut ws);
-        let old = shifted_old_log_probs(&act, &ws.mu, &p[layout.log_std()], &shift);
-        let shard = whole_batch(&obs, &act, &old, &adv, &ret);
-        let c = LossCoefs::of(&PpoConfig::default());
-        let mut fused = vec![0.0; layout.n_params()];
-        let sf = loss_grad(&params, &p, &shard, c, &mut ws, &mut fused);
-        let mut burn = vec![0.0; layout.n_params()];
-        let sb = BurnGrad::new(layout.clone(), &Device::flex()).loss_grad(&p, &shard, c, &mut burn);
-        assert_stats_agree(&sf, &sb, b);
+        forward(&SarlParams::of(&layout), &p, &obs, &mut ws);
+        let (fused, burn) =
+            gradients_against_burn(&mut learner(&layout), &layout, &p, &obs, &ws.heads.mu);
         let mut zero = Vec::new();
-        for (name, r) in layout.tensors() {
+        for (name, worst, scale) in tensor_errors(&layout, &fused, &burn) {
             // NOTE: with tied gates ∂/∂(gate bias) = 1e9·Σ_k ∂score_k·σ' where Σ_k ∂score_k = 0
             // exactly: what is left is f32 rounding times 1e9, different in every implementation.
             if tie_gates && name == "features_extractor.gate_net.2.bias" {
                 continue;
             }
-            let scale = burn[r.clone()]
-                .iter()
-                .map(|g| g.abs())
-                .fold(0.0f32, f32::max);
-            let worst = fused[r.clone()]
-                .iter()
-                .zip(&burn[r.clone()])
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0f32, f32::max);
             assert!(
                 worst <= 2e-3 * scale + 1e-7,
                 "{name}: {worst} vs scale {scale}"

@@ -8,9 +8,11 @@ pub mod data_parallel;
 pub mod ds_rnn;
 pub mod error;
 pub mod fused_ds_rnn;
+pub mod fused_grad;
 pub mod fused_layers;
 pub mod fused_mlp;
 pub mod fused_sarl;
+pub mod fusion_heads;
 pub mod gaussian;
 #[cfg(test)]
 mod grad_check;

@@ -104,11 +104,11 @@ impl RolloutNet {
             }
             Self::FusedSarl { layers, params, ws } => {
                 fused_sarl::forward(layers, params, obs_n, ws);
-                (&ws.mu[..b * ACTION_DIM], &ws.v[..b])
+                (&ws.heads.mu[..b * ACTION_DIM], &ws.heads.v[..b])
             }
             Self::FusedDsRnn { layers, params, ws } => {
                 fused_ds_rnn::forward(layers, params, obs_n, ws);
-                (&ws.mu[..b * ACTION_DIM], &ws.v[..b])
+                (&ws.heads.mu[..b * ACTION_DIM], &ws.heads.v[..b])
             }
             Self::Module { net, device, mu, v } => {
                 let dim = net.obs_dim();

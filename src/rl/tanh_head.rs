@@ -1,8 +1,8 @@
 //! SB3's policy and value heads as the fused learners ([`super::fused_sarl`],
 //! [`super::fused_ds_rnn`]) compute them: `D` tanh layers of one width
 //! (`mlp_extractor.{policy,value}_net`), then a linear output layer (`action_net`,
-//! `value_net`). One forward and one backward serve every head, so each learner only wires
-//! its feature vector in and its gradient out.
+//! `value_net`). One forward and one backward serve every head; [`super::fusion_heads`] wires
+//! the two heads to the features and the loss.
 
 use super::fused_layers::{Lin, bias};
 use super::kernels::{bias_tanh, tanh_backward};
