@@ -17,8 +17,7 @@
 use super::obs_split::{ObsParts, per_slot, per_slot_linear, split_obs};
 use super::policy::ACTION_DIM;
 use super::sb3_layers::{
-    EXTRACTOR, drop_extractor_aliases, expect_consumed, put_extractor_aliases, put_linear,
-    put_param, take_linear, take_param,
+    EXTRACTOR, head_linears, put_actor_critic, take_linear, take_param, take_with_extractor,
 };
 use super::state_dict::{StateDict, StateDictError};
 use crate::obs::layout::{EGO_DIM, GOAL_DIR, MAX_SLOTS, SCALAR_DIM, SLOT_DIM};
@@ -212,30 +211,17 @@ impl DsRnn {
         ]
     }
 
-    /// The head layers with their SB3 names.
-    fn head_linears(&self) -> [(&'static str, &Linear); 6] {
-        [
-            ("mlp_extractor.policy_net.0", &self.pi1),
-            ("mlp_extractor.policy_net.2", &self.pi2),
-            ("action_net", &self.action),
-            ("mlp_extractor.value_net.0", &self.vf1),
-            ("mlp_extractor.value_net.2", &self.vf2),
-            ("value_net", &self.value),
-        ]
-    }
-
     /// The authors' state dict of this network (PyTorch layout, the extractor under all three
     /// names), the inverse of [`DsRnn::from_sb3_state_dict`].
     pub fn to_sb3_state_dict(&self) -> StateDict {
         let mut sd = StateDict::new();
-        for (name, lin) in self.extractor_linears() {
-            put_linear(&mut sd, &format!("{EXTRACTOR}{name}"), lin);
-        }
-        put_extractor_aliases(&mut sd);
-        for (name, lin) in self.head_linears() {
-            put_linear(&mut sd, name, lin);
-        }
-        put_param(&mut sd, "log_std", &self.log_std);
+        let heads = head_linears(
+            [&self.pi1, &self.pi2],
+            &self.action,
+            [&self.vf1, &self.vf2],
+            &self.value,
+        );
+        put_actor_critic(&mut sd, &self.extractor_linears(), &heads, &self.log_std);
         sd
     }
 
@@ -245,33 +231,31 @@ impl DsRnn {
     /// # Errors
     /// A tensor is missing, has another shape, an alias differs, or tensors are left over.
     pub fn from_sb3_state_dict(sd: &StateDict, device: &Device) -> Result<Self, StateDictError> {
-        let mut sd = sd.clone();
-        drop_extractor_aliases(&mut sd, ARCH)?;
-        let sd = &mut sd;
-        let mut lin =
-            |name: &str, shape: (usize, usize)| take_linear(sd, name, shape, true, ARCH, device);
-        let fx = |n: &str| format!("{EXTRACTOR}{n}");
-        let net = Self {
-            ego1: lin(&fx("ego_encoder.0"), (EGO_DIM + SCALAR_DIM, EMBED))?,
-            ego2: lin(&fx("ego_encoder.2"), (EMBED, EMBED))?,
-            nb1: lin(&fx("neighbor_encoder.0"), (SLOT_DIM + 2, EMBED))?,
-            nb2: lin(&fx("neighbor_encoder.2"), (EMBED, EMBED))?,
-            query: lin(&fx("attention_query"), (EMBED, EMBED))?,
-            key: lin(&fx("attention_key"), (EMBED, EMBED))?,
-            value_proj: lin(&fx("attention_value"), (EMBED, EMBED))?,
-            out: lin(&fx("attention_out"), (EMBED, EMBED))?,
-            fusion1: lin(&fx("fusion.0"), (2 * EMBED, FEATURES))?,
-            fusion2: lin(&fx("fusion.2"), (FEATURES, FEATURES))?,
-            pi1: lin("mlp_extractor.policy_net.0", (FEATURES, HEAD_HIDDEN))?,
-            pi2: lin("mlp_extractor.policy_net.2", (HEAD_HIDDEN, HEAD_HIDDEN))?,
-            action: lin("action_net", (HEAD_HIDDEN, ACTION_DIM))?,
-            vf1: lin("mlp_extractor.value_net.0", (FEATURES, HEAD_HIDDEN))?,
-            vf2: lin("mlp_extractor.value_net.2", (HEAD_HIDDEN, HEAD_HIDDEN))?,
-            value: lin("value_net", (HEAD_HIDDEN, 1))?,
-            log_std: take_param(sd, "log_std", [ACTION_DIM], ARCH, device)?,
-        };
-        expect_consumed(std::mem::take(sd), ARCH)?;
-        Ok(net)
+        take_with_extractor(sd, ARCH, |sd| {
+            let mut lin = |name: &str, shape: (usize, usize)| {
+                take_linear(sd, name, shape, true, ARCH, device)
+            };
+            let fx = |n: &str| format!("{EXTRACTOR}{n}");
+            Ok(Self {
+                ego1: lin(&fx("ego_encoder.0"), (EGO_DIM + SCALAR_DIM, EMBED))?,
+                ego2: lin(&fx("ego_encoder.2"), (EMBED, EMBED))?,
+                nb1: lin(&fx("neighbor_encoder.0"), (SLOT_DIM + 2, EMBED))?,
+                nb2: lin(&fx("neighbor_encoder.2"), (EMBED, EMBED))?,
+                query: lin(&fx("attention_query"), (EMBED, EMBED))?,
+                key: lin(&fx("attention_key"), (EMBED, EMBED))?,
+                value_proj: lin(&fx("attention_value"), (EMBED, EMBED))?,
+                out: lin(&fx("attention_out"), (EMBED, EMBED))?,
+                fusion1: lin(&fx("fusion.0"), (2 * EMBED, FEATURES))?,
+                fusion2: lin(&fx("fusion.2"), (FEATURES, FEATURES))?,
+                pi1: lin("mlp_extractor.policy_net.0", (FEATURES, HEAD_HIDDEN))?,
+                pi2: lin("mlp_extractor.policy_net.2", (HEAD_HIDDEN, HEAD_HIDDEN))?,
+                action: lin("action_net", (HEAD_HIDDEN, ACTION_DIM))?,
+                vf1: lin("mlp_extractor.value_net.0", (FEATURES, HEAD_HIDDEN))?,
+                vf2: lin("mlp_extractor.value_net.2", (HEAD_HIDDEN, HEAD_HIDDEN))?,
+                value: lin("value_net", (HEAD_HIDDEN, 1))?,
+                log_std: take_param(sd, "log_std", [ACTION_DIM], ARCH, device)?,
+            })
+        })
     }
 }
 

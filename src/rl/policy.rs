@@ -11,7 +11,7 @@
 //! With a lidar the first layers read 115 + rays values ([`ActorCritic::with_input`]); the rest
 //! is the same network, and the architecture name stays (`checkpoint.toml`'s `obs_dim` tells).
 
-use super::sb3_layers::{expect_consumed, put_linear, put_param, take_linear, take_param};
+use super::sb3_layers::{expect_consumed, head_linears, put_actor_critic, take_linear, take_param};
 use super::state_dict::{StateDict, StateDictError};
 use crate::obs::OBS_DIM;
 use burn::module::{Module, Param};
@@ -109,25 +109,20 @@ impl ActorCritic {
     }
 
     /// The layers with their SB3 names (`<name>.weight`, `<name>.bias`).
-    pub fn linears(&self) -> [(&'static str, &Linear); 6] {
-        [
-            ("mlp_extractor.policy_net.0", &self.pi1),
-            ("mlp_extractor.policy_net.2", &self.pi2),
-            ("action_net", &self.action),
-            ("mlp_extractor.value_net.0", &self.vf1),
-            ("mlp_extractor.value_net.2", &self.vf2),
-            ("value_net", &self.value),
-        ]
+    pub fn linears(&self) -> Vec<(&'static str, &Linear)> {
+        head_linears(
+            [&self.pi1, &self.pi2],
+            &self.action,
+            [&self.vf1, &self.vf2],
+            &self.value,
+        )
     }
 
     /// The SB3 `MlpPolicy` state dict of this network (PyTorch layout), the inverse of
     /// [`ActorCritic::from_sb3_state_dict`].
     pub fn to_sb3_state_dict(&self) -> StateDict {
         let mut sd = StateDict::new();
-        for (name, lin) in self.linears() {
-            put_linear(&mut sd, name, lin);
-        }
-        put_param(&mut sd, "log_std", &self.log_std);
+        put_actor_critic(&mut sd, &[], &self.linears(), &self.log_std);
         sd
     }
 

@@ -14,8 +14,8 @@
 use super::obs_split::{ObsParts, per_slot, per_slot_linear, split_obs};
 use super::policy::ACTION_DIM;
 use super::sb3_layers::{
-    EXTRACTOR, drop_extractor_aliases, expect_consumed, put_extractor_aliases, put_linear,
-    put_param, take_linear, take_param,
+    EXTRACTOR, head_linears, put_actor_critic, put_param, take_linear, take_param,
+    take_with_extractor,
 };
 use super::state_dict::{StateDict, StateDictError};
 use crate::obs::layout::{EGO_DIM, MAX_SLOTS, SCALAR_DIM, SLOT_DIM};
@@ -210,29 +210,13 @@ impl Sarl {
         ]
     }
 
-    /// The head layers with their SB3 names.
-    fn head_linears(&self) -> [(&'static str, &Linear); 4] {
-        [
-            ("mlp_extractor.policy_net.0", &self.pi1),
-            ("action_net", &self.action),
-            ("mlp_extractor.value_net.0", &self.vf1),
-            ("value_net", &self.value),
-        ]
-    }
-
     /// The authors' state dict of this network (PyTorch layout, the extractor under all three
     /// names), the inverse of [`Sarl::from_sb3_state_dict`].
     pub fn to_sb3_state_dict(&self) -> StateDict {
         let mut sd = StateDict::new();
         put_param(&mut sd, &format!("{EXTRACTOR}hard_mask"), &self.hard_mask);
-        for (name, lin) in self.extractor_linears() {
-            put_linear(&mut sd, &format!("{EXTRACTOR}{name}"), lin);
-        }
-        put_extractor_aliases(&mut sd);
-        for (name, lin) in self.head_linears() {
-            put_linear(&mut sd, name, lin);
-        }
-        put_param(&mut sd, "log_std", &self.log_std);
+        let heads = head_linears([&self.pi1], &self.action, [&self.vf1], &self.value);
+        put_actor_critic(&mut sd, &self.extractor_linears(), &heads, &self.log_std);
         sd
     }
 
@@ -242,37 +226,34 @@ impl Sarl {
     /// # Errors
     /// A tensor is missing, has another shape, an alias differs, or tensors are left over.
     pub fn from_sb3_state_dict(sd: &StateDict, device: &Device) -> Result<Self, StateDictError> {
-        let mut sd = sd.clone();
-        drop_extractor_aliases(&mut sd, ARCH)?;
-        let sd = &mut sd;
-        let fx = |n: &str| format!("{EXTRACTOR}{n}");
-        let hard_mask = take_param(sd, &fx("hard_mask"), [1, MAX_SLOTS], ARCH, device)?;
-        let mut lin = |name: &str, shape: (usize, usize), bias: bool| {
-            take_linear(sd, name, shape, bias, ARCH, device)
-        };
-        let net = Self {
-            hard_mask: hard_mask.set_require_grad(false),
-            gate1: lin(&fx("gate_net.0"), (SLOT_DIM, GATE_HIDDEN), true)?,
-            gate2: lin(&fx("gate_net.2"), (GATE_HIDDEN, 1), true)?,
-            pair1: lin(&fx("pairwise_encoder.0"), (EGO_DIM + SLOT_DIM, EMBED), true)?,
-            pair2: lin(&fx("pairwise_encoder.2"), (EMBED, EMBED), true)?,
-            w_a: lin(&fx("W_a"), (EMBED, EMBED), false)?,
-            ego: lin(&fx("ego_encoder.0"), (EGO_DIM, EMBED), true)?,
-            scalar: lin(&fx("scalar_encoder.0"), (SCALAR_DIM, SCALAR_EMBED), true)?,
-            fusion1: lin(
-                &fx("fusion.0"),
-                (EMBED + EMBED + SCALAR_EMBED, FUSION_HIDDEN),
-                true,
-            )?,
-            fusion2: lin(&fx("fusion.2"), (FUSION_HIDDEN, FEATURES), true)?,
-            pi1: lin("mlp_extractor.policy_net.0", (FEATURES, FEATURES), true)?,
-            action: lin("action_net", (FEATURES, ACTION_DIM), true)?,
-            vf1: lin("mlp_extractor.value_net.0", (FEATURES, FEATURES), true)?,
-            value: lin("value_net", (FEATURES, 1), true)?,
-            log_std: take_param(sd, "log_std", [ACTION_DIM], ARCH, device)?,
-        };
-        expect_consumed(std::mem::take(sd), ARCH)?;
-        Ok(net)
+        take_with_extractor(sd, ARCH, |sd| {
+            let fx = |n: &str| format!("{EXTRACTOR}{n}");
+            let hard_mask = take_param(sd, &fx("hard_mask"), [1, MAX_SLOTS], ARCH, device)?;
+            let mut lin = |name: &str, shape: (usize, usize), bias: bool| {
+                take_linear(sd, name, shape, bias, ARCH, device)
+            };
+            Ok(Self {
+                hard_mask: hard_mask.set_require_grad(false),
+                gate1: lin(&fx("gate_net.0"), (SLOT_DIM, GATE_HIDDEN), true)?,
+                gate2: lin(&fx("gate_net.2"), (GATE_HIDDEN, 1), true)?,
+                pair1: lin(&fx("pairwise_encoder.0"), (EGO_DIM + SLOT_DIM, EMBED), true)?,
+                pair2: lin(&fx("pairwise_encoder.2"), (EMBED, EMBED), true)?,
+                w_a: lin(&fx("W_a"), (EMBED, EMBED), false)?,
+                ego: lin(&fx("ego_encoder.0"), (EGO_DIM, EMBED), true)?,
+                scalar: lin(&fx("scalar_encoder.0"), (SCALAR_DIM, SCALAR_EMBED), true)?,
+                fusion1: lin(
+                    &fx("fusion.0"),
+                    (EMBED + EMBED + SCALAR_EMBED, FUSION_HIDDEN),
+                    true,
+                )?,
+                fusion2: lin(&fx("fusion.2"), (FUSION_HIDDEN, FEATURES), true)?,
+                pi1: lin("mlp_extractor.policy_net.0", (FEATURES, FEATURES), true)?,
+                action: lin("action_net", (FEATURES, ACTION_DIM), true)?,
+                vf1: lin("mlp_extractor.value_net.0", (FEATURES, FEATURES), true)?,
+                value: lin("value_net", (FEATURES, 1), true)?,
+                log_std: take_param(sd, "log_std", [ACTION_DIM], ARCH, device)?,
+            })
+        })
     }
 }
 

@@ -1,5 +1,6 @@
 //! State-dict plumbing shared by the SB3 networks (SPEC §13): Linear layers in and out of
-//! PyTorch layout, the free `log_std`, and the custom extractor's aliases.
+//! PyTorch layout, the free `log_std`, the custom extractor's aliases, the heads' names, and
+//! the frame of a whole network's export and import.
 //!
 //! SB3 with a custom features extractor and `share_features_extractor=True` stores the one
 //! extractor three times: `features_extractor.*`, `pi_features_extractor.*` and
@@ -154,6 +155,64 @@ pub fn put_extractor_aliases(sd: &mut StateDict) {
             sd.insert(format!("{alias}{name}"), t.clone());
         }
     }
+}
+
+/// SB3's names of the policy and value trunks' Linear layers (`net_arch` pi and vf): each is
+/// followed by a tanh, hence indices 0 and 2.
+const POLICY_NET: [&str; 2] = ["mlp_extractor.policy_net.0", "mlp_extractor.policy_net.2"];
+const VALUE_NET: [&str; 2] = ["mlp_extractor.value_net.0", "mlp_extractor.value_net.2"];
+
+/// SB3's policy and value heads with their names: the `D` (1 or 2) layers of the policy trunk,
+/// `action_net`, the value trunk's, `value_net`.
+pub fn head_linears<'a, const D: usize>(
+    pi: [&'a Linear; D],
+    action: &'a Linear,
+    vf: [&'a Linear; D],
+    value: &'a Linear,
+) -> Vec<(&'static str, &'a Linear)> {
+    const { assert!(D <= POLICY_NET.len(), "SB3 trunks of more than two layers") };
+    let mut named: Vec<_> = POLICY_NET.into_iter().zip(pi).collect();
+    named.push(("action_net", action));
+    named.extend(VALUE_NET.into_iter().zip(vf));
+    named.push(("value_net", value));
+    named
+}
+
+/// Writes an SB3 actor-critic in PyTorch layout: the `extractor` layers under
+/// `features_extractor.` and, with whatever `sd` holds there already (buffers), under its
+/// aliases; then the `heads` layers and `log_std`. An MLP has no extractor.
+pub fn put_actor_critic(
+    sd: &mut StateDict,
+    extractor: &[(&str, &Linear)],
+    heads: &[(&str, &Linear)],
+    log_std: &Param<Tensor<1>>,
+) {
+    for (name, lin) in extractor {
+        put_linear(sd, &format!("{EXTRACTOR}{name}"), lin);
+    }
+    put_extractor_aliases(sd);
+    for (name, lin) in heads {
+        put_linear(sd, name, lin);
+    }
+    put_param(sd, "log_std", log_std);
+}
+
+/// Builds a network with a custom extractor from the authors' state dict (SPEC §13): checks
+/// that the `pi_`/`vf_features_extractor` aliases equal `features_extractor` and drops them,
+/// lets `build` take the tensors out, and fails on any it leaves.
+///
+/// # Errors
+/// An alias is missing or differs, `build` fails, or tensors are left over.
+pub fn take_with_extractor<T>(
+    sd: &StateDict,
+    arch: &'static str,
+    build: impl FnOnce(&mut StateDict) -> Result<T, StateDictError>,
+) -> Result<T, StateDictError> {
+    let mut sd = sd.clone();
+    drop_extractor_aliases(&mut sd, arch)?;
+    let net = build(&mut sd)?;
+    expect_consumed(sd, arch)?;
+    Ok(net)
 }
 
 /// Fails with the names of tensors the module did not consume.
