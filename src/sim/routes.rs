@@ -85,26 +85,7 @@ pub fn restore_routes(
     snap: &RouteSnapshot,
     default_radius: f32,
 ) {
-    for (slot, &e) in ents.peds.iter().enumerate() {
-        let mut ped = world.entity_mut(e);
-        match snap.peds.get(slot) {
-            Some(p) => {
-                ped.insert((
-                    Radius(p.radius),
-                    DesiredSpeed(p.speed),
-                    Route {
-                        group: p.group,
-                        next: p.next,
-                        returning: p.returning,
-                    },
-                ));
-            }
-            None => {
-                ped.insert(Radius(default_radius));
-                ped.remove::<(DesiredSpeed, Route)>();
-            }
-        }
-    }
+    set_routes(world, ents, &snap.peds, default_radius);
     let mut rng = FastRng::new(snap.rng_seed);
     rng.discard(snap.rng_draws);
     world.insert_resource(RouteRng(rng, snap.rng_seed));
@@ -129,17 +110,34 @@ pub fn apply_routes(
     layout: &FileLayout,
     default_radius: f32,
 ) {
+    let starts: Vec<RoutedPed> = layout
+        .peds
+        .iter()
+        .map(|plan| RoutedPed {
+            group: plan.group,
+            radius: plan.radius,
+            speed: plan.speed,
+            next: 0,
+            returning: false,
+        })
+        .collect();
+    set_routes(world, ents, &starts, default_radius);
+    world.insert_resource(RouteRng(FastRng::new(layout.route_seed), layout.route_seed));
+}
+
+/// Slot k < `peds.len()` gets `peds[k]`'s body and route, the others the plain reference body.
+fn set_routes(world: &mut World, ents: &SimEntities, peds: &[RoutedPed], default_radius: f32) {
     for (slot, &e) in ents.peds.iter().enumerate() {
         let mut ped = world.entity_mut(e);
-        match layout.peds.get(slot) {
-            Some(plan) => {
+        match peds.get(slot) {
+            Some(p) => {
                 ped.insert((
-                    Radius(plan.radius),
-                    DesiredSpeed(plan.speed),
+                    Radius(p.radius),
+                    DesiredSpeed(p.speed),
                     Route {
-                        group: plan.group,
-                        next: 0,
-                        returning: false,
+                        group: p.group,
+                        next: p.next,
+                        returning: p.returning,
                     },
                 ));
             }
@@ -149,7 +147,6 @@ pub fn apply_routes(
             }
         }
     }
-    world.insert_resource(RouteRng(FastRng::new(layout.route_seed), layout.route_seed));
 }
 
 /// What reaching the goal leads to.
