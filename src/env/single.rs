@@ -330,6 +330,19 @@ impl CrowdEnv {
             .map_or(&[], |f| f.obstacle_bodies())
     }
 
+    /// Each pedestrian slot's own desired speed (file groups; `None`: the SFM's v0).
+    pub fn ped_desired_speeds(&self) -> Vec<Option<f64>> {
+        self.entities
+            .peds
+            .iter()
+            .map(|&e| {
+                self.world
+                    .get::<sim::components::DesiredSpeed>(e)
+                    .map(|s| s.0)
+            })
+            .collect()
+    }
+
     /// The ECS world, read-only (for oracle policies and recordings).
     pub fn world(&self) -> &World {
         &self.world

@@ -23,10 +23,13 @@ use crate::eval::{EpisodeRecord, EvalError, Policy, PolicySpec};
 use crate::obs::ObsConfig;
 use crate::reward::RewardTerms;
 use crate::sim::math::norm_f32;
+use crate::sim::obstacles::Obstacle;
 use crate::sim::physics::action_force;
 use crate::sim::resources::WorldParams;
 use crate::sim::scenarios::Scenario;
-use crate::sim::steering::{PedestrianModel, SfmAgent, SfmParams, social_force};
+use crate::sim::steering::{
+    ObstacleForceParams, PedestrianModel, SfmAgent, SfmParams, pedestrian_force,
+};
 use glam::Vec2;
 use rerun::Color;
 use std::path::{Path, PathBuf};
@@ -374,10 +377,22 @@ impl EpisodeRecording {
                     goal: state.goal[i].as_dvec2(),
                 })
                 .collect();
+            // what the steering system computes: own speeds and obstacles included
+            let speeds = env.ped_desired_speeds();
+            let mut obstacles: Vec<&Obstacle> = env.obstacles().iter().collect();
+            obstacles.sort_by_key(|o| o.index);
+            let op = env
+                .world()
+                .get_resource::<ObstacleForceParams>()
+                .cloned()
+                .unwrap_or_default();
             frame.ped_force = s
                 .ped_slots
                 .iter()
-                .map(|&j| arr(social_force(j + 1, &agents, sfm).as_vec2()))
+                .map(|&j| {
+                    let f = pedestrian_force(j + 1, &agents, sfm, speeds[j], &obstacles, &op);
+                    arr(f.as_vec2())
+                })
                 .collect();
         }
         frame

@@ -15,5 +15,5 @@ pub use orca_agent_tree::AgentTree;
 pub use orca_obstacles::OrcaObstacles;
 pub use sfm::{
     ObstacleForceParams, SfmAgent, SfmParams, clip_force, force_to_native_action, obstacle_force,
-    obstacles_force, social_force, social_force_unclipped, steer_pedestrians_sfm,
+    obstacles_force, pedestrian_force, social_force, social_force_unclipped, steer_pedestrians_sfm,
 };

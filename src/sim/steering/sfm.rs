@@ -248,23 +248,45 @@ pub fn steer_pedestrians_sfm(
             action.0 = [0.0; 5];
             continue;
         }
-        let own;
-        let p = match speed {
-            Some(s) => {
-                own = SfmParams {
-                    desired_speed: s.0,
-                    ..(*params).clone()
-                };
-                &own
-            }
-            None => &*params,
-        };
-        let mut f = social_force_unclipped(idx.0, &scratch, p);
-        if !obstacle_list.is_empty() {
-            f += obstacles_force(scratch[idx.0].pos, &obstacle_list, op);
-        }
-        action.0 = force_to_native_action(clip_force(f, p));
+        let f = pedestrian_force(
+            idx.0,
+            &scratch,
+            &params,
+            speed.map(|s| s.0),
+            &obstacle_list,
+            op,
+        );
+        action.0 = force_to_native_action(f);
     }
+}
+
+/// The force the SFM steers agent `i` with: [`social_force`] with its own desired speed in
+/// place of v0 where it has one (file groups), every obstacle's [`obstacle_force`] joining the
+/// sum before the clip. Without either it is [`social_force`], the reference's arithmetic.
+pub fn pedestrian_force(
+    i: usize,
+    agents: &[SfmAgent],
+    params: &SfmParams,
+    desired_speed: Option<f64>,
+    obstacles: &[&Obstacle],
+    op: &ObstacleForceParams,
+) -> DVec2 {
+    let own;
+    let p = match desired_speed {
+        Some(v0) => {
+            own = SfmParams {
+                desired_speed: v0,
+                ..params.clone()
+            };
+            &own
+        }
+        None => params,
+    };
+    let mut f = social_force_unclipped(i, agents, p);
+    if !obstacles.is_empty() {
+        f += obstacles_force(agents[i].pos, obstacles, op);
+    }
+    clip_force(f, p)
 }
 
 /// REFERENCE: NaNs become 0 before the SFM (SPEC §3).
@@ -278,6 +300,36 @@ mod tests {
 
     fn lone(pos: DVec2, vel: DVec2, goal: DVec2) -> Vec<SfmAgent> {
         vec![SfmAgent { pos, vel, goal }]
+    }
+
+    #[test]
+    fn pedestrian_force_is_the_reference_force_without_own_speed_or_obstacles() {
+        let a = lone(DVec2::ZERO, DVec2::new(0.1, 0.0), DVec2::new(2.0, 1.0));
+        let p = SfmParams::default();
+        let op = ObstacleForceParams::default();
+        assert_eq!(
+            pedestrian_force(0, &a, &p, None, &[], &op),
+            social_force(0, &a, &p)
+        );
+        // an own desired speed replaces v0; a wall 0.3 m ahead adds its repulsion before the clip
+        let wall = Obstacle::new(
+            0,
+            crate::sim::obstacles::ObstacleShape::Circle {
+                center: glam::Vec2::new(0.5, 0.0),
+                radius: 0.2,
+            },
+        );
+        let fast = SfmParams {
+            desired_speed: 0.9,
+            ..p.clone()
+        };
+        let expected = clip_force(
+            social_force_unclipped(0, &a, &fast) + obstacles_force(a[0].pos, &[&wall], &op),
+            &fast,
+        );
+        let got = pedestrian_force(0, &a, &p, Some(0.9), &[&wall], &op);
+        assert_eq!(got, expected);
+        assert_ne!(got, social_force(0, &a, &p));
     }
 
     #[test]
