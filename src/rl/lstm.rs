@@ -543,29 +543,29 @@ pub fn forward(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace
         );
         prev = Some(o);
     }
-    // heads: pi on the actor's h, vf on the critic's
-    for l in 0..2 {
-        matmul(
-            &mut ws.z1[l * d..],
-            d2,
-            Mat::rows(&ws.h[l * hd..], n, hd, h2),
-            Mat::rows(&p[lay.w1[l]..lay.w1[l] + d * hd], d, hd, hd).t(),
-            false,
-        );
+    // heads: pi on the actor's h, vf on the critic's; each layer's two nets sit side by side in
+    // a `[n, 2D]` block, the first reading the LSTMs' h (width H), the second that block (D)
+    for (layer, (w, b, k)) in [(lay.w1, lay.b1, hd), (lay.w2, lay.b2, d)]
+        .into_iter()
+        .enumerate()
+    {
+        let (x, ldx, z) = if layer == 0 {
+            (&ws.h[..], h2, &mut ws.z1)
+        } else {
+            (&ws.z1[..], d2, &mut ws.z2)
+        };
+        for l in 0..2 {
+            matmul(
+                &mut z[l * d..],
+                d2,
+                Mat::rows(&x[l * k..], n, k, ldx),
+                Mat::rows(&p[w[l]..w[l] + d * k], d, k, k).t(),
+                false,
+            );
+        }
+        let bias: Vec<f32> = [&p[b[0]..b[0] + d], &p[b[1]..b[1] + d]].concat();
+        bias_tanh(&mut z[..n * d2], d2, &bias);
     }
-    let b1: Vec<f32> = [&p[lay.b1[0]..lay.b1[0] + d], &p[lay.b1[1]..lay.b1[1] + d]].concat();
-    bias_tanh(&mut ws.z1[..n * d2], d2, &b1);
-    for l in 0..2 {
-        matmul(
-            &mut ws.z2[l * d..],
-            d2,
-            Mat::rows(&ws.z1[l * d..], n, d, d2),
-            Mat::rows(&p[lay.w2[l]..lay.w2[l] + d * d], d, d, d).t(),
-            false,
-        );
-    }
-    let b2: Vec<f32> = [&p[lay.b2[0]..lay.b2[0] + d], &p[lay.b2[1]..lay.b2[1] + d]].concat();
-    bias_tanh(&mut ws.z2[..n * d2], d2, &b2);
     matmul(
         &mut ws.mu[..n * a],
         a,
