@@ -43,6 +43,7 @@ pub mod state_dict;
 pub mod tanh_head;
 pub mod train;
 mod trainer_book;
+mod trainer_core;
 
 pub use checkpoint::{Checkpoint, CheckpointMeta};
 pub use error::CheckpointError;

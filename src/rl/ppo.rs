@@ -17,12 +17,12 @@
 //! `learner = "burn"` runs the same loss through burn's autodiff, for any network
 //! ([`super::burn_grad`]). The parameters are one flat vector ([`super::param_layout`]).
 
-use super::adam::{Adam, AdamFileError, clip_global_norm};
+use super::adam::{Adam, clip_global_norm};
 use super::burn_grad::learner_for;
-use super::data_parallel::{LossCoefs, Worker, with_team};
+use super::data_parallel::{LossCoefs, ShardStats, Worker, with_team};
 #[cfg(test)]
 use super::data_parallel::{Minibatch, minibatch_grad};
-use super::gaussian::HALF_LN_2PI;
+use super::gaussian::{self, HALF_LN_2PI};
 use super::init::orthogonal;
 use super::network::Network;
 use super::param_layout::ParamLayout;
@@ -30,6 +30,7 @@ use super::policy::{ACTION_DIM, ActorCritic, HIDDEN, Tanh};
 use super::ppo_config::PpoConfig;
 use super::rollout::Rollout;
 use super::state_dict::{NamedTensor, StateDict};
+use super::trainer_core::Learner;
 use crate::obs::OBS_DIM;
 use burn::tensor::{Device, Tensor};
 use rand::seq::SliceRandom;
@@ -50,6 +51,54 @@ pub struct UpdateStats {
     pub clip_fraction: f64,
     /// Minibatch gradient steps taken.
     pub gradient_steps: usize,
+}
+
+impl UpdateStats {
+    /// The sums of an update before its first minibatch. H is the same for every sample and
+    /// minibatch of an update: its mean is itself.
+    pub(crate) fn start(log_std: &[f32]) -> Self {
+        Self {
+            entropy: gaussian::entropy(log_std),
+            ..Self::default()
+        }
+    }
+
+    /// Adds the means of a minibatch of `b` samples whose shards summed to `s`.
+    pub(crate) fn add_minibatch(&mut self, s: &ShardStats, b: usize) {
+        let b = b as f64;
+        self.policy_loss += s.policy_loss / b;
+        self.value_loss += s.value_loss / b;
+        self.approx_kl += s.approx_kl / b;
+        self.clip_fraction += s.clipped as f64 / b;
+        self.gradient_steps += 1;
+    }
+
+    /// The update's means over its minibatches.
+    pub(crate) fn mean(self) -> Self {
+        let k = self.gradient_steps.max(1) as f64;
+        Self {
+            policy_loss: self.policy_loss / k,
+            value_loss: self.value_loss / k,
+            entropy: self.entropy,
+            approx_kl: self.approx_kl / k,
+            clip_fraction: self.clip_fraction / k,
+            gradient_steps: self.gradient_steps,
+        }
+    }
+}
+
+/// Normalises `adv` in place [PPO-4] over its (real) samples: `(A − mean) / (std + 1e-8)`, the
+/// sample std (ddof = 1) as torch's `Tensor.std()`. One sample is left as it is (its std is
+/// undefined; SB3 skips it, sb3-contrib would divide by NaN).
+pub fn normalize_advantages(adv: &mut [f32]) {
+    let b = adv.len();
+    if b < 2 {
+        return;
+    }
+    let m = adv.iter().map(|a| f64::from(*a)).sum::<f64>() / b as f64;
+    let sd = (adv.iter().map(|a| (f64::from(*a) - m).powi(2)).sum::<f64>() / (b - 1) as f64).sqrt();
+    adv.iter_mut()
+        .for_each(|a| *a = ((f64::from(*a) - m) / (sd + 1e-8)) as f32);
 }
 
 /// The learner: the network's flat parameters, Adam, and one worker per shard.
@@ -157,22 +206,6 @@ impl Ppo {
         &self.params[self.layout.log_std()]
     }
 
-    /// Saves the optimiser state (for `--resume`).
-    ///
-    /// # Errors
-    /// The file cannot be written.
-    pub fn save_optimizer(&self, path: &std::path::Path) -> Result<(), AdamFileError> {
-        self.adam.save(path)
-    }
-
-    /// Restores the optimiser state.
-    ///
-    /// # Errors
-    /// The file cannot be read or does not fit.
-    pub fn load_optimizer(&mut self, path: &std::path::Path) -> Result<(), AdamFileError> {
-        self.adam.load(path)
-    }
-
     /// One PPO update over `rollout` with its advantages and returns.
     pub fn update(
         &mut self,
@@ -184,15 +217,8 @@ impl Ppo {
         let n = rollout.values.len();
         let bs = self.cfg.batch_size.min(n).max(1);
         let mut idx: Vec<usize> = (0..n).collect();
-        let mut stats = UpdateStats::default();
+        let mut stats = UpdateStats::start(self.log_std());
         let coefs = LossCoefs::of(&self.cfg);
-        // H is the same for every sample and every minibatch of an update: its mean is itself.
-        let entropy = self
-            .log_std()
-            .iter()
-            .map(|ls| 0.5 + HALF_LN_2PI + f64::from(*ls))
-            .sum::<f64>();
-        let mut batches = 0usize;
         let Self {
             params,
             adam,
@@ -216,38 +242,34 @@ impl Ppo {
                         let b = chunk.len();
                         adv.clear();
                         adv.extend(chunk.iter().map(|&i| advantages[i]));
-                        if cfg.normalize_advantage && b > 1 {
-                            // [PPO-4] sample std (ddof = 1), as torch's `Tensor.std()`
-                            let m = adv.iter().map(|a| f64::from(*a)).sum::<f64>() / b as f64;
-                            let sd = (adv.iter().map(|a| (f64::from(*a) - m).powi(2)).sum::<f64>()
-                                / (b - 1) as f64)
-                                .sqrt();
-                            adv.iter_mut()
-                                .for_each(|a| *a = ((f64::from(*a) - m) / (sd + 1e-8)) as f32);
+                        if cfg.normalize_advantage {
+                            normalize_advantages(adv);
                         }
                         team.set_minibatch(chunk, adv, coefs);
                         let s = team.grad(grad);
                         clip_global_norm(grad, cfg.max_grad_norm); // [PPO-8]
                         team.with_params(|p| adam.step(p, grad));
-                        stats.policy_loss += s.policy_loss / b as f64;
-                        stats.value_loss += s.value_loss / b as f64;
-                        stats.approx_kl += s.approx_kl / b as f64;
-                        stats.clip_fraction += s.clipped as f64 / b as f64;
-                        batches += 1;
+                        stats.add_minibatch(&s, b);
                     }
                 }
             },
         );
         *params = new_params;
-        let k = batches.max(1) as f64;
-        UpdateStats {
-            policy_loss: stats.policy_loss / k,
-            value_loss: stats.value_loss / k,
-            entropy,
-            approx_kl: stats.approx_kl / k,
-            clip_fraction: stats.clip_fraction / k,
-            gradient_steps: batches,
-        }
+        stats.mean()
+    }
+}
+
+impl Learner for Ppo {
+    fn network(&self, _: &Device) -> Network {
+        self.inference_model()
+    }
+
+    fn adam(&self) -> &Adam {
+        &self.adam
+    }
+
+    fn adam_mut(&mut self) -> &mut Adam {
+        &mut self.adam
     }
 }
 
@@ -356,6 +378,17 @@ mod tests {
         )
         .unwrap();
         (model, flat)
+    }
+
+    #[test]
+    fn advantages_are_normalised_with_the_sample_std() {
+        let mut a = [1.0f32, 2.0, 3.0];
+        normalize_advantages(&mut a);
+        // mean 2, std (ddof 1) 1
+        assert!((a[0] + 1.0).abs() < 1e-6 && a[1].abs() < 1e-6 && (a[2] - 1.0).abs() < 1e-6);
+        let mut one = [5.0f32];
+        normalize_advantages(&mut one);
+        assert_eq!(one, [5.0]);
     }
 
     #[test]

@@ -12,15 +12,18 @@
 //! sequences each, cut at fixed fractions of the minibatch) and summed in shard order, so results
 //! do not depend on the thread count.
 
-use super::adam::{Adam, AdamFileError, clip_global_norm};
+use super::adam::{Adam, clip_global_norm};
 use super::data_parallel::{LossCoefs, ShardStats};
-use super::gaussian::HALF_LN_2PI;
 use super::lstm::{self, Layout, LstmWorkspace, SeqBatch, SeqTargets};
-use super::ppo::UpdateStats;
+use super::lstm_policy::LstmNet;
+use super::network::Network;
+use super::ppo::{UpdateStats, normalize_advantages};
 use super::ppo_config::PpoConfig;
 use super::recurrent_rollout::{
     RecurrentRollout, Sequence, create_sequences, epoch_minibatches, pack,
 };
+use super::trainer_core::Learner;
+use burn::tensor::Device;
 use rand::RngExt;
 use rayon::prelude::*;
 
@@ -154,20 +157,6 @@ fn shard_ranges(seqs: &[Sequence], n: usize, shards: usize) -> Vec<std::ops::Ran
     out
 }
 
-/// Normalises `adv` in place [PPO-4] over its (real) samples: `(A − mean) / (std + 1e-8)`, the
-/// sample std (ddof = 1) as torch's `Tensor.std()`. One sample is left as it is (its std is
-/// undefined; sb3-contrib would divide by NaN).
-pub fn normalize_advantages(adv: &mut [f32]) {
-    let b = adv.len();
-    if b < 2 {
-        return;
-    }
-    let m = adv.iter().map(|a| f64::from(*a)).sum::<f64>() / b as f64;
-    let sd = (adv.iter().map(|a| (f64::from(*a) - m).powi(2)).sum::<f64>() / (b - 1) as f64).sqrt();
-    adv.iter_mut()
-        .for_each(|a| *a = ((f64::from(*a) - m) / (sd + 1e-8)) as f32);
-}
-
 impl RecurrentPpo {
     /// A learner starting from `params` [PPO-2].
     ///
@@ -197,22 +186,6 @@ impl RecurrentPpo {
         &self.params[self.layout.log_std..]
     }
 
-    /// Saves the optimiser state (for `--resume`).
-    ///
-    /// # Errors
-    /// The file cannot be written.
-    pub fn save_optimizer(&self, path: &std::path::Path) -> Result<(), AdamFileError> {
-        self.adam.save(path)
-    }
-
-    /// Restores the optimiser state.
-    ///
-    /// # Errors
-    /// The file cannot be read or does not fit.
-    pub fn load_optimizer(&mut self, path: &std::path::Path) -> Result<(), AdamFileError> {
-        self.adam.load(path)
-    }
-
     /// One update over `rollout` with its advantages and returns (time-major).
     pub fn update(
         &mut self,
@@ -225,13 +198,7 @@ impl RecurrentPpo {
         let t_len = rollout.base.steps().max(1);
         let bs = self.cfg.batch_size.max(1);
         let coefs = LossCoefs::of(&self.cfg);
-        let entropy = self
-            .log_std()
-            .iter()
-            .map(|ls| 0.5 + HALF_LN_2PI + f64::from(*ls))
-            .sum::<f64>();
-        let mut stats = UpdateStats::default();
-        let mut batches = 0usize;
+        let mut stats = UpdateStats::start(self.log_std());
         self.adv.resize(n, 0.0);
         let shards = self.workers.len();
         let mut mb_adv: Vec<f32> = Vec::with_capacity(bs);
@@ -286,23 +253,24 @@ impl RecurrentPpo {
                 }
                 clip_global_norm(&mut self.grad, self.cfg.max_grad_norm); // [PPO-8]
                 self.adam.step(&mut self.params, &self.grad);
-                let b = batch.len() as f64;
-                stats.policy_loss += s.policy_loss / b;
-                stats.value_loss += s.value_loss / b;
-                stats.approx_kl += s.approx_kl / b;
-                stats.clip_fraction += s.clipped as f64 / b;
-                batches += 1;
+                stats.add_minibatch(&s, batch.len());
             }
         }
-        let k = batches.max(1) as f64;
-        UpdateStats {
-            policy_loss: stats.policy_loss / k,
-            value_loss: stats.value_loss / k,
-            entropy,
-            approx_kl: stats.approx_kl / k,
-            clip_fraction: stats.clip_fraction / k,
-            gradient_steps: batches,
-        }
+        stats.mean()
+    }
+}
+
+impl Learner for RecurrentPpo {
+    fn network(&self, device: &Device) -> Network {
+        Network::Lstm(LstmNet::from_flat(self.params.clone(), device))
+    }
+
+    fn adam(&self) -> &Adam {
+        &self.adam
+    }
+
+    fn adam_mut(&mut self) -> &mut Adam {
+        &mut self.adam
     }
 }
 
@@ -423,16 +391,5 @@ mod tests {
             .map(|(x, y)| (x - y).abs())
             .fold(0.0f32, f32::max);
         assert!(worst <= 1e-5 * scale, "{worst} vs {scale}");
-    }
-
-    #[test]
-    fn advantages_are_normalised_with_the_sample_std() {
-        let mut a = [1.0f32, 2.0, 3.0];
-        normalize_advantages(&mut a);
-        // mean 2, std (ddof 1) 1
-        assert!((a[0] + 1.0).abs() < 1e-6 && a[1].abs() < 1e-6 && (a[2] - 1.0).abs() < 1e-6);
-        let mut one = [5.0f32];
-        normalize_advantages(&mut one);
-        assert_eq!(one, [5.0]);
     }
 }

@@ -13,11 +13,8 @@
 //! The best rule is the configured one (`lstm_rl.toml`: `best_check = "progress"`, the SARL /
 //! LSTM-RL `BaselineCallback` of SPEC §10.5).
 
-use super::checkpoint::Checkpoint;
 use super::error::CheckpointError;
-use super::gaussian;
-use super::lstm::{self, ARCH, LstmState, LstmWorkspace, PAPER};
-use super::lstm_policy::LstmNet;
+use super::lstm::{self, LstmState, LstmWorkspace, PAPER};
 use super::network::Network;
 use super::policy::ACTION_DIM;
 use super::ppo::UpdateStats;
@@ -25,20 +22,10 @@ use super::recurrent_ppo::RecurrentPpo;
 use super::recurrent_rollout::RecurrentRollout;
 use super::rollout::{Rollout, gae_advantages};
 use super::run_config::RunConfig;
-use super::train::{
-    Progress, TrainError, TrainOptions, TrainSummary, TrainerState, io, mix, training_env_configs,
-};
-use super::trainer_book::{
-    TrainerBook, check_env_count, first_observations, load_optimizer, load_periodic,
-    open_run_metrics, rows, save_periodic, write_metrics_row,
-};
-use crate::env::VecEnv;
-use crate::obs::ObsNormalizer;
-use rand::SeedableRng;
+use super::train::{Progress, TrainError, TrainOptions, TrainSummary, io};
+use super::trainer_core::{Actions, Origin, Rollouts, TrainerCore, set_up};
 use rand::rngs::Xoshiro256PlusPlus;
 use std::path::Path;
-use std::sync::atomic::Ordering;
-use std::time::Instant;
 
 /// The envs' LSTM states inside `periodic/` (f32 little-endian: h then c, `[E, 2H]` each).
 const STATE_FILE: &str = "lstm_states.bin";
@@ -111,14 +98,27 @@ fn step_halves(
     out.1.extend_from_slice(&ws[1].v[..b - m]);
 }
 
-struct RecurrentTrainer<'a> {
-    cfg: &'a RunConfig,
-    opts: &'a TrainOptions,
-    venv: VecEnv,
+/// LSTM-RL's half of the loop: the rollout of `RecurrentPPO.collect_rollouts` and the update
+/// of [`RecurrentPpo`].
+struct Recurrent {
     ppo: RecurrentPpo,
-    normalizer: ObsNormalizer,
-    book: TrainerBook,
+    rollout: RecurrentRollout,
+    /// Each env's LSTM states, carried over from step to step and rollout to rollout.
     lstm_states: LstmState,
+    /// The current observations, normalised, `[E, 115]`.
+    obs_n: Vec<f32>,
+    /// Whether each of them starts an episode.
+    episode_starts: Vec<bool>,
+    actions: Actions,
+    /// Scratch: the two halves' workspaces, μ and V of a step, the bootstrap's workspace, the
+    /// raw rows of the latest VecEnv step, the next normalised observations and the normalised
+    /// terminal observations of truncated episodes.
+    halves: [LstmWorkspace; 2],
+    mu_v: (Vec<f32>, Vec<f32>),
+    tv_ws: LstmWorkspace,
+    raw: Vec<f32>,
+    next_obs_n: Vec<f32>,
+    term: Vec<f32>,
 }
 
 /// Trains the LSTM policy as configured; see the module docs.
@@ -131,255 +131,146 @@ pub fn train_recurrent(
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<TrainSummary, TrainError> {
     let p = &cfg.ppo;
-    let device = opts.device.device();
-    let configs = training_env_configs(cfg)?;
-    let mut state = TrainerState::default();
-    let mut normalizer = ObsNormalizer::default();
-    let periodic = opts.out.join("periodic");
-    let mut lstm_states = LstmState::zeros(&PAPER, p.n_envs);
-    let params = if opts.resume {
-        let (ck, periodic_state) = load_periodic(opts, &device)?;
-        normalizer = ck.normalizer;
-        state = periodic_state;
-        lstm_states = load_states(&periodic.join(STATE_FILE), p.n_envs)?;
-        match ck.net {
-            Network::Lstm(n) => n.flat().to_vec(),
-            other => {
-                return Err(CheckpointError::NotACheckpoint {
-                    path: periodic.clone(),
-                    reason: format!(
-                        "holds a {} network; the config trains the LSTM policy",
-                        other.architecture()
-                    ),
-                }
-                .into());
-            }
-        }
+    let (mut core, ppo) = set_up(cfg, opts, |origin, _| {
+        let params = match origin {
+            Origin::Resumed(net) => match *net {
+                Network::Lstm(n) => n.flat().to_vec(),
+                _ => unreachable!("set-up checked the architecture"),
+            },
+            Origin::Fresh { mut rng, .. } => PAPER.initial_params(p.log_std_init as f32, &mut rng),
+        };
+        Ok(RecurrentPpo::new(PAPER, params, p.clone()))
+    })?;
+    let lstm_states = if opts.resume {
+        load_states(&opts.out.join("periodic").join(STATE_FILE), p.n_envs)?
     } else {
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(opts.seed, 1));
-        PAPER.initial_params(p.log_std_init as f32, &mut rng)
+        LstmState::zeros(&PAPER, p.n_envs)
     };
-    let mut ppo = RecurrentPpo::new(PAPER, params, p.clone());
-    if opts.resume {
-        load_optimizer(opts, |path| ppo.load_optimizer(path))?;
-    }
-    let venv = VecEnv::new(configs, opts.seed).map_err(|cause| TrainError::Env { cause })?;
-    check_env_count(opts, &state, p.n_envs)?;
-    if opts.write {
-        std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
-    }
-    let mut t = RecurrentTrainer {
-        cfg,
-        opts,
-        venv,
+    let mut raw = Vec::new();
+    let (obs_n, episode_starts) = core.first_observations(&mut raw);
+    let mut t = Recurrent {
         ppo,
-        normalizer,
-        book: TrainerBook::new(state, opts.resume, p.n_envs, crate::obs::OBS_DIM),
-        lstm_states,
-    };
-    t.venv.set_total_steps(t.book.state.timesteps);
-    t.run(on_progress)
-}
-
-impl RecurrentTrainer<'_> {
-    fn run(&mut self, on_progress: &mut dyn FnMut(&Progress)) -> Result<TrainSummary, TrainError> {
-        let p = self.cfg.ppo.clone();
-        let total = self.cfg.train.total_timesteps;
-        let n_envs = p.n_envs;
-        let w = 2 * PAPER.dims.hidden;
-        let metrics_path = self.opts.out.join("metrics.csv");
-        let mut metrics = open_run_metrics(self.opts, &self.book.state)?;
-        let (raw, mut episode_starts) = first_observations(
-            &mut self.book,
-            &mut self.venv,
-            &mut self.normalizer,
-            self.opts.resume,
-            n_envs,
-        );
-        let mut obs_n = self
-            .normalizer
-            .normalize_batch(&rows(&raw, crate::obs::OBS_DIM));
-        let mut summary = TrainSummary::default();
-        let mut rollout = RecurrentRollout {
+        rollout: RecurrentRollout {
             base: Rollout {
-                n_envs,
+                n_envs: p.n_envs,
                 ..Default::default()
             },
-            state_width: w,
+            state_width: 2 * PAPER.dims.hidden,
             ..Default::default()
-        };
-        let every = self.cfg.train.checkpoint_every.max(1);
-        let mut next_periodic = (self.book.state.timesteps / every + 1) * every;
-        let mut halves = [LstmWorkspace::default(), LstmWorkspace::default()];
-        let mut mu_v = (Vec::new(), Vec::new());
-        let mut tv_ws = LstmWorkspace::default();
+        },
+        lstm_states,
+        obs_n,
+        episode_starts,
+        actions: Actions::default(),
+        halves: Default::default(),
+        mu_v: Default::default(),
+        tv_ws: LstmWorkspace::default(),
+        raw,
+        next_obs_n: Vec::new(),
+        term: Vec::new(),
+    };
+    core.run(&mut t, on_progress)
+}
 
-        while self.book.state.timesteps < total
-            && self.opts.max_updates.is_none_or(|m| summary.updates < m)
-        {
-            let update = self.book.state.updates + 1;
-            let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(self.opts.seed, 2 * update as u64));
-            let started = Instant::now();
-            let params = self.ppo.params.clone();
-            let ls = self.ppo.log_std().to_vec();
-            rollout.clear();
-            let mut last_dones = vec![false; n_envs];
-            let (mut actions, mut clipped, mut log_probs) = (Vec::new(), Vec::new(), Vec::new());
-            let (mut next_obs_n, mut term) = (Vec::new(), Vec::new());
-            for _ in 0..p.n_steps {
-                // [1] the states this step starts from
-                rollout.h.extend_from_slice(&self.lstm_states.h);
-                rollout.c.extend_from_slice(&self.lstm_states.c);
-                // [2] one step, reset where an episode starts
-                step_halves(
-                    &params,
-                    &obs_n,
-                    &episode_starts,
-                    &mut self.lstm_states,
-                    &mut halves,
-                    &mut mu_v,
-                );
-                let (mu, values) = (&mu_v.0[..], &mu_v.1[..]);
-                actions.clear();
-                clipped.clear();
-                log_probs.clear();
-                for e in 0..n_envs {
-                    let m = &mu[e * ACTION_DIM..(e + 1) * ACTION_DIM];
-                    let a = gaussian::sample(m, &ls, &mut rng);
-                    log_probs.push(gaussian::log_prob(&a, m, &ls) as f32);
-                    clipped.push(std::array::from_fn(|k| a[k].clamp(-1.0, 1.0)));
-                    actions.extend_from_slice(&a);
-                }
-                rollout.base.values.extend_from_slice(values);
-                let env_start = Instant::now();
-                let step = self.venv.step(&clipped);
-                summary.env_s += env_start.elapsed().as_secs_f64();
-                self.book.state.timesteps += n_envs as u64;
-                self.normalizer.update(&step.obs);
-                next_obs_n.clear();
-                self.normalizer.normalize_into(&step.obs, &mut next_obs_n);
-                let mut rewards: Vec<f32> = step.rewards.iter().map(|r| *r as f32).collect();
-                // [3] truncation bootstrap with the critic's new state
-                let truncated: Vec<usize> = (0..n_envs)
-                    .filter(|&e| step.truncated[e] && !step.terminated[e])
-                    .collect();
-                if !truncated.is_empty() {
-                    let terminal: Vec<&[f32]> = truncated
-                        .iter()
-                        .map(|&e| &step.terminal_obs[e].as_ref().unwrap_or(&step.obs[e])[..])
-                        .collect();
-                    term.clear();
-                    self.normalizer.normalize_into(&terminal, &mut term);
-                    let mut s = LstmState::default();
-                    for &e in &truncated {
-                        s.h.extend_from_slice(&self.lstm_states.h[e * w..(e + 1) * w]);
-                        s.c.extend_from_slice(&self.lstm_states.c[e * w..(e + 1) * w]);
-                    }
-                    let no_starts = vec![false; truncated.len()];
-                    lstm::step(&PAPER, &params, &term, &no_starts, &mut s, &mut tv_ws);
-                    for (k, &e) in truncated.iter().enumerate() {
-                        rewards[e] += (p.gamma * tv_ws.v[k] as f64) as f32;
-                    }
-                }
-                self.book
-                    .end_episodes(&step, self.cfg.train.best_window, &mut last_dones);
-                rollout.base.obs.extend_from_slice(&obs_n);
-                rollout.base.actions.extend_from_slice(&actions);
-                rollout.base.log_probs.extend_from_slice(&log_probs);
-                rollout.base.rewards.extend_from_slice(&rewards);
-                rollout
-                    .base
-                    .episode_starts
-                    .extend_from_slice(&episode_starts);
-                std::mem::swap(&mut obs_n, &mut next_obs_n);
-                episode_starts.clone_from(&last_dones);
-                self.best_rule()?;
-            }
-            // [4] V(s_T) from the current states, not advancing them
-            let mut s = self.lstm_states.clone();
-            lstm::step(&PAPER, &params, &obs_n, &last_dones, &mut s, &mut tv_ws);
-            let last_values = tv_ws.v[..n_envs].to_vec();
-            let (adv, ret) = gae_advantages(
-                &rollout.base,
-                &last_values,
-                &last_dones,
-                p.gamma,
-                p.gae_lambda,
+impl Rollouts for Recurrent {
+    type Learner = RecurrentPpo;
+
+    fn learner(&self) -> &RecurrentPpo {
+        &self.ppo
+    }
+
+    fn collect(
+        &mut self,
+        core: &mut TrainerCore<'_>,
+        rng: &mut Xoshiro256PlusPlus,
+    ) -> Result<(Vec<f32>, Vec<f32>), TrainError> {
+        let cfg = core.cfg;
+        let p = &cfg.ppo;
+        let w = 2 * PAPER.dims.hidden;
+        let params = self.ppo.params.clone();
+        let ls = self.ppo.log_std().to_vec();
+        self.rollout.clear();
+        let mut last_dones = vec![false; p.n_envs];
+        for _ in 0..p.n_steps {
+            // [1] the states this step starts from
+            self.rollout.h.extend_from_slice(&self.lstm_states.h);
+            self.rollout.c.extend_from_slice(&self.lstm_states.c);
+            // [2] one step, reset where an episode starts
+            step_halves(
+                &params,
+                &self.obs_n,
+                &self.episode_starts,
+                &mut self.lstm_states,
+                &mut self.halves,
+                &mut self.mu_v,
             );
-            let rollout_s = started.elapsed().as_secs_f64();
-            let upd_start = Instant::now();
-            let mut mb_rng =
-                Xoshiro256PlusPlus::seed_from_u64(mix(self.opts.seed, 2 * update as u64 + 1));
-            let stats: UpdateStats = self.ppo.update(&rollout, &adv, &ret, &mut mb_rng);
-            let update_s = upd_start.elapsed().as_secs_f64();
-            self.book.state.updates = update;
-            summary.updates += 1;
-            summary.rollout_s += rollout_s;
-            summary.update_s += update_s;
-            let rec = self.book.record(
-                self.cfg,
-                update,
-                &stats,
-                &rollout.base,
-                &ret,
-                rollout_s,
-                update_s,
-            );
-            write_metrics_row(metrics.as_mut(), &metrics_path, &rec)?;
-            on_progress(&Progress {
-                last_update: Some(rec.clone()),
-                ..self.book.progress(self.cfg, total)
+            self.actions.sample(&self.mu_v.0, &ls, rng);
+            let step = core.step(&self.actions.clipped);
+            core.observe(&step, &mut self.raw, &mut self.next_obs_n);
+            // [3] truncation bootstrap with the critic's new state
+            let (states, tv_ws) = (&self.lstm_states, &mut self.tv_ws);
+            let rewards = core.rewards(&step, &mut self.term, |truncated, term| {
+                let mut s = LstmState::default();
+                for &e in truncated {
+                    s.h.extend_from_slice(&states.h[e * w..(e + 1) * w]);
+                    s.c.extend_from_slice(&states.c[e * w..(e + 1) * w]);
+                }
+                let no_starts = vec![false; truncated.len()];
+                lstm::step(&PAPER, &params, term, &no_starts, &mut s, tv_ws);
+                tv_ws.v[..truncated.len()].to_vec()
             });
-            self.book.state.episode_starts.clone_from(&episode_starts);
-            if self.opts.stop.load(Ordering::Relaxed) {
-                summary.interrupted = true;
-                self.write_periodic()?;
-                break;
-            }
-            if self.book.state.timesteps >= next_periodic {
-                self.write_periodic()?;
-                next_periodic += every;
-            }
+            core.book
+                .end_episodes(&step, cfg.train.best_window, &mut last_dones);
+            self.rollout.base.push_step(
+                &self.obs_n,
+                &self.actions.raw,
+                &self.actions.log_probs,
+                &self.mu_v.1,
+                &rewards,
+                &self.episode_starts,
+            );
+            std::mem::swap(&mut self.obs_n, &mut self.next_obs_n);
+            self.episode_starts.clone_from(&last_dones);
+            core.best_rule(&self.ppo)?;
         }
-        if self.opts.write && !summary.interrupted {
-            self.checkpoint("throng train (final)")
-                .save(&self.opts.out.join("final"))?;
-            self.write_periodic()?;
-        }
-        Ok(self.book.finish(summary))
+        // [4] V(s_T) from the current states, not advancing them
+        let mut s = self.lstm_states.clone();
+        lstm::step(
+            &PAPER,
+            &params,
+            &self.obs_n,
+            &last_dones,
+            &mut s,
+            &mut self.tv_ws,
+        );
+        let last_values = self.tv_ws.v[..p.n_envs].to_vec();
+        Ok(gae_advantages(
+            &self.rollout.base,
+            &last_values,
+            &last_dones,
+            p.gamma,
+            p.gae_lambda,
+        ))
     }
 
-    /// The configured best rule ([`TrainerBook::best_check`]); saves `best/`.
-    fn best_rule(&mut self) -> Result<(), TrainError> {
-        if let Some(src) = self.book.best_check(&self.cfg.train)
-            && self.opts.write
-        {
-            self.checkpoint(&src).save(&self.opts.out.join("best"))?;
-        }
-        Ok(())
+    fn update(
+        &mut self,
+        advantages: &[f32],
+        returns: &[f32],
+        rng: &mut Xoshiro256PlusPlus,
+    ) -> UpdateStats {
+        self.ppo.update(&self.rollout, advantages, returns, rng)
     }
 
-    fn checkpoint(&self, source: &str) -> Checkpoint {
-        let device = self.opts.device.device();
-        Checkpoint {
-            net: Network::Lstm(LstmNet::from_flat(self.ppo.params.clone(), &device)),
-            normalizer: self.normalizer.clone(),
-            meta: self.book.meta(self.cfg, self.opts, ARCH.into(), source),
-        }
+    fn rollout(&self) -> &Rollout {
+        &self.rollout.base
     }
 
-    fn write_periodic(&mut self) -> Result<(), TrainError> {
-        if !self.opts.write {
-            return Ok(());
-        }
-        let text = self.book.periodic_text(&self.venv)?;
-        let (ppo, states) = (&self.ppo, &self.lstm_states);
-        save_periodic(
-            &self.checkpoint("throng train (periodic)"),
-            &self.opts.out,
-            &text,
-            |path| ppo.save_optimizer(path),
-            |tmp| save_states(&tmp.join(STATE_FILE), states),
-        )
+    fn episode_starts(&self) -> &[bool] {
+        &self.episode_starts
+    }
+
+    fn save_more(&self, tmp: &Path) -> Result<(), CheckpointError> {
+        save_states(&tmp.join(STATE_FILE), &self.lstm_states)
     }
 }

@@ -43,6 +43,25 @@ impl Rollout {
         self.values.len() / self.n_envs.max(1)
     }
 
+    /// Appends one VecEnv step: the normalised observations the policy read, its raw actions,
+    /// their log-probs, its values, the rewards and which observations started an episode.
+    pub fn push_step(
+        &mut self,
+        obs: &[f32],
+        actions: &[f32],
+        log_probs: &[f32],
+        values: &[f32],
+        rewards: &[f32],
+        episode_starts: &[bool],
+    ) {
+        self.obs.extend_from_slice(obs);
+        self.actions.extend_from_slice(actions);
+        self.log_probs.extend_from_slice(log_probs);
+        self.values.extend_from_slice(values);
+        self.rewards.extend_from_slice(rewards);
+        self.episode_starts.extend_from_slice(episode_starts);
+    }
+
     /// Empties the buffer, keeping capacity.
     pub fn clear(&mut self) {
         self.obs.clear();

@@ -1,7 +1,8 @@
 //! The training loop (SB3 `PPO.learn` with the authors' wrappers, SPEC §10.3): rollouts on a
-//! [`VecEnv`] with running observation normalisation, the truncation bootstrap, GAE, PPO
-//! updates, the best-checkpoint rule of SPEC §10.5, periodic and final checkpoints, and
-//! `metrics.csv`.
+//! [`VecEnv`](crate::env::VecEnv) with running observation normalisation, the truncation
+//! bootstrap, GAE, PPO updates, the best-checkpoint rule of SPEC §10.5, periodic and final
+//! checkpoints, and `metrics.csv`. This file holds the MLP and attention policies' rollout and
+//! update; the rest, shared with LSTM-RL, is in `trainer_core`.
 //!
 //! One VecEnv step, in the reference order:
 //! 1. normalise the current observations (already done when they arrived) and sample a ~ π;
@@ -15,32 +16,23 @@
 //! normaliser, the rollout and the network see is the 115 values followed by the rays.
 
 use super::DeviceKind;
-use super::checkpoint::Checkpoint;
 use super::error::CheckpointError;
-use super::gaussian;
-use super::network::{Architecture, Network};
-use super::policy::ACTION_DIM;
+use super::network::Architecture;
 use super::ppo::{Ppo, UpdateStats};
-#[cfg(doc)]
-use super::ppo_config::BestCheck;
 use super::rollout::{Rollout, gae_advantages};
 use super::rollout_net::RolloutNet;
 use super::run_config::RunConfig;
 use super::sb3_init::initial_network_for;
-use super::trainer_book::{
-    TrainerBook, check_env_count, first_observations, load_optimizer, load_periodic,
-    open_run_metrics, rows, save_periodic, write_metrics_row,
-};
-use crate::env::{EnvConfig, EnvError, MixScenario, VecEnv, policy_rows_into, training_mix};
-use crate::obs::{OBS_DIM, ObsNormalizer};
+use super::trainer_core::{Actions, Origin, Rollouts, TrainerCore, set_up};
+use crate::env::{EnvConfig, EnvError, MixScenario, training_mix};
+use crate::obs::OBS_DIM;
 use crate::sim::rng::RngMode;
-use rand::SeedableRng;
+use burn::tensor::Device;
 use rand::rngs::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::sync::atomic::AtomicBool;
 
 /// How to run one training.
 #[derive(Clone, Debug)]
@@ -226,7 +218,7 @@ pub struct TrainSummary {
 }
 
 /// `115 observation values` or `147 observation values (115 + 32 lidar rays)`, for messages.
-fn describe_width(dim: usize) -> String {
+pub(crate) fn describe_width(dim: usize) -> String {
     match dim.checked_sub(OBS_DIM) {
         Some(0) | None => format!("{dim} observation values"),
         Some(rays) => format!("{dim} observation values (115 + {rays} lidar rays)"),
@@ -306,20 +298,29 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
 }
 
 /// The `[ppo] network` key of an architecture.
-fn network_key(arch: Architecture) -> String {
+pub(crate) fn network_key(arch: Architecture) -> String {
     serde_json::to_value(arch)
         .ok()
         .and_then(|v| v.as_str().map(str::to_string))
         .unwrap_or_else(|| arch.name().to_string())
 }
 
-struct Trainer<'a> {
-    cfg: &'a RunConfig,
-    opts: &'a TrainOptions,
-    venv: VecEnv,
+/// The MLP and attention policies' half of the loop: the rollout of SB3
+/// `PPO.collect_rollouts` and the update of [`Ppo`].
+struct FeedForward {
     ppo: Ppo,
-    normalizer: ObsNormalizer,
-    book: TrainerBook,
+    device: Device,
+    rollout: Rollout,
+    /// The current observations, normalised, `[E, obs_dim]`.
+    obs_n: Vec<f32>,
+    /// Whether each of them starts an episode.
+    episode_starts: Vec<bool>,
+    actions: Actions,
+    /// Scratch: the raw rows of the latest VecEnv step, the next normalised observations and
+    /// the normalised terminal observations of truncated episodes.
+    raw: Vec<f32>,
+    next_obs_n: Vec<f32>,
+    term: Vec<f32>,
 }
 
 /// Trains PPO as configured; see the module docs for the loop.
@@ -349,231 +350,104 @@ pub fn train(
     if p.network == Architecture::Lstm {
         return super::recurrent_train::train_recurrent(cfg, opts, on_progress);
     }
-    let device = opts.device.device();
-    let configs = training_env_configs(cfg)?;
-    // NOTE: the mix has one width (checked above): 115, plus the rays of its lidar.
-    let obs_dim = configs[0].obs.obs_dim();
-    let mut state = TrainerState::default();
-    let mut normalizer = ObsNormalizer::new(obs_dim);
-    let model = if opts.resume {
-        let (ck, periodic_state) = load_periodic(opts, &device)?;
-        normalizer = ck.normalizer;
-        state = periodic_state;
-        if ck.net.architecture() != p.network {
-            return Err(TrainError::Config(format!(
-                "periodic/ holds a {} network but the config trains network = \"{}\"; resume with the same config",
-                network_key(ck.net.architecture()),
-                network_key(p.network)
-            )));
-        }
-        if ck.meta.obs_dim != obs_dim {
-            return Err(TrainError::Config(format!(
-                "periodic/ holds a network reading {} but the config's scenario mix gives {}; resume with the same config (the same [observation] lidar)",
-                describe_width(ck.meta.obs_dim),
-                describe_width(obs_dim)
-            )));
-        }
-        ck.net
-    } else {
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(opts.seed, 1));
-        initial_network_for(p.network, obs_dim, p, &mut rng, &device)
-            .map_err(CheckpointError::from)?
-    };
-    let mut ppo = Ppo::new(&model, p.clone(), &device);
-    if opts.resume {
-        load_optimizer(opts, |path| ppo.load_optimizer(path))?;
-    }
-    let mut venv = VecEnv::new(configs, opts.seed).map_err(|cause| TrainError::Env { cause })?;
-    check_env_count(opts, &state, p.n_envs)?;
-    venv.set_total_steps(state.timesteps);
-    if opts.write {
-        std::fs::create_dir_all(&opts.out).map_err(io(&opts.out))?;
-    }
-    let mut t = Trainer {
-        cfg,
-        opts,
-        venv,
+    let (mut core, ppo) = set_up(cfg, opts, |origin, device| {
+        let model = match origin {
+            Origin::Resumed(net) => *net,
+            Origin::Fresh { mut rng, obs_dim } => {
+                initial_network_for(p.network, obs_dim, p, &mut rng, device)
+                    .map_err(CheckpointError::from)?
+            }
+        };
+        Ok(Ppo::new(&model, p.clone(), device))
+    })?;
+    let mut raw = Vec::new();
+    let (obs_n, episode_starts) = core.first_observations(&mut raw);
+    let mut t = FeedForward {
         ppo,
-        normalizer,
-        book: TrainerBook::new(state, opts.resume, p.n_envs, obs_dim),
+        device: opts.device.device(),
+        rollout: Rollout {
+            n_envs: p.n_envs,
+            obs_dim: core.book.obs_dim,
+            ..Default::default()
+        },
+        obs_n,
+        episode_starts,
+        actions: Actions::default(),
+        raw,
+        next_obs_n: Vec::new(),
+        term: Vec::new(),
     };
-    t.run(on_progress)
+    core.run(&mut t, on_progress)
 }
 
-impl Trainer<'_> {
-    fn run(&mut self, on_progress: &mut dyn FnMut(&Progress)) -> Result<TrainSummary, TrainError> {
-        let p = self.cfg.ppo.clone();
-        let device = self.opts.device.device();
-        let total = self.cfg.train.total_timesteps;
-        let n_envs = p.n_envs;
-        let metrics_path = self.opts.out.join("metrics.csv");
-        let mut metrics = open_run_metrics(self.opts, &self.book.state)?;
-        // `raw`: the rows of the latest VecEnv step, `[E, obs_dim]`, before normalisation
-        let (mut raw, mut episode_starts) = first_observations(
-            &mut self.book,
-            &mut self.venv,
-            &mut self.normalizer,
-            self.opts.resume,
-            n_envs,
-        );
-        let obs_dim = self.book.obs_dim;
-        let mut obs_n = self.normalizer.normalize_batch(&rows(&raw, obs_dim));
-        let mut summary = TrainSummary::default();
-        let mut rollout = Rollout {
-            n_envs,
-            obs_dim,
-            ..Default::default()
-        };
-        let mut next_periodic =
-            (self.book.state.timesteps / self.cfg.train.checkpoint_every.max(1) + 1)
-                * self.cfg.train.checkpoint_every.max(1);
+impl Rollouts for FeedForward {
+    type Learner = Ppo;
 
-        while self.book.state.timesteps < total
-            && self.opts.max_updates.is_none_or(|m| summary.updates < m)
-        {
-            let update = self.book.state.updates + 1;
-            let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(self.opts.seed, 2 * update as u64));
-            let started = Instant::now();
-            // NOTE: for the MLP the rollout's network is the learner's own fused forward pass
-            // (the same function the update differentiates); checkpoints get a burn copy.
-            let (layout, params) = (self.ppo.layout(), &self.ppo.params);
-            let mut net = RolloutNet::new(layout, params, p.learner, &device);
-            let mut tv_net = RolloutNet::new(layout, params, p.learner, &device);
-            let ls = self.ppo.log_std().to_vec();
-            rollout.clear();
-            let mut last_dones = vec![false; n_envs];
-            let (mut actions, mut clipped, mut log_probs) = (Vec::new(), Vec::new(), Vec::new());
-            let (mut next_obs_n, mut term) = (Vec::new(), Vec::new());
-            for _ in 0..p.n_steps {
-                let (mu, values) = net.forward(&obs_n);
-                actions.clear();
-                clipped.clear();
-                log_probs.clear();
-                for e in 0..n_envs {
-                    let m = &mu[e * ACTION_DIM..(e + 1) * ACTION_DIM];
-                    let a = gaussian::sample(m, &ls, &mut rng);
-                    log_probs.push(gaussian::log_prob(&a, m, &ls) as f32);
-                    clipped.push(std::array::from_fn(|k| a[k].clamp(-1.0, 1.0)));
-                    actions.extend_from_slice(&a);
-                }
-                let env_start = Instant::now();
-                let step = self.venv.step(&clipped);
-                summary.env_s += env_start.elapsed().as_secs_f64();
-                self.book.state.timesteps += n_envs as u64;
-                raw.clear();
-                policy_rows_into(&step.obs, &step.lidar, &mut raw);
-                let raw_rows = rows(&raw, obs_dim);
-                self.normalizer.update(&raw_rows);
-                next_obs_n.clear();
-                self.normalizer.normalize_into(&raw_rows, &mut next_obs_n);
-                let mut rewards: Vec<f32> = step.rewards.iter().map(|r| *r as f32).collect();
-                // truncation bootstrap from the (normalised) terminal observation
-                let truncated: Vec<usize> = (0..n_envs)
-                    .filter(|&e| step.truncated[e] && !step.terminated[e])
-                    .collect();
-                if !truncated.is_empty() {
-                    let terminal: Vec<Vec<f32>> = truncated
-                        .iter()
-                        .map(|&e| match &step.terminal_obs[e] {
-                            Some(last) => [&last[..], &step.terminal_lidar[e]].concat(),
-                            None => [&step.obs[e][..], &step.lidar[e]].concat(),
-                        })
-                        .collect();
-                    term.clear();
-                    self.normalizer.normalize_into(&terminal, &mut term);
-                    let (_, tv) = tv_net.forward(&term);
-                    for (k, &e) in truncated.iter().enumerate() {
-                        rewards[e] += (p.gamma * tv[k] as f64) as f32;
-                    }
-                }
-                self.book
-                    .end_episodes(&step, self.cfg.train.best_window, &mut last_dones);
-                rollout.obs.extend_from_slice(&obs_n);
-                rollout.actions.extend_from_slice(&actions);
-                rollout.log_probs.extend_from_slice(&log_probs);
-                rollout.values.extend_from_slice(values);
-                rollout.rewards.extend_from_slice(&rewards);
-                rollout.episode_starts.extend_from_slice(&episode_starts);
-                std::mem::swap(&mut obs_n, &mut next_obs_n);
-                episode_starts.clone_from(&last_dones);
-                self.best_rule()?;
-            }
-            let last_values = net.forward(&obs_n).1.to_vec();
-            let (adv, ret) =
-                gae_advantages(&rollout, &last_values, &last_dones, p.gamma, p.gae_lambda);
-            let rollout_s = started.elapsed().as_secs_f64();
-            let upd_start = Instant::now();
-            let mut mb_rng =
-                Xoshiro256PlusPlus::seed_from_u64(mix(self.opts.seed, 2 * update as u64 + 1));
-            let stats: UpdateStats = self.ppo.update(&rollout, &adv, &ret, &mut mb_rng);
-            let update_s = upd_start.elapsed().as_secs_f64();
-            self.book.state.updates = update;
-            summary.updates += 1;
-            summary.rollout_s += rollout_s;
-            summary.update_s += update_s;
-            let rec = self.book.record(
-                self.cfg, update, &stats, &rollout, &ret, rollout_s, update_s,
-            );
-            write_metrics_row(metrics.as_mut(), &metrics_path, &rec)?;
-            on_progress(&Progress {
-                last_update: Some(rec.clone()),
-                ..self.book.progress(self.cfg, total)
+    fn learner(&self) -> &Ppo {
+        &self.ppo
+    }
+
+    fn collect(
+        &mut self,
+        core: &mut TrainerCore<'_>,
+        rng: &mut Xoshiro256PlusPlus,
+    ) -> Result<(Vec<f32>, Vec<f32>), TrainError> {
+        let cfg = core.cfg;
+        let p = &cfg.ppo;
+        // NOTE: for the MLP the rollout's network is the learner's own fused forward pass
+        // (the same function the update differentiates); checkpoints get a burn copy.
+        let (layout, params) = (self.ppo.layout(), &self.ppo.params);
+        let mut net = RolloutNet::new(layout, params, p.learner, &self.device);
+        let mut tv_net = RolloutNet::new(layout, params, p.learner, &self.device);
+        let ls = self.ppo.log_std().to_vec();
+        self.rollout.clear();
+        let mut last_dones = vec![false; p.n_envs];
+        for _ in 0..p.n_steps {
+            let (mu, values) = net.forward(&self.obs_n);
+            self.actions.sample(mu, &ls, rng);
+            let step = core.step(&self.actions.clipped);
+            core.observe(&step, &mut self.raw, &mut self.next_obs_n);
+            let rewards = core.rewards(&step, &mut self.term, |_, term| {
+                tv_net.forward(term).1.to_vec()
             });
-            self.book.state.episode_starts.clone_from(&episode_starts);
-            if self.opts.stop.load(Ordering::Relaxed) {
-                summary.interrupted = true;
-                self.write_periodic()?;
-                break;
-            }
-            if self.book.state.timesteps >= next_periodic {
-                self.write_periodic()?;
-                next_periodic += self.cfg.train.checkpoint_every.max(1);
-            }
+            core.book
+                .end_episodes(&step, cfg.train.best_window, &mut last_dones);
+            self.rollout.push_step(
+                &self.obs_n,
+                &self.actions.raw,
+                &self.actions.log_probs,
+                values,
+                &rewards,
+                &self.episode_starts,
+            );
+            std::mem::swap(&mut self.obs_n, &mut self.next_obs_n);
+            self.episode_starts.clone_from(&last_dones);
+            core.best_rule(&self.ppo)?;
         }
-        if self.opts.write && !summary.interrupted {
-            self.checkpoint(&self.ppo.inference_model(), "throng train (final)")
-                .save(&self.opts.out.join("final"))?;
-            self.write_periodic()?;
-        }
-        Ok(self.book.finish(summary))
+        let last_values = net.forward(&self.obs_n).1.to_vec();
+        Ok(gae_advantages(
+            &self.rollout,
+            &last_values,
+            &last_dones,
+            p.gamma,
+            p.gae_lambda,
+        ))
     }
 
-    /// The reference's best rule (SPEC §10.5): at each check ([`BestCheck`]: every ≥ 1000
-    /// transitions, at the odd-percent progress prints, or every VecEnv step) the mean safe
-    /// success of the last `best_window` training episodes; strictly better and
-    /// ≥ `best_min_episodes` episodes → save `best/`.
-    fn best_rule(&mut self) -> Result<(), TrainError> {
-        if let Some(src) = self.book.best_check(&self.cfg.train)
-            && self.opts.write
-        {
-            self.checkpoint(&self.ppo.inference_model(), &src)
-                .save(&self.opts.out.join("best"))?;
-        }
-        Ok(())
+    fn update(
+        &mut self,
+        advantages: &[f32],
+        returns: &[f32],
+        rng: &mut Xoshiro256PlusPlus,
+    ) -> UpdateStats {
+        self.ppo.update(&self.rollout, advantages, returns, rng)
     }
 
-    fn checkpoint(&self, model: &Network, source: &str) -> Checkpoint {
-        let arch = model.architecture().name().into();
-        Checkpoint {
-            net: model.clone(),
-            normalizer: self.normalizer.clone(),
-            meta: self.book.meta(self.cfg, self.opts, arch, source),
-        }
+    fn rollout(&self) -> &Rollout {
+        &self.rollout
     }
 
-    fn write_periodic(&mut self) -> Result<(), TrainError> {
-        if !self.opts.write {
-            return Ok(());
-        }
-        let text = self.book.periodic_text(&self.venv)?;
-        let ppo = &self.ppo;
-        let ck = self.checkpoint(&ppo.inference_model(), "throng train (periodic)");
-        save_periodic(
-            &ck,
-            &self.opts.out,
-            &text,
-            |path| ppo.save_optimizer(path),
-            |_| Ok(()),
-        )
+    fn episode_starts(&self) -> &[bool] {
+        &self.episode_starts
     }
 }

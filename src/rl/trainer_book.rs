@@ -1,12 +1,8 @@
-//! The bookkeeping both training loops keep ([`super::train`] for the MLP and attention
-//! policies, [`super::recurrent_train`] for LSTM-RL): the counters and rolling window of
-//! finished episodes, the best rule of SPEC §10.5, `metrics.csv` rows, progress reports and
-//! the `periodic/` checkpoint. Only the rollouts differ between the loops; this is the rest.
+//! The bookkeeping both training loops keep ([`super::trainer_core`]): the counters and
+//! rolling window of finished episodes, the best rule of SPEC §10.5, `metrics.csv` rows,
+//! progress reports and the state `periodic/` saves.
 
-use super::adam::AdamFileError;
-use super::checkpoint::{Checkpoint, CheckpointMeta, FORMAT_VERSION, obs_layout};
-use super::error::CheckpointError;
-use super::metrics_log::open_metrics;
+use super::checkpoint::{CheckpointMeta, FORMAT_VERSION, obs_layout};
 use super::policy::ACTION_DIM;
 use super::ppo::UpdateStats;
 use super::ppo_config::TrainConfig;
@@ -14,18 +10,10 @@ use super::rollout::{Rollout, explained_variance};
 use super::run_config::RunConfig;
 use super::train::{
     EpisodeSummary, Progress, TrainError, TrainOptions, TrainSummary, TrainerState, UpdateRecord,
-    io,
 };
-use crate::env::{VecEnv, VecStep, policy_rows_into};
-use crate::obs::ObsNormalizer;
+use crate::env::{VecEnv, VecStep};
 use crate::reward::beta3;
-use burn::tensor::Device;
 use std::collections::VecDeque;
-use std::fs::File;
-use std::path::Path;
-
-/// The optimiser state inside `periodic/`.
-pub(crate) const OPTIMIZER_FILE: &str = "adam.bin";
 
 /// A run's counters, its rolling window of training episodes and each env's running return.
 pub(crate) struct TrainerBook {
@@ -210,154 +198,4 @@ impl TrainerBook {
         summary.obs_dim = self.obs_dim;
         summary
     }
-}
-
-/// The first observations of the run, as the policy reads them (`[E, 115 + rays]` row-major,
-/// [`policy_rows_into`]): a resumed run restores its envs from the state, a fresh one resets
-/// them and feeds the normaliser; with each env's episode-start flag.
-pub(crate) fn first_observations(
-    book: &mut TrainerBook,
-    venv: &mut VecEnv,
-    normalizer: &mut ObsNormalizer,
-    resume: bool,
-    n_envs: usize,
-) -> (Vec<f32>, Vec<bool>) {
-    let starts = if resume {
-        let envs = std::mem::take(&mut book.state.envs);
-        venv.restore_state(&envs, book.state.timesteps);
-        book.state.episode_starts.clone()
-    } else {
-        venv.reset();
-        venv.set_total_steps(book.state.timesteps);
-        vec![true; n_envs]
-    };
-    let mut raw = Vec::new();
-    policy_rows_into(venv.observations(), venv.lidar(), &mut raw);
-    if !resume {
-        normalizer.update(&rows(&raw, venv.obs_dim()));
-    }
-    (raw, starts)
-}
-
-/// The rows of a row-major `[·, dim]` buffer, for the normaliser.
-pub(crate) fn rows(flat: &[f32], dim: usize) -> Vec<&[f32]> {
-    flat.chunks_exact(dim).collect()
-}
-
-/// `out/metrics.csv` when the run writes, continued after the resumed update.
-///
-/// # Errors
-/// The file cannot be opened.
-pub(crate) fn open_run_metrics(
-    opts: &TrainOptions,
-    state: &TrainerState,
-) -> Result<Option<csv::Writer<File>>, TrainError> {
-    if !opts.write {
-        return Ok(None);
-    }
-    let path = opts.out.join("metrics.csv");
-    let resume_after = opts.resume.then_some(state.updates);
-    Ok(Some(open_metrics(&path, resume_after).map_err(io(&path))?))
-}
-
-/// Appends `rec` to `metrics.csv` (if open) and flushes it, so a kill loses no finished row.
-///
-/// # Errors
-/// The row cannot be written.
-pub(crate) fn write_metrics_row(
-    metrics: Option<&mut csv::Writer<File>>,
-    path: &Path,
-    rec: &UpdateRecord,
-) -> Result<(), TrainError> {
-    if let Some(w) = metrics {
-        w.serialize(rec).map_err(|e| TrainError::Io {
-            path: path.to_path_buf(),
-            cause: std::io::Error::other(e),
-        })?;
-        w.flush().map_err(io(path))?;
-    }
-    Ok(())
-}
-
-/// `periodic/` of a resumed run: its checkpoint and counters.
-///
-/// # Errors
-/// No periodic checkpoint, or an unreadable one.
-pub(crate) fn load_periodic(
-    opts: &TrainOptions,
-    device: &Device,
-) -> Result<(Checkpoint, TrainerState), TrainError> {
-    let periodic = opts.out.join("periodic");
-    if !periodic.join("checkpoint.toml").exists() {
-        return Err(TrainError::NothingToResume {
-            path: opts.out.clone(),
-        });
-    }
-    let ck = Checkpoint::load(&periodic, device)?;
-    let text = std::fs::read_to_string(periodic.join("trainer.toml")).map_err(io(&periodic))?;
-    let state = toml::from_str(&text)
-        .map_err(|e| TrainError::Config(format!("periodic/trainer.toml: {}", e.message())))?;
-    Ok((ck, state))
-}
-
-/// Loads the optimiser state of `periodic/` with `load`.
-///
-/// # Errors
-/// The file is missing or does not fit the optimiser.
-pub(crate) fn load_optimizer(
-    opts: &TrainOptions,
-    load: impl FnOnce(&Path) -> Result<(), AdamFileError>,
-) -> Result<(), TrainError> {
-    let path = opts.out.join("periodic").join(OPTIMIZER_FILE);
-    load(&path).map_err(|e| TrainError::Optimizer {
-        path: path.clone(),
-        reason: e.to_string(),
-    })
-}
-
-/// A resumed state must have one snapshot per configured env.
-///
-/// # Errors
-/// The counts differ.
-pub(crate) fn check_env_count(
-    opts: &TrainOptions,
-    state: &TrainerState,
-    n_envs: usize,
-) -> Result<(), TrainError> {
-    if opts.resume && state.envs.len() != n_envs {
-        return Err(TrainError::Config(format!(
-            "periodic/trainer.toml holds {} envs but the config has {}; resume with the same config",
-            state.envs.len(),
-            n_envs
-        )));
-    }
-    Ok(())
-}
-
-/// Writes `ck` to `out/periodic` with the optimiser (`save_optimizer`), `trainer.toml`
-/// (`text`) and whatever `save_more` adds.
-///
-/// NOTE: all of it goes into the folder before it is renamed into place, so a crash never
-/// leaves a periodic/ whose parts disagree.
-///
-/// # Errors
-/// Any part cannot be written.
-pub(crate) fn save_periodic(
-    ck: &Checkpoint,
-    out: &Path,
-    text: &str,
-    save_optimizer: impl FnOnce(&Path) -> Result<(), AdamFileError>,
-    save_more: impl FnOnce(&Path) -> Result<(), CheckpointError>,
-) -> Result<(), TrainError> {
-    ck.save_with(&out.join("periodic"), |tmp| {
-        let path = tmp.join(OPTIMIZER_FILE);
-        save_optimizer(&path).map_err(|e| CheckpointError::Store {
-            path: path.clone(),
-            reason: e.to_string(),
-        })?;
-        save_more(tmp)?;
-        let path = tmp.join("trainer.toml");
-        std::fs::write(&path, text).map_err(|cause| CheckpointError::Io { path, cause })
-    })?;
-    Ok(())
 }
