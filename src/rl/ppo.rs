@@ -260,6 +260,10 @@ impl Ppo {
 }
 
 impl Learner for Ppo {
+    fn log_std(&self) -> &[f32] {
+        &self.params[self.layout.log_std()]
+    }
+
     fn network(&self, _: &Device) -> Network {
         self.inference_model()
     }

@@ -261,6 +261,10 @@ impl RecurrentPpo {
 }
 
 impl Learner for RecurrentPpo {
+    fn log_std(&self) -> &[f32] {
+        &self.params[self.layout.log_std..]
+    }
+
     fn network(&self, device: &Device) -> Network {
         Network::Lstm(LstmNet::from_flat(self.params.clone(), device))
     }

@@ -20,10 +20,10 @@ use super::policy::ACTION_DIM;
 use super::ppo::UpdateStats;
 use super::recurrent_ppo::RecurrentPpo;
 use super::recurrent_rollout::RecurrentRollout;
-use super::rollout::{Rollout, gae_advantages};
+use super::rollout::Rollout;
 use super::run_config::RunConfig;
 use super::train::{Progress, TrainError, TrainOptions, TrainSummary, io};
-use super::trainer_core::{Actions, Origin, Rollouts, TrainerCore, set_up};
+use super::trainer_core::{Origin, Rollouts, TrainerCore, set_up};
 use rand::rngs::Xoshiro256PlusPlus;
 use std::path::Path;
 
@@ -105,20 +105,10 @@ struct Recurrent {
     rollout: RecurrentRollout,
     /// Each env's LSTM states, carried over from step to step and rollout to rollout.
     lstm_states: LstmState,
-    /// The current observations, normalised, `[E, 115]`.
-    obs_n: Vec<f32>,
-    /// Whether each of them starts an episode.
-    episode_starts: Vec<bool>,
-    actions: Actions,
-    /// Scratch: the two halves' workspaces, μ and V of a step, the bootstrap's workspace, the
-    /// raw rows of the latest VecEnv step, the next normalised observations and the normalised
-    /// terminal observations of truncated episodes.
+    /// Scratch: the two halves' workspaces, μ and V of a step, the bootstrap's workspace.
     halves: [LstmWorkspace; 2],
     mu_v: (Vec<f32>, Vec<f32>),
     tv_ws: LstmWorkspace,
-    raw: Vec<f32>,
-    next_obs_n: Vec<f32>,
-    term: Vec<f32>,
 }
 
 /// Trains the LSTM policy as configured; see the module docs.
@@ -131,7 +121,7 @@ pub fn train_recurrent(
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<TrainSummary, TrainError> {
     let p = &cfg.ppo;
-    let (mut core, ppo) = set_up(cfg, opts, |origin, _| {
+    let (core, ppo) = set_up(cfg, opts, |origin, _| {
         let params = match origin {
             Origin::Resumed(net) => match *net {
                 Network::Lstm(n) => n.flat().to_vec(),
@@ -146,8 +136,6 @@ pub fn train_recurrent(
     } else {
         LstmState::zeros(&PAPER, p.n_envs)
     };
-    let mut raw = Vec::new();
-    let (obs_n, episode_starts) = core.first_observations(&mut raw);
     let mut t = Recurrent {
         ppo,
         rollout: RecurrentRollout {
@@ -159,15 +147,9 @@ pub fn train_recurrent(
             ..Default::default()
         },
         lstm_states,
-        obs_n,
-        episode_starts,
-        actions: Actions::default(),
         halves: Default::default(),
         mu_v: Default::default(),
         tv_ws: LstmWorkspace::default(),
-        raw,
-        next_obs_n: Vec::new(),
-        term: Vec::new(),
     };
     core.run(&mut t, on_progress)
 }
@@ -187,70 +169,47 @@ impl Rollouts for Recurrent {
         let cfg = core.cfg;
         let p = &cfg.ppo;
         let w = 2 * PAPER.dims.hidden;
-        let params = self.ppo.params.clone();
-        let ls = self.ppo.log_std().to_vec();
+        let params = &self.ppo.params;
         self.rollout.clear();
-        let mut last_dones = vec![false; p.n_envs];
         for _ in 0..p.n_steps {
             // [1] the states this step starts from
             self.rollout.h.extend_from_slice(&self.lstm_states.h);
             self.rollout.c.extend_from_slice(&self.lstm_states.c);
             // [2] one step, reset where an episode starts
             step_halves(
-                &params,
-                &self.obs_n,
-                &self.episode_starts,
+                params,
+                &core.stepper.obs_n,
+                &core.stepper.episode_starts,
                 &mut self.lstm_states,
                 &mut self.halves,
                 &mut self.mu_v,
             );
-            self.actions.sample(&self.mu_v.0, &ls, rng);
-            let step = core.step(&self.actions.clipped);
-            core.observe(&step, &mut self.raw, &mut self.next_obs_n);
             // [3] truncation bootstrap with the critic's new state
             let (states, tv_ws) = (&self.lstm_states, &mut self.tv_ws);
-            let rewards = core.rewards(&step, &mut self.term, |truncated, term| {
-                let mut s = LstmState::default();
-                for &e in truncated {
-                    s.h.extend_from_slice(&states.h[e * w..(e + 1) * w]);
-                    s.c.extend_from_slice(&states.c[e * w..(e + 1) * w]);
-                }
-                let no_starts = vec![false; truncated.len()];
-                lstm::step(&PAPER, &params, term, &no_starts, &mut s, tv_ws);
-                tv_ws.v[..truncated.len()].to_vec()
-            });
-            core.book
-                .end_episodes(&step, cfg.train.best_window, &mut last_dones);
-            self.rollout.base.push_step(
-                &self.obs_n,
-                &self.actions.raw,
-                &self.actions.log_probs,
-                &self.mu_v.1,
-                &rewards,
-                &self.episode_starts,
-            );
-            std::mem::swap(&mut self.obs_n, &mut self.next_obs_n);
-            self.episode_starts.clone_from(&last_dones);
-            core.best_rule(&self.ppo)?;
+            let out = (&self.mu_v.0[..], &self.mu_v.1[..]);
+            core.rollout_step(
+                out,
+                rng,
+                &mut self.rollout.base,
+                &self.ppo,
+                |truncated, term| {
+                    let mut s = LstmState::default();
+                    for &e in truncated {
+                        s.h.extend_from_slice(&states.h[e * w..(e + 1) * w]);
+                        s.c.extend_from_slice(&states.c[e * w..(e + 1) * w]);
+                    }
+                    let no_starts = vec![false; truncated.len()];
+                    lstm::step(&PAPER, params, term, &no_starts, &mut s, tv_ws);
+                    tv_ws.v[..truncated.len()].to_vec()
+                },
+            )?;
         }
         // [4] V(s_T) from the current states, not advancing them
         let mut s = self.lstm_states.clone();
-        lstm::step(
-            &PAPER,
-            &params,
-            &self.obs_n,
-            &last_dones,
-            &mut s,
-            &mut self.tv_ws,
-        );
+        let (obs_n, dones) = (&core.stepper.obs_n, &core.stepper.last_dones);
+        lstm::step(&PAPER, params, obs_n, dones, &mut s, &mut self.tv_ws);
         let last_values = self.tv_ws.v[..p.n_envs].to_vec();
-        Ok(gae_advantages(
-            &self.rollout.base,
-            &last_values,
-            &last_dones,
-            p.gamma,
-            p.gae_lambda,
-        ))
+        Ok(core.gae(&self.rollout.base, &last_values))
     }
 
     fn update(
@@ -264,10 +223,6 @@ impl Rollouts for Recurrent {
 
     fn rollout(&self) -> &Rollout {
         &self.rollout.base
-    }
-
-    fn episode_starts(&self) -> &[bool] {
-        &self.episode_starts
     }
 
     fn save_more(&self, tmp: &Path) -> Result<(), CheckpointError> {

@@ -19,11 +19,11 @@ use super::DeviceKind;
 use super::error::CheckpointError;
 use super::network::Architecture;
 use super::ppo::{Ppo, UpdateStats};
-use super::rollout::{Rollout, gae_advantages};
+use super::rollout::Rollout;
 use super::rollout_net::RolloutNet;
 use super::run_config::RunConfig;
 use super::sb3_init::initial_network_for;
-use super::trainer_core::{Actions, Origin, Rollouts, TrainerCore, set_up};
+use super::trainer_core::{Origin, Rollouts, TrainerCore, set_up};
 use crate::env::{EnvConfig, EnvError, MixScenario, training_mix};
 use crate::obs::OBS_DIM;
 use crate::sim::rng::RngMode;
@@ -311,16 +311,6 @@ struct FeedForward {
     ppo: Ppo,
     device: Device,
     rollout: Rollout,
-    /// The current observations, normalised, `[E, obs_dim]`.
-    obs_n: Vec<f32>,
-    /// Whether each of them starts an episode.
-    episode_starts: Vec<bool>,
-    actions: Actions,
-    /// Scratch: the raw rows of the latest VecEnv step, the next normalised observations and
-    /// the normalised terminal observations of truncated episodes.
-    raw: Vec<f32>,
-    next_obs_n: Vec<f32>,
-    term: Vec<f32>,
 }
 
 /// Trains PPO as configured; see the module docs for the loop.
@@ -350,7 +340,7 @@ pub fn train(
     if p.network == Architecture::Lstm {
         return super::recurrent_train::train_recurrent(cfg, opts, on_progress);
     }
-    let (mut core, ppo) = set_up(cfg, opts, |origin, device| {
+    let (core, ppo) = set_up(cfg, opts, |origin, device| {
         let model = match origin {
             Origin::Resumed(net) => *net,
             Origin::Fresh { mut rng, obs_dim } => {
@@ -360,22 +350,14 @@ pub fn train(
         };
         Ok(Ppo::new(&model, p.clone(), device))
     })?;
-    let mut raw = Vec::new();
-    let (obs_n, episode_starts) = core.first_observations(&mut raw);
     let mut t = FeedForward {
         ppo,
         device: opts.device.device(),
         rollout: Rollout {
             n_envs: p.n_envs,
-            obs_dim: core.book.obs_dim,
+            obs_dim: core.obs_dim(),
             ..Default::default()
         },
-        obs_n,
-        episode_starts,
-        actions: Actions::default(),
-        raw,
-        next_obs_n: Vec::new(),
-        term: Vec::new(),
     };
     core.run(&mut t, on_progress)
 }
@@ -399,39 +381,15 @@ impl Rollouts for FeedForward {
         let (layout, params) = (self.ppo.layout(), &self.ppo.params);
         let mut net = RolloutNet::new(layout, params, p.learner, &self.device);
         let mut tv_net = RolloutNet::new(layout, params, p.learner, &self.device);
-        let ls = self.ppo.log_std().to_vec();
         self.rollout.clear();
-        let mut last_dones = vec![false; p.n_envs];
         for _ in 0..p.n_steps {
-            let (mu, values) = net.forward(&self.obs_n);
-            self.actions.sample(mu, &ls, rng);
-            let step = core.step(&self.actions.clipped);
-            core.observe(&step, &mut self.raw, &mut self.next_obs_n);
-            let rewards = core.rewards(&step, &mut self.term, |_, term| {
+            let out = net.forward(&core.stepper.obs_n);
+            core.rollout_step(out, rng, &mut self.rollout, &self.ppo, |_, term| {
                 tv_net.forward(term).1.to_vec()
-            });
-            core.book
-                .end_episodes(&step, cfg.train.best_window, &mut last_dones);
-            self.rollout.push_step(
-                &self.obs_n,
-                &self.actions.raw,
-                &self.actions.log_probs,
-                values,
-                &rewards,
-                &self.episode_starts,
-            );
-            std::mem::swap(&mut self.obs_n, &mut self.next_obs_n);
-            self.episode_starts.clone_from(&last_dones);
-            core.best_rule(&self.ppo)?;
+            })?;
         }
-        let last_values = net.forward(&self.obs_n).1.to_vec();
-        Ok(gae_advantages(
-            &self.rollout,
-            &last_values,
-            &last_dones,
-            p.gamma,
-            p.gae_lambda,
-        ))
+        let last_values = net.forward(&core.stepper.obs_n).1.to_vec();
+        Ok(core.gae(&self.rollout, &last_values))
     }
 
     fn update(
@@ -445,9 +403,5 @@ impl Rollouts for FeedForward {
 
     fn rollout(&self) -> &Rollout {
         &self.rollout
-    }
-
-    fn episode_starts(&self) -> &[bool] {
-        &self.episode_starts
     }
 }

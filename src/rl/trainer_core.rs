@@ -1,9 +1,8 @@
 //! What both training loops ([`super::train`] for the MLP and attention policies,
-//! [`super::recurrent_train`] for LSTM-RL) do around their own rollouts and updates: the set-up
-//! of a fresh or resumed run, the update loop with its bookkeeping ([`TrainerBook`]), the
-//! pieces of a rollout step that do not depend on the policy, and the best, periodic and final
-//! checkpoints. A trainer brings its learner ([`Learner`]) and its rollout and update
-//! ([`Rollouts`]).
+//! [`super::recurrent_train`] for LSTM-RL) do around their own policies: the set-up of a fresh
+//! or resumed run, the update loop with its bookkeeping ([`TrainerBook`]), a rollout step once
+//! the policy has given μ and V, and the best, periodic and final checkpoints. A trainer brings
+//! its learner ([`Learner`]), the policy's side of its rollout and its update ([`Rollouts`]).
 
 use super::adam::Adam;
 use super::checkpoint::Checkpoint;
@@ -15,7 +14,7 @@ use super::policy::ACTION_DIM;
 use super::ppo::UpdateStats;
 #[cfg(doc)]
 use super::ppo_config::BestCheck;
-use super::rollout::Rollout;
+use super::rollout::{Rollout, gae_advantages};
 use super::run_config::RunConfig;
 use super::train::{
     Progress, TrainError, TrainOptions, TrainSummary, TrainerState, UpdateRecord, describe_width,
@@ -35,8 +34,10 @@ use std::time::Instant;
 /// The optimiser state inside `periodic/`.
 const OPTIMIZER_FILE: &str = "adam.bin";
 
-/// A learner as the shared loop sees it: what goes into checkpoints.
+/// A learner as the shared loop sees it: the policy's σ and what goes into checkpoints.
 pub(crate) trait Learner {
+    /// The state-independent log σ the rollouts sample with.
+    fn log_std(&self) -> &[f32];
     /// The network as checkpoints hold it.
     fn network(&self, device: &Device) -> Network;
     /// The optimiser, saved in `periodic/`.
@@ -51,8 +52,9 @@ pub(crate) trait Rollouts {
     type Learner: Learner;
     /// The learner.
     fn learner(&self) -> &Self::Learner;
-    /// Collects one rollout of `n_steps` VecEnv steps, sampling from `rng` and running
-    /// [`TrainerCore::best_rule`] after each step; returns the advantages and returns.
+    /// Collects one rollout of `n_steps` VecEnv steps, each the policy on the current
+    /// observations ([`TrainerCore::stepper`]) and then [`TrainerCore::rollout_step`] with
+    /// `rng`; returns the advantages and returns ([`TrainerCore::gae`]).
     ///
     /// # Errors
     /// A best checkpoint cannot be written.
@@ -70,8 +72,6 @@ pub(crate) trait Rollouts {
     ) -> UpdateStats;
     /// The collected rollout (the part every rollout has), for `metrics.csv`.
     fn rollout(&self) -> &Rollout;
-    /// Whether each env's current observation starts an episode.
-    fn episode_starts(&self) -> &[bool];
     /// Writes what `periodic/` holds beyond the shared files into its folder `tmp`.
     ///
     /// # Errors
@@ -98,17 +98,29 @@ pub(crate) enum Origin {
 pub(crate) struct TrainerCore<'a> {
     /// The run configuration.
     pub cfg: &'a RunConfig,
-    /// How to run it.
-    pub opts: &'a TrainOptions,
-    /// The training envs.
-    pub venv: VecEnv,
-    /// The running observation normaliser.
-    pub normalizer: ObsNormalizer,
-    /// Counters, the rolling window and the best rule.
-    pub book: TrainerBook,
-    /// The run's totals so far.
-    pub summary: TrainSummary,
+    /// What the rollout carries from step to step.
+    pub stepper: Stepper,
+    opts: &'a TrainOptions,
+    venv: VecEnv,
+    normalizer: ObsNormalizer,
+    book: TrainerBook,
+    summary: TrainSummary,
     device: Device,
+}
+
+/// What a rollout carries from one VecEnv step to the next, and its scratch.
+#[derive(Default)]
+pub(crate) struct Stepper {
+    /// The current observations, normalised, `[E, obs_dim]`.
+    pub obs_n: Vec<f32>,
+    /// Whether each of them starts an episode.
+    pub episode_starts: Vec<bool>,
+    /// Which envs finished in the latest step.
+    pub last_dones: Vec<bool>,
+    actions: Actions,
+    raw: Vec<f32>,
+    next_obs_n: Vec<f32>,
+    term: Vec<f32>,
 }
 
 /// Sets up a fresh or resumed run (`--resume`: `periodic/`'s counters, normaliser, network
@@ -180,6 +192,7 @@ pub(crate) fn set_up<'a, L: Learner>(
         normalizer,
         book: TrainerBook::new(state, opts.resume, p.n_envs, obs_dim),
         summary: TrainSummary::default(),
+        stepper: Stepper::default(),
         device,
     };
     Ok((core, learner))
@@ -205,18 +218,18 @@ fn load_periodic(
 
 /// The actions of one VecEnv step, drawn from the policy's N(μ, σ).
 #[derive(Default)]
-pub(crate) struct Actions {
+struct Actions {
     /// The draws, `[E, 5]`: the rollout stores them unclipped [PPO-9].
-    pub raw: Vec<f32>,
+    raw: Vec<f32>,
     /// log π of each env's draw.
-    pub log_probs: Vec<f32>,
+    log_probs: Vec<f32>,
     /// The draws clipped to [−1, 1], as the envs take them.
-    pub clipped: Vec<[f32; ACTION_DIM]>,
+    clipped: Vec<[f32; ACTION_DIM]>,
 }
 
 impl Actions {
     /// Draws every env's action from μ `[E, 5]` and log σ.
-    pub fn sample(&mut self, mu: &[f32], log_std: &[f32], rng: &mut impl rand::Rng) {
+    fn sample(&mut self, mu: &[f32], log_std: &[f32], rng: &mut impl rand::Rng) {
         self.raw.clear();
         self.log_probs.clear();
         self.clipped.clear();
@@ -232,58 +245,56 @@ impl Actions {
 }
 
 impl TrainerCore<'_> {
-    /// The first observations of the run, as the policy reads them (`[E, 115 + rays]`
-    /// row-major, [`policy_rows_into`]) and normalised: a resumed run restores its envs from
-    /// the state, a fresh one resets them and feeds the normaliser; with each env's
-    /// episode-start flag. The raw rows go into `raw`.
-    pub fn first_observations(&mut self, raw: &mut Vec<f32>) -> (Vec<f32>, Vec<bool>) {
-        let book = &mut self.book;
-        let starts = if self.opts.resume {
-            let envs = std::mem::take(&mut book.state.envs);
-            self.venv.restore_state(&envs, book.state.timesteps);
-            book.state.episode_starts.clone()
-        } else {
-            self.venv.reset();
-            self.venv.set_total_steps(book.state.timesteps);
-            vec![true; self.cfg.ppo.n_envs]
-        };
-        raw.clear();
-        policy_rows_into(self.venv.observations(), self.venv.lidar(), raw);
-        let rows = rows(raw, book.obs_dim);
-        if !self.opts.resume {
-            self.normalizer.update(&rows);
-        }
-        (self.normalizer.normalize_batch(&rows), starts)
-    }
-
-    /// Steps every env with `actions`, counting the transitions and the envs' time.
-    pub fn step(&mut self, actions: &[[f32; ACTION_DIM]]) -> VecStep {
+    /// One VecEnv step of a rollout once the policy has read the current observations and
+    /// given μ `[E, 5]` and V `[E]`: samples the actions from `rng`, steps the envs, normalises
+    /// their next observations, bootstraps truncated episodes (`r += γ·V(terminal_obs)`, V of
+    /// the listed envs from their normalised terminal observations by `truncation_values`),
+    /// counts finished episodes, stores the step in `rollout` and runs the best rule.
+    ///
+    /// # Errors
+    /// `best/` cannot be written.
+    pub fn rollout_step(
+        &mut self,
+        (mu, values): (&[f32], &[f32]),
+        rng: &mut impl rand::Rng,
+        rollout: &mut Rollout,
+        learner: &impl Learner,
+        truncation_values: impl FnOnce(&[usize], &[f32]) -> Vec<f32>,
+    ) -> Result<(), TrainError> {
+        let s = &mut self.stepper;
+        s.actions.sample(mu, learner.log_std(), rng);
         let env_start = Instant::now();
-        let step = self.venv.step(actions);
+        let step = self.venv.step(&s.actions.clipped);
         self.summary.env_s += env_start.elapsed().as_secs_f64();
         self.book.state.timesteps += self.cfg.ppo.n_envs as u64;
-        step
+        s.raw.clear();
+        policy_rows_into(&step.obs, &step.lidar, &mut s.raw);
+        let raw_rows = rows(&s.raw, self.book.obs_dim);
+        self.normalizer.update(&raw_rows);
+        s.next_obs_n.clear();
+        self.normalizer.normalize_into(&raw_rows, &mut s.next_obs_n);
+        let rewards = self.rewards(&step, truncation_values);
+        let s = &mut self.stepper;
+        self.book
+            .end_episodes(&step, self.cfg.train.best_window, &mut s.last_dones);
+        rollout.push_step(
+            &s.obs_n,
+            &s.actions.raw,
+            &s.actions.log_probs,
+            values,
+            &rewards,
+            &s.episode_starts,
+        );
+        std::mem::swap(&mut s.obs_n, &mut s.next_obs_n);
+        s.episode_starts.clone_from(&s.last_dones);
+        self.best_rule(learner)
     }
 
-    /// `step`'s next observations as the policy reads them: the rows into `raw`, the
-    /// normaliser updated with them, then normalised into `obs_n`.
-    pub fn observe(&mut self, step: &VecStep, raw: &mut Vec<f32>, obs_n: &mut Vec<f32>) {
-        raw.clear();
-        policy_rows_into(&step.obs, &step.lidar, raw);
-        let rows = rows(raw, self.book.obs_dim);
-        self.normalizer.update(&rows);
-        obs_n.clear();
-        self.normalizer.normalize_into(&rows, obs_n);
-    }
-
-    /// `step`'s rewards with the truncation bootstrap `r += γ·V(terminal_obs)` of episodes
-    /// that hit the step limit; `values` gives V of those envs (listed) from their normalised
-    /// terminal observations (`term`, `[k, obs_dim]`).
-    pub fn rewards(
-        &self,
+    /// `step`'s rewards with the truncation bootstrap of episodes that hit the step limit.
+    fn rewards(
+        &mut self,
         step: &VecStep,
-        term: &mut Vec<f32>,
-        values: impl FnOnce(&[usize], &[f32]) -> Vec<f32>,
+        truncation_values: impl FnOnce(&[usize], &[f32]) -> Vec<f32>,
     ) -> Vec<f32> {
         let mut rewards: Vec<f32> = step.rewards.iter().map(|r| *r as f32).collect();
         let truncated: Vec<usize> = (0..rewards.len())
@@ -297,14 +308,52 @@ impl TrainerCore<'_> {
                     None => [&step.obs[e][..], &step.lidar[e]].concat(),
                 })
                 .collect();
+            let term = &mut self.stepper.term;
             term.clear();
             self.normalizer.normalize_into(&terminal, term);
-            let tv = values(&truncated, term);
+            let tv = truncation_values(&truncated, term);
             for (k, &e) in truncated.iter().enumerate() {
                 rewards[e] += (self.cfg.ppo.gamma * tv[k] as f64) as f32;
             }
         }
         rewards
+    }
+
+    /// Values per observation row the network reads (115 + lidar rays).
+    pub fn obs_dim(&self) -> usize {
+        self.book.obs_dim
+    }
+
+    /// GAE of the collected `rollout`, whose last step's values are `last_values`.
+    pub fn gae(&self, rollout: &Rollout, last_values: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        let p = &self.cfg.ppo;
+        let dones = &self.stepper.last_dones;
+        gae_advantages(rollout, last_values, dones, p.gamma, p.gae_lambda)
+    }
+
+    /// The first observations of the run, as the policy reads them (`[E, 115 + rays]`
+    /// row-major, [`policy_rows_into`]), normalised into the stepper: a resumed run restores
+    /// its envs from the state, a fresh one resets them and feeds the normaliser; with each
+    /// env's episode-start flag.
+    fn first_observations(&mut self) {
+        let (book, s) = (&mut self.book, &mut self.stepper);
+        s.episode_starts = if self.opts.resume {
+            let envs = std::mem::take(&mut book.state.envs);
+            self.venv.restore_state(&envs, book.state.timesteps);
+            book.state.episode_starts.clone()
+        } else {
+            self.venv.reset();
+            self.venv.set_total_steps(book.state.timesteps);
+            vec![true; self.cfg.ppo.n_envs]
+        };
+        s.last_dones = vec![false; self.cfg.ppo.n_envs];
+        s.raw.clear();
+        policy_rows_into(self.venv.observations(), self.venv.lidar(), &mut s.raw);
+        let rows = rows(&s.raw, book.obs_dim);
+        if !self.opts.resume {
+            self.normalizer.update(&rows);
+        }
+        s.obs_n = self.normalizer.normalize_batch(&rows);
     }
 
     /// The best rule (SPEC §10.5) after a VecEnv step: at each check ([`BestCheck`]: every
@@ -340,6 +389,7 @@ impl TrainerCore<'_> {
         let every = cfg.train.checkpoint_every.max(1);
         let metrics_path = opts.out.join("metrics.csv");
         let mut metrics = open_run_metrics(opts, &self.book.state)?;
+        self.first_observations();
         let mut next_periodic = (self.book.state.timesteps / every + 1) * every;
         while self.book.state.timesteps < total
             && opts.max_updates.is_none_or(|m| self.summary.updates < m)
@@ -347,6 +397,7 @@ impl TrainerCore<'_> {
             let update = self.book.state.updates + 1;
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(mix(opts.seed, 2 * update as u64));
             let started = Instant::now();
+            self.stepper.last_dones.fill(false);
             let (adv, ret) = t.collect(&mut self, &mut rng)?;
             let rollout_s = started.elapsed().as_secs_f64();
             let upd_start = Instant::now();
@@ -366,7 +417,10 @@ impl TrainerCore<'_> {
                 last_update: Some(rec.clone()),
                 ..self.book.progress(cfg, total)
             });
-            self.book.state.episode_starts = t.episode_starts().to_vec();
+            self.book
+                .state
+                .episode_starts
+                .clone_from(&self.stepper.episode_starts);
             if opts.stop.load(Ordering::Relaxed) {
                 self.summary.interrupted = true;
                 self.write_periodic(t)?;
