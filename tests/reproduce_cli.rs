@@ -123,15 +123,26 @@ fn a_small_reproduce_writes_the_authors_schemas_summary_report_and_figures() {
     assert!(summary.iter().any(|r| r[1] == "NoKcap+NoSort"));
 
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
-    for needle in [
-        "commit:",
-        "wall time:",
-        "**T1.",
-        "**T8.",
-        "**T9.",
-        "SARL not evaluated",
-    ] {
+    for needle in ["commit:", "wall time:", "**T1.", "**T8.", "**T9."] {
         assert!(report.contains(needle), "REPORT.md lacks '{needle}'");
+    }
+    // a shipped agent is in the tables, one not shipped (yet) has a note
+    for (dir, name) in [
+        ("sarl", "SARL"),
+        ("ds_rnn", "DS_RNN"),
+        ("lstm_rl", "LSTM_RL"),
+    ] {
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/policies")
+            .join(dir)
+            .is_dir();
+        let noted = report.contains(&format!("{name} not evaluated"));
+        assert_eq!(noted, !shipped, "{name}: shipped {shipped}, noted {noted}");
+        assert_eq!(
+            agents.contains(name),
+            shipped,
+            "{name} in results_random.csv"
+        );
     }
     for f in ["safe_success", "metrics", "outcomes", "kcap_ablation"] {
         for ext in ["png", "svg"] {
