@@ -882,6 +882,93 @@ pub fn step_rows(
     c.copy_from_slice(&ws.c[..b * w]);
 }
 
+/// The actor's half of [`step`], for evaluation, which needs no V: μ of `n` rows of inputs
+/// into `ws.mu`, and the actor LSTM's state (`h`, `c`: `[n, H]`) advances. The same kernels on
+/// the actor's columns of the same weights, so μ equals [`step`]'s bit for bit (tested) at
+/// half its cost.
+pub fn actor_step(
+    lay: &Layout,
+    p: &[f32],
+    x: &[f32],
+    h: &mut [f32],
+    c: &mut [f32],
+    ws: &mut LstmWorkspace,
+) {
+    assert_eq!(p.len(), lay.n_params, "not the flat LSTM policy");
+    let LstmDims {
+        input: inp,
+        hidden: hd,
+        head: d,
+        action: a,
+    } = lay.dims;
+    let (h4, h8) = (4 * hd, 8 * hd);
+    let n = h.len() / hd;
+    assert!(
+        x.len() == n * inp && c.len() == n * hd,
+        "inputs of another batch"
+    );
+    for (v, w) in [
+        (&mut ws.g, h4),
+        (&mut ws.cp, hd),
+        (&mut ws.tc, hd),
+        (&mut ws.z1, d),
+        (&mut ws.z2, d),
+        (&mut ws.mu, a),
+    ] {
+        grow(v, n * w);
+    }
+    let g = &mut ws.g[..n * h4];
+    // W_ih is `[I, 8H]` with the actor's gates in the first 4H columns
+    matmul(
+        g,
+        h4,
+        Mat::rows(x, n, inp, inp),
+        Mat::rows(&p[lay.w_ih..lay.w_ih + h8 * inp], inp, h4, h8),
+        false,
+    );
+    let bias: Vec<f32> = (0..h4)
+        .map(|j| p[lay.b_ih[0] + j] + p[lay.b_hh[0] + j])
+        .collect();
+    add_bias(g, h4, &bias);
+    matmul(
+        g,
+        h4,
+        Mat::rows(h, n, hd, hd),
+        Mat::rows(&p[lay.w_hh[0]..lay.w_hh[0] + h4 * hd], hd, h4, h4),
+        true,
+    );
+    let cp = &mut ws.cp[..n * hd];
+    cp.copy_from_slice(c);
+    lstm_cell(g, cp, c, &mut ws.tc[..n * hd], h, hd);
+    let z1 = &mut ws.z1[..n * d];
+    matmul(
+        z1,
+        d,
+        Mat::rows(h, n, hd, hd),
+        Mat::rows(&p[lay.w1[0]..lay.w1[0] + d * hd], d, hd, hd).t(),
+        false,
+    );
+    bias_tanh(z1, d, &p[lay.b1[0]..lay.b1[0] + d]);
+    let z2 = &mut ws.z2[..n * d];
+    matmul(
+        z2,
+        d,
+        Mat::rows(z1, n, d, d),
+        Mat::rows(&p[lay.w2[0]..lay.w2[0] + d * d], d, d, d).t(),
+        false,
+    );
+    bias_tanh(z2, d, &p[lay.b2[0]..lay.b2[0] + d]);
+    let mu = &mut ws.mu[..n * a];
+    matmul(
+        mu,
+        a,
+        Mat::rows(z2, n, d, d),
+        Mat::rows(&p[lay.w_act..lay.b_act], a, d, d).t(),
+        false,
+    );
+    add_bias(mu, a, &p[lay.b_act..lay.w_v]);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1053,6 +1140,39 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn the_actor_step_gives_the_full_steps_mu_bit_for_bit() {
+        // the paper's sizes (gemm's blocking depends on them), weights away from the init,
+        // 60 steps with an episode start at step 25
+        let lay = PAPER;
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut p = lay.initial_params(-0.5, &mut rng);
+        for v in &mut p {
+            *v += rng.random_range(-0.05..0.05);
+        }
+        let inp = lay.dims.input;
+        let hd = lay.dims.hidden;
+        let (mut full, mut wf) = (LstmState::zeros(&lay, 1), LstmWorkspace::default());
+        let (mut h, mut c, mut wa) = (vec![0.0; hd], vec![0.0; hd], LstmWorkspace::default());
+        let mut seen = std::collections::HashSet::new();
+        for t in 0..60 {
+            let x: Vec<f32> = (0..inp).map(|_| rng.random_range(-3.0f32..3.0)).collect();
+            let start = t == 25;
+            if start {
+                h.fill(0.0);
+                c.fill(0.0);
+            }
+            step(&lay, &p, &x, &[start], &mut full, &mut wf);
+            actor_step(&lay, &p, &x, &mut h, &mut c, &mut wa);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&wa.mu[..5]), bits(&wf.mu[..5]), "μ at step {t}");
+            assert_eq!(bits(&h), bits(&full.h[..hd]), "h at step {t}");
+            assert_eq!(bits(&c), bits(&full.c[..hd]), "c at step {t}");
+            seen.insert(bits(&wa.mu[..5]));
+        }
+        assert_eq!(seen.len(), 60, "μ changes from step to step");
     }
 
     #[test]

@@ -255,17 +255,21 @@ impl LstmNet {
     }
 }
 
-/// The recurrent state of one evaluation episode.
+/// The recurrent state of one evaluation episode: the actor LSTM's (evaluation needs no V, so
+/// the critic's is not kept).
 #[derive(Clone, Debug)]
 pub struct LstmActor {
-    state: LstmState,
+    h: Vec<f32>,
+    c: Vec<f32>,
     ws: LstmWorkspace,
 }
 
 impl Default for LstmActor {
     fn default() -> Self {
+        let hidden = PAPER.dims.hidden;
         Self {
-            state: LstmState::zeros(&PAPER, 1),
+            h: vec![0.0; hidden],
+            c: vec![0.0; hidden],
             ws: LstmWorkspace::default(),
         }
     }
@@ -274,18 +278,19 @@ impl Default for LstmActor {
 impl LstmActor {
     /// Zero state: the next step starts an episode.
     pub fn reset(&mut self) {
-        self.state = LstmState::zeros(&PAPER, 1);
+        self.h.fill(0.0);
+        self.c.fill(0.0);
     }
 
     /// The deterministic action `clip(μ, −1, 1)` for one normalised observation; the state
     /// advances.
     pub fn act(&mut self, net: &LstmNet, obs_n: &[f32]) -> [f32; ACTION_DIM] {
-        lstm::step(
+        lstm::actor_step(
             &PAPER,
             &net.flat,
             obs_n,
-            &[false],
-            &mut self.state,
+            &mut self.h,
+            &mut self.c,
             &mut self.ws,
         );
         std::array::from_fn(|k| self.ws.mu[k].clamp(-1.0, 1.0))
