@@ -940,29 +940,30 @@ pub fn actor_step(
     let cp = &mut ws.cp[..n * hd];
     cp.copy_from_slice(c);
     lstm_cell(g, cp, c, &mut ws.tc[..n * hd], h, hd);
-    let z1 = &mut ws.z1[..n * d];
-    matmul(
-        z1,
-        d,
-        Mat::rows(h, n, hd, hd),
-        Mat::rows(&p[lay.w1[0]..lay.w1[0] + d * hd], d, hd, hd).t(),
-        false,
-    );
-    bias_tanh(z1, d, &p[lay.b1[0]..lay.b1[0] + d]);
-    let z2 = &mut ws.z2[..n * d];
-    matmul(
-        z2,
-        d,
-        Mat::rows(z1, n, d, d),
-        Mat::rows(&p[lay.w2[0]..lay.w2[0] + d * d], d, d, d).t(),
-        false,
-    );
-    bias_tanh(z2, d, &p[lay.b2[0]..lay.b2[0] + d]);
+    for (layer, (w, b, k)) in [(lay.w1[0], lay.b1[0], hd), (lay.w2[0], lay.b2[0], d)]
+        .into_iter()
+        .enumerate()
+    {
+        let (x, z) = if layer == 0 {
+            (&*h, &mut ws.z1)
+        } else {
+            (&ws.z1[..], &mut ws.z2)
+        };
+        let z = &mut z[..n * d];
+        matmul(
+            z,
+            d,
+            Mat::rows(x, n, k, k),
+            Mat::rows(&p[w..w + d * k], d, k, k).t(),
+            false,
+        );
+        bias_tanh(z, d, &p[b..b + d]);
+    }
     let mu = &mut ws.mu[..n * a];
     matmul(
         mu,
         a,
-        Mat::rows(z2, n, d, d),
+        Mat::rows(&ws.z2, n, d, d),
         Mat::rows(&p[lay.w_act..lay.b_act], a, d, d).t(),
         false,
     );
