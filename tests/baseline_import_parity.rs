@@ -404,6 +404,7 @@ fn checkpoint_folders_load_by_their_architecture_name() {
                 architecture: arch.name().into(),
                 obs_layout: throng::rl::checkpoint::OBS_LAYOUT.into(),
                 obs_dim: 115,
+                lidar_range_m: None,
                 action_dim: 5,
                 agent_name: format!("{arch}"),
                 seed: None,

@@ -459,6 +459,7 @@ fn throng_checkpoint_files() -> [Vec<u8>; 3] {
             architecture: throng::rl::policy::ARCH.into(),
             obs_layout: throng::rl::checkpoint::OBS_LAYOUT.into(),
             obs_dim: OBS_DIM,
+            lidar_range_m: None,
             action_dim: throng::rl::policy::ACTION_DIM,
             agent_name: "Fuzz".into(),
             seed: Some(1),

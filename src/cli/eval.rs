@@ -106,6 +106,10 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         file,
     };
     cfg.validate()?;
+    // before --out exists: a policy that cannot run here leaves nothing behind
+    for spec in &specs {
+        cfg.check_policy(spec.as_ref())?;
+    }
     if args.record_failures {
         super::inspect::triage_config(&args.triage)?;
         prepare_output(&args.triage.recordings).map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -81,6 +81,10 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
         args.sweep.env.no_sort,
     )?;
     triage_config(&args.triage)?;
+    for spec in &specs {
+        cfg.check_policy(spec.as_ref())
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
     prepare_output(&args.triage.recordings).map_err(|e| anyhow::anyhow!("{e}"))?;
     let start = Instant::now();
     let cells = run_sweep(&specs, &cfg, &|| {})?;

@@ -55,7 +55,7 @@ impl Policy for CheckpointPolicy {
                 actor.act(net, &x)
             }
             // a lidar policy reads the env's rays after the 115 values (the sweep has checked
-            // that the env gives as many as the checkpoint reads)
+            // that the env gives as many as the checkpoint reads, at its recorded range)
             _ if self.ckpt.meta.obs_dim != OBS_DIM => {
                 let row = [&obs[..], env.lidar()].concat();
                 self.ckpt.act_batch(&[row], &self.device)[0]
@@ -78,6 +78,9 @@ impl PolicySpec for CheckpointSpec {
     }
     fn obs_dim(&self) -> Option<usize> {
         Some(self.ckpt.meta.obs_dim)
+    }
+    fn lidar_range_m(&self) -> Option<f32> {
+        self.ckpt.meta.lidar_range_m
     }
 }
 

@@ -44,6 +44,23 @@ pub enum EvalError {
         /// The scenario's name.
         scenario: String,
     },
+    /// A lidar policy meets the same rays at another range: its inputs would be of another
+    /// scale than in its training.
+    #[error(
+        "policy {agent} was trained with a {policy_range} m lidar but scenario {scenario} has a {env_range} m one (the same {rays} rays at another scale); evaluate it on a scenario file with [observation] lidar = {{ rays = {rays}, range = {policy_range:?} }}, as in its training, or retrain it on this lidar"
+    )]
+    LidarRange {
+        /// Agent name.
+        agent: String,
+        /// The rays of both.
+        rays: usize,
+        /// The range its checkpoint records, m.
+        policy_range: f32,
+        /// The scenario's range, m.
+        env_range: f32,
+        /// The scenario's name.
+        scenario: String,
+    },
     /// The output folder cannot be written.
     #[error("cannot write to {}: {cause}; choose another --out", .path.display())]
     Output {

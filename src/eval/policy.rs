@@ -30,4 +30,9 @@ pub trait PolicySpec: Send + Sync {
     fn obs_dim(&self) -> Option<usize> {
         None
     }
+    /// Range of the lidar it was trained with, m, when it reads one and its checkpoint
+    /// records it; `None` otherwise (then any range runs).
+    fn lidar_range_m(&self) -> Option<f32> {
+        None
+    }
 }

@@ -95,16 +95,33 @@ impl SweepConfig {
     /// Checks that `spec` reads the observation this sweep's env gives.
     ///
     /// # Errors
-    /// [`EvalError::ObsDim`]: e.g. a 115-input checkpoint on a scenario with a lidar.
+    /// [`EvalError::ObsDim`]: e.g. a 115-input checkpoint on a scenario with a lidar;
+    /// [`EvalError::LidarRange`]: a lidar checkpoint that records its range on a lidar of another
+    /// range (the same rays at another scale).
     pub fn check_policy(&self, spec: &dyn PolicySpec) -> Result<(), EvalError> {
-        let env_dim = self.obs_config().obs_dim();
+        let obs = self.obs_config();
+        let env_dim = obs.obs_dim();
         match spec.obs_dim() {
-            Some(policy_dim) if policy_dim != env_dim => Err(EvalError::ObsDim {
-                agent: spec.name().to_string(),
-                policy_dim,
-                env_dim,
-                scenario: self.scenario_name().to_string(),
-            }),
+            Some(policy_dim) if policy_dim != env_dim => {
+                return Err(EvalError::ObsDim {
+                    agent: spec.name().to_string(),
+                    policy_dim,
+                    env_dim,
+                    scenario: self.scenario_name().to_string(),
+                });
+            }
+            _ => {}
+        }
+        match (spec.lidar_range_m(), obs.lidar) {
+            (Some(policy_range), Some(lidar)) if policy_range != lidar.range => {
+                Err(EvalError::LidarRange {
+                    agent: spec.name().to_string(),
+                    rays: lidar.rays,
+                    policy_range,
+                    env_range: lidar.range,
+                    scenario: self.scenario_name().to_string(),
+                })
+            }
             _ => Ok(()),
         }
     }

@@ -51,6 +51,11 @@ pub struct CheckpointMeta {
     pub obs_layout: String,
     /// Observation length.
     pub obs_dim: usize,
+    /// Range of the lidar whose rays follow the 115 values, m (its ray count is
+    /// `obs_dim − 115`); absent without a lidar, so 115-input checkpoints are unchanged, and in
+    /// lidar checkpoints written before it was recorded (those run on any range).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lidar_range_m: Option<f32>,
     /// Action length.
     pub action_dim: usize,
     /// Agent name for result CSVs (`PSS_Social`, …).
@@ -214,6 +219,18 @@ impl Checkpoint {
                 obs_layout(meta.obs_dim)
             )));
         }
+        if let Some(range) = meta.lidar_range_m {
+            if meta.obs_dim == OBS_DIM {
+                return Err(not(format!(
+                    "lidar_range_m = {range} but obs_dim = {OBS_DIM} reads no lidar (remove the line)"
+                )));
+            }
+            if !(range.is_finite() && range > 0.0) {
+                return Err(not(format!(
+                    "lidar_range_m = {range} must be a finite distance > 0 m"
+                )));
+            }
+        }
         if !is_plain_name(&meta.agent_name) {
             return Err(not(format!(
                 "agent_name '{}' is not a plain name (letters, digits, '_', '-', '.'; up to 64)",
@@ -346,6 +363,7 @@ mod tests {
                 architecture: Architecture::Mlp.name().into(),
                 obs_layout: OBS_LAYOUT.into(),
                 obs_dim: OBS_DIM,
+                lidar_range_m: None,
                 action_dim: ACTION_DIM,
                 agent_name: agent.into(),
                 seed: None,

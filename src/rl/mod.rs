@@ -139,6 +139,7 @@ pub fn import_sb3(
             architecture: arch.name().to_string(),
             obs_layout: checkpoint::OBS_LAYOUT.to_string(),
             obs_dim: crate::obs::OBS_DIM,
+            lidar_range_m: None,
             action_dim: policy::ACTION_DIM,
             agent_name,
             seed: meta.seed,

@@ -284,6 +284,21 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
             dims[0].1, dims[0].0
         )));
     }
+    // the same rays at another range read at another scale: a checkpoint records one range
+    let ranges: Vec<Option<f32>> = configs
+        .iter()
+        .map(|c| c.obs.lidar.map(|l| l.range))
+        .collect();
+    if let Some(i) = ranges.iter().position(|r| *r != ranges[0]) {
+        let m = |r: Option<f32>| r.map_or_else(|| "no".to_string(), |r| format!("a {r} m"));
+        return Err(TrainError::Config(format!(
+            "train.scenario_mix: scenario {} has {} lidar but {} has {} lidar; every scenario of a mix needs the same [observation] lidar (rays and range)",
+            configs[i].scenario_name(),
+            m(ranges[i]),
+            dims[0].1,
+            m(ranges[0])
+        )));
+    }
     // LIMITATION: SARL, DS-RNN and LSTM-RL split the 115 values into fixed slots and scalars;
     // only the MLP's first layer takes any width.
     if dims[0].0 != OBS_DIM && cfg.ppo.network != Architecture::Mlp {

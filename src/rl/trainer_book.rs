@@ -25,12 +25,20 @@ pub(crate) struct TrainerBook {
     pub ep_returns: Vec<f64>,
     /// Observation values the trained network reads (115 + lidar rays), for checkpoints.
     pub obs_dim: usize,
+    /// Range of the mix's lidar, m (`None` without one), for checkpoints.
+    pub lidar_range_m: Option<f32>,
 }
 
 impl TrainerBook {
     /// The book of a fresh run (zero returns) or of a resumed `state`, training a network that
-    /// reads `obs_dim` values.
-    pub fn new(state: TrainerState, resume: bool, n_envs: usize, obs_dim: usize) -> Self {
+    /// reads `obs_dim` values (after the 115, the rays of a lidar of `lidar_range_m` metres).
+    pub fn new(
+        state: TrainerState,
+        resume: bool,
+        n_envs: usize,
+        obs_dim: usize,
+        lidar_range_m: Option<f32>,
+    ) -> Self {
         let recent = state.recent.iter().copied().collect();
         let ep_returns = if resume {
             state.ep_returns.clone()
@@ -42,6 +50,7 @@ impl TrainerBook {
             recent,
             ep_returns,
             obs_dim,
+            lidar_range_m,
         }
     }
 
@@ -118,6 +127,7 @@ impl TrainerBook {
             architecture,
             obs_layout: obs_layout(self.obs_dim),
             obs_dim: self.obs_dim,
+            lidar_range_m: self.lidar_range_m,
             action_dim: ACTION_DIM,
             agent_name: cfg.name.clone(),
             seed: Some(opts.seed),

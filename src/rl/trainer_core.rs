@@ -140,6 +140,7 @@ pub(crate) fn set_up<'a, L: Learner>(
     let configs = training_env_configs(cfg)?;
     // NOTE: the mix has one width (checked there): 115, plus the rays of its lidar.
     let obs_dim = configs[0].obs.obs_dim();
+    let lidar_range_m = configs[0].obs.lidar.map(|l| l.range);
     let (state, normalizer, origin) = if opts.resume {
         let (ck, state) = load_periodic(opts, &device)?;
         if ck.net.architecture() != p.network {
@@ -154,6 +155,13 @@ pub(crate) fn set_up<'a, L: Learner>(
                 "periodic/ holds a network reading {} but the config's scenario mix gives {}; resume with the same config (the same [observation] lidar)",
                 describe_width(ck.meta.obs_dim),
                 describe_width(obs_dim)
+            )));
+        }
+        if let (Some(saved), Some(now)) = (ck.meta.lidar_range_m, lidar_range_m)
+            && saved != now
+        {
+            return Err(TrainError::Config(format!(
+                "periodic/ holds a network trained with a {saved} m lidar but the config's scenario mix has a {now} m one; resume with the same config (the same [observation] lidar range)"
             )));
         }
         (state, ck.normalizer, Origin::Resumed(Box::new(ck.net)))
@@ -190,7 +198,7 @@ pub(crate) fn set_up<'a, L: Learner>(
         opts,
         venv,
         normalizer,
-        book: TrainerBook::new(state, opts.resume, p.n_envs, obs_dim),
+        book: TrainerBook::new(state, opts.resume, p.n_envs, obs_dim, lidar_range_m),
         summary: TrainSummary::default(),
         stepper: Stepper::default(),
         device,
