@@ -121,7 +121,7 @@ pub(crate) fn line_panel<DB: DrawingBackend>(
         [(t0.max(x0), 0.0), (t1.min(x1), top)],
         RGBColor(200, 200, 200).mix(0.35).filled(),
     )))?;
-    for (i, (name, pts)) in data.iter().enumerate() {
+    for (i, (_, pts)) in data.iter().enumerate() {
         let c = PALETTE[i % PALETTE.len()];
         let band: Vec<(f64, f64)> = pts
             .iter()
@@ -129,13 +129,10 @@ pub(crate) fn line_panel<DB: DrawingBackend>(
             .chain(pts.iter().rev().map(|p| (p.0, (p.1 - p.2).max(0.0))))
             .collect();
         chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))?;
-        chart
-            .draw_series(LineSeries::new(
-                pts.iter().map(|p| (p.0, p.1)),
-                c.stroke_width(2),
-            ))?
-            .label(name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
+        chart.draw_series(LineSeries::new(
+            pts.iter().map(|p| (p.0, p.1)),
+            c.stroke_width(2),
+        ))?;
         chart.draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 4, c.filled())))?;
     }
     for (name, pts) in reference {
@@ -148,13 +145,43 @@ pub(crate) fn line_panel<DB: DrawingBackend>(
             c.stroke_width(2),
         ))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .draw()?;
     Ok(())
+}
+
+/// Draws one row of line names in their [`line_panel`] colours across the top of `root`, then
+/// `note`, and returns the area below it: a legend outside the panels, so that it covers no line.
+pub(crate) fn legend_strip<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    data: &Series,
+    note: &str,
+) -> Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let style = TextStyle::from(("sans-serif", 16).into_font());
+    let width = |t: &str| root.estimate_text_size(t, &style).map(|(w, _)| w as i32);
+    let mut names_end = 70;
+    for (name, _) in data {
+        names_end += 36 + width(name)? + 30;
+    }
+    // the note beside the names when it fits, else on a second row
+    let beside = names_end + 10 + width(note)? <= root.dim_in_pixel().0 as i32;
+    let (strip, rest) = root.split_vertically(if beside { 34 } else { 56 });
+    let mut x = 70;
+    for (i, (name, _)) in data.iter().enumerate() {
+        let c = PALETTE[i % PALETTE.len()];
+        strip.draw(&PathElement::new(
+            vec![(x, 20), (x + 28, 20)],
+            c.stroke_width(3),
+        ))?;
+        strip.draw(&Circle::new((x + 14, 20), 4, c.filled()))?;
+        strip.draw(&Text::new(name.clone(), (x + 36, 11), style.clone()))?;
+        x += 36 + width(name)? + 30;
+    }
+    let at = if beside { (x + 10, 11) } else { (70, 34) };
+    strip.draw(&Text::new(
+        note.to_string(),
+        at,
+        style.color(&RGBColor(90, 90, 90)),
+    ))?;
+    Ok(rest)
 }
 
 fn draw_safe_success<DB: DrawingBackend>(
@@ -163,8 +190,9 @@ fn draw_safe_success<DB: DrawingBackend>(
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
     let data = series(cells, |m| m.safe_success_rate, 100.0);
+    let area = legend_strip(&root, &data, "(±std over seeds; grey: training range)")?;
     line_panel(
-        &root,
+        &area,
         &data,
         &Vec::new(),
         "Safe success vs density (grey: training range)",
@@ -179,10 +207,16 @@ fn draw_collisions_freezing<DB: DrawingBackend>(
     cells: &[CellResult],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
-    let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
+    let collisions = series(cells, |m| m.collision_per_episode, 1.0);
+    let area = legend_strip(
+        &root,
+        &collisions,
+        "(±std over seeds; grey: training range)",
+    )?;
+    let (left, right) = area.split_horizontally(area.dim_in_pixel().0 / 2);
     line_panel(
         &left,
-        &series(cells, |m| m.collision_per_episode, 1.0),
+        &collisions,
         &Vec::new(),
         "Collisions per episode",
         "contact-steps × pedestrians",

@@ -7,7 +7,9 @@ use super::aggregate::{Metric, ours, papers};
 use super::paper::{PaperRow, paper_rows};
 use super::run::{Row, densities};
 use crate::eval::EvalError;
-use crate::eval::plots::{PALETTE, Series, both_formats, draw_outcomes, line_panel, register_font};
+use crate::eval::plots::{
+    PALETTE, Series, both_formats, draw_outcomes, legend_strip, line_panel, register_font,
+};
 use crate::eval::results_csv::write_atomic;
 use crate::eval::sweep::CellResult;
 use plotters::coord::Shift;
@@ -57,17 +59,21 @@ fn series(d: &FigureData<'_>, metric: Metric) -> (Series, Series) {
     (ours_s, paper_s)
 }
 
+/// What the lines and bands of the line figures are, beside their legend.
+const NOTE: &str = "solid: throng ±std over seeds · dashed: the paper · grey: training range";
+
 fn draw_safe_success<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     d: &FigureData<'_>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
     let (o, p) = series(d, Metric::SafeSuccess);
+    let area = legend_strip(&root, &o, NOTE)?;
     line_panel(
-        &root,
+        &area,
         &o,
         &p,
-        "Safe success vs density: throng (solid, ±std) and the paper (dashed)",
+        "Safe success vs density",
         "safe success %",
         Some(105.0),
     )?;
@@ -79,7 +85,8 @@ fn draw_four_panels<DB: DrawingBackend>(
     d: &FigureData<'_>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
-    let panels = root.split_evenly((2, 2));
+    let area = legend_strip(&root, &series(d, Metric::Success).0, NOTE)?;
+    let panels = area.split_evenly((2, 2));
     let specs = [
         (
             Metric::Success,
