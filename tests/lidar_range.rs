@@ -7,9 +7,11 @@
 
 mod common;
 
-use common::cli::{shipped_scenario as shipped, throng};
+use common::cli::{
+    assert_ok, assert_one_line, eval_one_episode as eval, shipped_scenario as shipped,
+    small_run_config, throng, train,
+};
 use std::path::{Path, PathBuf};
-use std::process::Output;
 use throng::obs::{OBS_DIM, ObsNormalizer};
 use throng::rl::checkpoint::{FORMAT_VERSION, OBS_LAYOUT};
 use throng::rl::{ActorCritic, Checkpoint, CheckpointMeta, DeviceKind};
@@ -17,25 +19,6 @@ use throng::sim::scenario_file::load_scenario_file;
 
 fn dir(name: &str) -> PathBuf {
     common::cli::fresh_dir("lidar-range", name)
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn assert_ok(out: &Output) {
-    assert!(out.status.success(), "{}", stderr(out));
-}
-
-/// The command failed with one line that holds every needle, and did not panic.
-fn assert_one_line(out: &Output, needles: &[&str]) {
-    let err = stderr(out);
-    assert!(!out.status.success(), "succeeded: {err}");
-    assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    for n in needles {
-        assert!(err.contains(n), "no '{n}' in: {err}");
-    }
 }
 
 /// A copy of the shipped `lidar/<name>` in `d` with the lidar's range set to `range` (text as
@@ -52,50 +35,8 @@ fn with_range(d: &Path, name: &str, range: &str) -> String {
     p.display().to_string()
 }
 
-/// A run config of 2 envs × 64 steps per update on `mix`, `updates` updates.
-fn config(d: &Path, name: &str, mix: &str, updates: u64) -> PathBuf {
-    let text = format!(
-        "name = \"Lidar\"\n[ppo]\nnetwork = \"mlp\"\nn_envs = 2\nn_steps = 64\nbatch_size = 64\n\
-         n_epochs = 1\n[train]\ntotal_timesteps = {}\ncheckpoint_every = 128\nscenario_mix = \"{mix}\"\n",
-        128 * updates
-    );
-    let p = d.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn train(cfg: &Path, run: &Path, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "train",
-        "--seed",
-        "3",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    throng(&args)
-}
-
 fn load(dir: &Path) -> Result<Checkpoint, String> {
     Checkpoint::load(dir, &DeviceKind::Flex.device()).map_err(|e| e.to_string())
-}
-
-fn eval(policy: &Path, scenario: &str, out: &Path) -> Output {
-    throng(&[
-        "eval",
-        "--policy",
-        policy.to_str().unwrap(),
-        "--scenario",
-        scenario,
-        "--seeds",
-        "1",
-        "--episodes",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ])
 }
 
 #[test]
@@ -107,7 +48,12 @@ fn a_lidar_checkpoint_runs_on_its_range_only_and_an_old_one_on_any() {
         shipped("lidar/crossing_flows.toml")
     );
     let run = d.join("run");
-    assert_ok(&train(&config(&d, "lidar.toml", &mix, 1), &run, &[]));
+    assert_ok(&train(
+        &small_run_config(&d, "lidar.toml", "mlp", &mix, 1),
+        &run,
+        3,
+        &[],
+    ));
     for part in ["final", "periodic"] {
         let text = std::fs::read_to_string(run.join(part).join("checkpoint.toml")).unwrap();
         assert!(
@@ -252,7 +198,12 @@ fn a_mix_of_two_ranges_and_a_resume_on_another_range_are_refused() {
         shipped("lidar/doorway.toml")
     );
     assert_one_line(
-        &train(&config(&d, "mix.toml", &mix, 1), &d.join("mixed"), &[]),
+        &train(
+            &small_run_config(&d, "mix.toml", "mlp", &mix, 1),
+            &d.join("mixed"),
+            3,
+            &[],
+        ),
         &[
             "has a 5 m lidar",
             "has a 3 m lidar",
@@ -263,12 +214,18 @@ fn a_mix_of_two_ranges_and_a_resume_on_another_range_are_refused() {
 
     let run = d.join("run");
     let three = format!("file:{}:1.0", shipped("lidar/doorway.toml"));
-    assert_ok(&train(&config(&d, "three.toml", &three, 1), &run, &[]));
+    assert_ok(&train(
+        &small_run_config(&d, "three.toml", "mlp", &three, 1),
+        &run,
+        3,
+        &[],
+    ));
     let five = format!("file:{doorway_5}:1.0");
     assert_one_line(
         &train(
-            &config(&d, "five.toml", &five, 1),
+            &small_run_config(&d, "five.toml", "mlp", &five, 1),
             &run,
+            3,
             &["--resume", "--timesteps", "256"],
         ),
         &[
@@ -285,8 +242,9 @@ fn a_mix_of_two_ranges_and_a_resume_on_another_range_are_refused() {
     );
     // the same range resumes
     assert_ok(&train(
-        &config(&d, "three.toml", &three, 1),
+        &small_run_config(&d, "three.toml", "mlp", &three, 1),
         &run,
+        3,
         &["--resume", "--timesteps", "256"],
     ));
     let ck = load(&run.join("periodic")).unwrap();

@@ -7,9 +7,11 @@
 
 mod common;
 
-use common::cli::{shipped_scenario as shipped, throng, throng_with};
+use common::cli::{
+    assert_ok, assert_one_line, eval_one_episode, shipped_scenario as shipped, small_run_config,
+    throng, throng_with, train,
+};
 use std::path::{Path, PathBuf};
-use std::process::Output;
 use std::sync::Arc;
 use throng::cli::policies::CheckpointSpec;
 use throng::env::{CrowdEnv, EnvConfig};
@@ -34,51 +36,6 @@ fn lidar_mix() -> String {
     )
 }
 
-/// 2 envs × 64 steps per update, `updates` updates, a periodic checkpoint after each.
-fn config(d: &Path, name: &str, network: &str, mix: &str, updates: u64) -> PathBuf {
-    let text = format!(
-        "name = \"Lidar\"\n[ppo]\nnetwork = \"{network}\"\nn_envs = 2\nn_steps = 64\nbatch_size = 64\n\
-         n_epochs = 1\n[train]\ntotal_timesteps = {}\ncheckpoint_every = 128\nscenario_mix = \"{mix}\"\n",
-        128 * updates
-    );
-    let p = d.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn assert_ok(out: &Output) {
-    assert!(out.status.success(), "{}", stderr(out));
-}
-
-/// The command failed with one line that holds every needle, and did not panic.
-fn assert_one_line(out: &Output, needles: &[&str]) {
-    let err = stderr(out);
-    assert!(!out.status.success(), "succeeded: {err}");
-    assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    for n in needles {
-        assert!(err.contains(n), "no '{n}' in: {err}");
-    }
-}
-
-fn train(cfg: &Path, run: &Path, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "train",
-        "--seed",
-        "5",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    throng(&args)
-}
-
 fn load(dir: &Path) -> Checkpoint {
     Checkpoint::load(dir, &DeviceKind::Flex.device()).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -86,9 +43,9 @@ fn load(dir: &Path) -> Checkpoint {
 #[test]
 fn a_lidar_mix_trains_a_147_input_mlp_that_runs_on_the_lidar_file_only() {
     let d = dir("train");
-    let cfg = config(&d, "lidar.toml", "mlp", &lidar_mix(), 2);
+    let cfg = small_run_config(&d, "lidar.toml", "mlp", &lidar_mix(), 2);
     let run = d.join("run");
-    assert_ok(&train(&cfg, &run, &[]));
+    assert_ok(&train(&cfg, &run, 5, &[]));
     for part in ["final", "periodic"] {
         let ck = load(&run.join(part));
         assert_eq!(ck.meta.obs_dim, 147, "{part}");
@@ -101,21 +58,7 @@ fn a_lidar_mix_trains_a_147_input_mlp_that_runs_on_the_lidar_file_only() {
     }
     let fin = run.join("final");
     let fin = fin.to_str().unwrap();
-    let eval = |scenario: &str| {
-        throng(&[
-            "eval",
-            "--policy",
-            fin,
-            "--scenario",
-            scenario,
-            "--seeds",
-            "1",
-            "--episodes",
-            "1",
-            "--out",
-            d.join("eval").to_str().unwrap(),
-        ])
-    };
+    let eval = |scenario: &str| eval_one_episode(Path::new(fin), scenario, &d.join("eval"));
     assert_ok(&eval(&shipped("lidar/doorway.toml")));
     let fix = "[observation] lidar = { rays = 32";
     assert_one_line(
@@ -171,10 +114,10 @@ fn a_lidar_mix_trains_a_147_input_mlp_that_runs_on_the_lidar_file_only() {
 #[test]
 fn resuming_a_lidar_run_keeps_its_width() {
     let d = dir("resume");
-    let cfg = config(&d, "lidar.toml", "mlp", &lidar_mix(), 1);
+    let cfg = small_run_config(&d, "lidar.toml", "mlp", &lidar_mix(), 1);
     let run = d.join("run");
-    assert_ok(&train(&cfg, &run, &[]));
-    assert_ok(&train(&cfg, &run, &["--resume", "--timesteps", "256"]));
+    assert_ok(&train(&cfg, &run, 5, &[]));
+    assert_ok(&train(&cfg, &run, 5, &["--resume", "--timesteps", "256"]));
     let ck = load(&run.join("periodic"));
     assert_eq!((ck.meta.obs_dim, ck.meta.num_timesteps), (147, Some(256)));
     let metrics = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
@@ -185,7 +128,7 @@ fn resuming_a_lidar_run_keeps_its_width() {
         .collect();
     assert_eq!(updates, ["1", "2"], "{metrics}");
     // the same run folder with a mix of another width
-    let plain = config(
+    let plain = small_run_config(
         &d,
         "plain.toml",
         "mlp",
@@ -193,7 +136,7 @@ fn resuming_a_lidar_run_keeps_its_width() {
         1,
     );
     assert_one_line(
-        &train(&plain, &run, &["--resume", "--timesteps", "384"]),
+        &train(&plain, &run, 5, &["--resume", "--timesteps", "384"]),
         &[
             "147 observation values (115 + 32 lidar rays)",
             "gives 115 observation values",
@@ -206,7 +149,7 @@ fn resuming_a_lidar_run_keeps_its_width() {
 #[test]
 fn lidar_training_is_the_same_on_one_or_two_threads() {
     let d = dir("threads");
-    let cfg = config(&d, "lidar.toml", "mlp", &lidar_mix(), 2);
+    let cfg = small_run_config(&d, "lidar.toml", "mlp", &lidar_mix(), 2);
     let trained = |threads: &str| {
         let run = d.join(format!("run{threads}"));
         let args = [
@@ -234,9 +177,9 @@ fn lidar_training_is_the_same_on_one_or_two_threads() {
 fn other_networks_and_mixed_widths_are_refused_with_one_line() {
     let d = dir("refuse");
     for network in ["sarl", "ds_rnn", "lstm"] {
-        let cfg = config(&d, "net.toml", network, &lidar_mix(), 1);
+        let cfg = small_run_config(&d, "net.toml", network, &lidar_mix(), 1);
         assert_one_line(
-            &train(&cfg, &d.join("run"), &[]),
+            &train(&cfg, &d.join("run"), 5, &[]),
             &[
                 &format!("network = \"{network}\""),
                 "147 observation values (115 + 32 lidar rays)",
@@ -262,9 +205,9 @@ fn other_networks_and_mixed_widths_are_refused_with_one_line() {
             rays16.display()
         ),
     ] {
-        let cfg = config(&d, "mix.toml", "mlp", &mix, 1);
+        let cfg = small_run_config(&d, "mix.toml", "mlp", &mix, 1);
         assert_one_line(
-            &train(&cfg, &d.join("run"), &[]),
+            &train(&cfg, &d.join("run"), 5, &[]),
             &["needs the same [observation] lidar"],
         );
     }
