@@ -15,6 +15,7 @@ use pyo3::types::{PyDict, PyList};
 use throng::env::{CrowdEnv, EnvConfig, EnvError, VecEnv};
 use throng::obs::OBS_DIM;
 use throng::reward::beta3;
+use throng::sim::obstacles::ObstacleShape;
 use throng::sim::steering::PedestrianModel;
 
 /// Gymnasium's `(obs, reward, terminated, truncated, info)`.
@@ -152,6 +153,49 @@ impl NativeCrowdEnv {
     fn goals(&self) -> Vec<(f32, f32)> {
         self.env.state().goal.iter().map(|p| (p.x, p.y)).collect()
     }
+
+    /// A file scenario's static obstacles in file order, then its walls: one dict each, the
+    /// shape as the file writes it (`kind` "circle" | "box" | "polyline"), m and rad.
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.env
+            .obstacles()
+            .iter()
+            .map(|o| obstacle_dict(py, &o.shape))
+            .collect()
+    }
+}
+
+/// `(x, y)` of a glam vector.
+fn xy(v: impl Into<[f32; 2]>) -> (f32, f32) {
+    let [x, y] = v.into();
+    (x, y)
+}
+
+fn obstacle_dict<'py>(py: Python<'py>, shape: &ObstacleShape) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    match shape {
+        ObstacleShape::Circle { center, radius } => {
+            d.set_item("kind", "circle")?;
+            d.set_item("center", xy(*center))?;
+            d.set_item("radius", radius)?;
+        }
+        ObstacleShape::Box {
+            center,
+            half_extents,
+            angle,
+        } => {
+            d.set_item("kind", "box")?;
+            d.set_item("center", xy(*center))?;
+            d.set_item("half_extents", xy(*half_extents))?;
+            d.set_item("angle", angle)?;
+        }
+        ObstacleShape::Polyline { points, closed } => {
+            d.set_item("kind", "polyline")?;
+            d.set_item("points", points.iter().map(|p| xy(*p)).collect::<Vec<_>>())?;
+            d.set_item("closed", closed)?;
+        }
+    }
+    Ok(d)
 }
 
 /// `n` environments stepped in parallel with SB3's auto-reset (the SB3 VecEnv).

@@ -262,3 +262,29 @@ def test_files_that_cannot_share_a_vec_env_or_a_crowd_env(doorway_lidar):
         throng.CrowdEnv(scenario=f"file:{DOORWAY}:1.0")
     with pytest.raises(ValueError, match="or a scenario file such as"):
         throng.CrowdEnv(scenario="doorway")
+
+
+@pytest.mark.parametrize("name", ["doorway.toml", "corridor_pillars.toml"])
+def test_obstacles_are_the_files_shapes_then_its_walls(name):
+    import tomllib
+
+    spec = tomllib.loads((SCENARIOS / name).read_text())
+    listed = spec["obstacle"]
+    got = throng.CrowdEnv(scenario=SCENARIOS / name, seed=0).obstacles()
+    for o, want in zip(got, listed):
+        assert o["kind"] == want["kind"]
+        assert o["center"] == pytest.approx(tuple(want["center"]))
+        if want["kind"] == "box":
+            assert o["half_extents"] == pytest.approx(tuple(want["half_extents"]))
+            assert o["angle"] == pytest.approx(want.get("angle", 0.0))
+        else:
+            assert o["radius"] == pytest.approx(want["radius"])
+    # then the arena's four sides, chained corner to corner from the bottom-left
+    walls = got[len(listed):]
+    assert spec["arena"]["walls"] and len(walls) == 4
+    assert all(w["kind"] == "polyline" and not w["closed"] for w in walls)
+    assert walls[0]["points"][0] == pytest.approx(tuple(spec["arena"]["min"]))
+    assert walls[1]["points"][1] == pytest.approx(tuple(spec["arena"]["max"]))
+    for a, b in zip(walls, walls[1:] + walls[:1]):
+        assert a["points"][1] == b["points"][0]
+    assert throng.CrowdEnv(num_npcs=5, seed=0).obstacles() == []

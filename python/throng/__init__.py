@@ -238,6 +238,13 @@ class CrowdEnv(gym.Env):
         """Goals, in the order of ``positions()``."""
         return np.asarray(self._native.goals(), dtype=np.float32)
 
+    def obstacles(self) -> list[dict]:
+        """A scenario file's static obstacles in file order, then its arena walls (``walls =
+        true``), as the file writes them, m and rad: ``{"kind": "circle", "center", "radius"}``,
+        ``{"kind": "box", "center", "half_extents", "angle"}`` or ``{"kind": "polyline",
+        "points", "closed"}`` (walls: open two-point polylines). Empty without a file."""
+        return self._native.obstacles()
+
 
 _sb3_checked = False
 
