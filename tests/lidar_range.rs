@@ -8,8 +8,8 @@
 mod common;
 
 use common::cli::{
-    assert_ok, assert_one_line, eval_one_episode as eval, shipped_scenario as shipped,
-    small_run_config, throng, train,
+    LIDAR_SCENARIOS, assert_ok, assert_one_line, eval_one_episode as eval,
+    shipped_scenario as shipped, small_run_config, throng, train,
 };
 use std::path::{Path, PathBuf};
 use throng::obs::{OBS_DIM, ObsNormalizer};
@@ -306,7 +306,8 @@ fn a_115_input_checkpoint_toml_is_unchanged_and_a_range_without_a_lidar_is_refus
 
 #[test]
 fn a_lidar_checkpoint_with_a_range_that_is_no_distance_is_refused() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/policies/pss_social_lidar");
+    let root =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/policies/pss_social_lidar/seed_42");
     let d = dir("bad-range");
     let text = std::fs::read_to_string(root.join("checkpoint.toml")).unwrap();
     for f in ["model.bpk", "normalizer.toml"] {
@@ -325,22 +326,38 @@ fn a_lidar_checkpoint_with_a_range_that_is_no_distance_is_refused() {
 }
 
 #[test]
-fn the_shipped_lidar_policy_records_the_range_of_its_training_files() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let ck = load(&root.join("assets/policies/pss_social_lidar")).unwrap();
-    assert_eq!((ck.meta.obs_dim, ck.meta.lidar_range_m), (147, Some(3.0)));
-    for name in [
-        "doorway",
-        "corridor_pillars",
-        "crossing_flows",
-        "bottleneck_40",
-    ] {
-        let f = load_scenario_file(Path::new(&shipped(&format!("lidar/{name}.toml")))).unwrap();
-        let lidar = f.lidar.unwrap();
+fn the_shipped_lidar_policies_record_the_range_of_their_training_files() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/policies/pss_social_lidar");
+    let mut seeds = Vec::new();
+    for entry in std::fs::read_dir(&root).unwrap() {
+        let path = entry.unwrap().path();
+        if !path.is_dir() {
+            continue;
+        }
+        let ck = load(&path).unwrap();
         assert_eq!(
-            (OBS_DIM + lidar.rays, Some(lidar.range)),
             (ck.meta.obs_dim, ck.meta.lidar_range_m),
-            "{name}"
+            (147, Some(3.0)),
+            "{path:?}"
         );
+        let seed = ck.meta.seed.expect("a trained checkpoint records its seed");
+        assert_eq!(
+            path.file_name().unwrap().to_str(),
+            Some(&*format!("seed_{seed}"))
+        );
+        seeds.push(seed);
+        for name in LIDAR_SCENARIOS {
+            let f = load_scenario_file(Path::new(&shipped(&format!("lidar/{name}.toml")))).unwrap();
+            let lidar = f.lidar.unwrap();
+            assert_eq!(
+                (OBS_DIM + lidar.rays, Some(lidar.range)),
+                (ck.meta.obs_dim, ck.meta.lidar_range_m),
+                "{path:?} on {name}"
+            );
+        }
     }
+    assert!(
+        seeds.contains(&42),
+        "the default lidar policy seed_42 is shipped: {seeds:?}"
+    );
 }

@@ -8,8 +8,8 @@
 mod common;
 
 use common::cli::{
-    assert_ok, assert_one_line, eval_one_episode, shipped_scenario as shipped, small_run_config,
-    throng, throng_with, train,
+    LIDAR_SCENARIOS, assert_ok, assert_one_line, eval_one_episode, shipped_scenario as shipped,
+    small_run_config, throng, throng_with, train,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -220,12 +220,7 @@ fn other_networks_and_mixed_widths_are_refused_with_one_line() {
 
 #[test]
 fn the_lidar_files_are_the_shipped_scenarios_with_a_32_ray_lidar() {
-    for name in [
-        "doorway",
-        "corridor_pillars",
-        "crossing_flows",
-        "bottleneck_40",
-    ] {
+    for name in LIDAR_SCENARIOS {
         let plain = load_scenario_file(Path::new(&shipped(&format!("{name}.toml")))).unwrap();
         let mut lidar =
             load_scenario_file(Path::new(&shipped(&format!("lidar/{name}.toml")))).unwrap();

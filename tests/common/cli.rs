@@ -36,6 +36,14 @@ pub fn fresh_dir(suite: &str, name: &str) -> PathBuf {
     d
 }
 
+/// The four scenario files `assets/scenarios/lidar/` gives a lidar (and the lidar policy trains on).
+pub const LIDAR_SCENARIOS: [&str; 4] = [
+    "doorway",
+    "corridor_pillars",
+    "crossing_flows",
+    "bottleneck_40",
+];
+
 /// A file of `assets/scenarios/`, as an absolute path.
 pub fn shipped_scenario(name: &str) -> String {
     format!("{}/assets/scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
