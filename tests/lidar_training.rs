@@ -1,9 +1,9 @@
-//! `throng train` on scenario files with `[observation] lidar` (the MLP only): a few updates
-//! give checkpoints of 115 + 32 inputs whose normaliser saw the rays, which `eval`, `record`
-//! and `inspect` run on the lidar file and refuse elsewhere with one line; `--resume` keeps the
-//! width; runs are the same on one or two threads; the networks that read 115 values only and
-//! mixes of several widths are refused with one line; the shipped lidar files and config are
-//! the plain ones plus the lidar.
+//! `throng train` on scenario files with `[observation] lidar` (the MLP and the LSTM): a few
+//! updates give checkpoints of 115 + 32 inputs whose normaliser saw the rays, which `eval`,
+//! `record` and `inspect` run on the lidar file and refuse elsewhere with one line; `--resume`
+//! keeps the width; runs are the same on one or two threads; the networks that read 115 values
+//! only (SARL, DS-RNN) and mixes of several widths are refused with one line; the shipped lidar
+//! files and config are the plain ones plus the lidar.
 
 mod common;
 
@@ -42,12 +42,22 @@ fn load(dir: &Path) -> Checkpoint {
 
 #[test]
 fn a_lidar_mix_trains_a_147_input_mlp_that_runs_on_the_lidar_file_only() {
-    let d = dir("train");
-    let cfg = small_run_config(&d, "lidar.toml", "mlp", &lidar_mix(), 2);
+    trains_a_147_input_network("mlp", Architecture::Mlp);
+}
+
+#[test]
+fn a_lidar_mix_trains_a_147_input_lstm_that_runs_on_the_lidar_file_only() {
+    trains_a_147_input_network("lstm", Architecture::Lstm);
+}
+
+fn trains_a_147_input_network(network: &str, arch: Architecture) {
+    let d = dir(&format!("train-{network}"));
+    let cfg = small_run_config(&d, "lidar.toml", network, &lidar_mix(), 2);
     let run = d.join("run");
     assert_ok(&train(&cfg, &run, 5, &[]));
     for part in ["final", "periodic"] {
         let ck = load(&run.join(part));
+        assert_eq!(ck.net.architecture(), arch, "{part}");
         assert_eq!(ck.meta.obs_dim, 147, "{part}");
         assert_eq!(ck.meta.obs_layout, "pss_social_115+lidar32", "{part}");
         assert_eq!(ck.net.obs_dim(), 147, "{part}");
@@ -113,8 +123,14 @@ fn a_lidar_mix_trains_a_147_input_mlp_that_runs_on_the_lidar_file_only() {
 
 #[test]
 fn resuming_a_lidar_run_keeps_its_width() {
-    let d = dir("resume");
-    let cfg = small_run_config(&d, "lidar.toml", "mlp", &lidar_mix(), 1);
+    for network in ["mlp", "lstm"] {
+        resumes_at_its_width(network);
+    }
+}
+
+fn resumes_at_its_width(network: &str) {
+    let d = dir(&format!("resume-{network}"));
+    let cfg = small_run_config(&d, "lidar.toml", network, &lidar_mix(), 1);
     let run = d.join("run");
     assert_ok(&train(&cfg, &run, 5, &[]));
     assert_ok(&train(&cfg, &run, 5, &["--resume", "--timesteps", "256"]));
@@ -131,7 +147,7 @@ fn resuming_a_lidar_run_keeps_its_width() {
     let plain = small_run_config(
         &d,
         "plain.toml",
-        "mlp",
+        network,
         &format!("file:{}:1.0", shipped("doorway.toml")),
         1,
     );
@@ -148,8 +164,14 @@ fn resuming_a_lidar_run_keeps_its_width() {
 
 #[test]
 fn lidar_training_is_the_same_on_one_or_two_threads() {
-    let d = dir("threads");
-    let cfg = small_run_config(&d, "lidar.toml", "mlp", &lidar_mix(), 2);
+    for network in ["mlp", "lstm"] {
+        the_same_on_one_or_two_threads(network);
+    }
+}
+
+fn the_same_on_one_or_two_threads(network: &str) {
+    let d = dir(&format!("threads-{network}"));
+    let cfg = small_run_config(&d, "lidar.toml", network, &lidar_mix(), 2);
     let trained = |threads: &str| {
         let run = d.join(format!("run{threads}"));
         let args = [
@@ -168,15 +190,15 @@ fn lidar_training_is_the_same_on_one_or_two_threads() {
     };
     let (w1, n1) = trained("1");
     let (w2, n2) = trained("2");
-    assert!(w1 == w2, "the weights differ");
-    assert_eq!(n1, n2);
+    assert!(w1 == w2, "{network}: the weights differ");
+    assert_eq!(n1, n2, "{network}");
     let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]
 fn other_networks_and_mixed_widths_are_refused_with_one_line() {
     let d = dir("refuse");
-    for network in ["sarl", "ds_rnn", "lstm"] {
+    for network in ["sarl", "ds_rnn"] {
         let cfg = small_run_config(&d, "net.toml", network, &lidar_mix(), 1);
         assert_one_line(
             &train(&cfg, &d.join("run"), 5, &[]),

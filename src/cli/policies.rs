@@ -46,17 +46,20 @@ impl Policy for CheckpointPolicy {
     }
 
     fn act(&mut self, env: &CrowdEnv, obs: &Observation) -> [f32; 5] {
+        // a lidar policy reads the env's rays after the 115 values (the sweep has checked that
+        // the env gives as many as the checkpoint reads, at its recorded range)
+        let lidar = self.ckpt.meta.obs_dim != OBS_DIM;
         match (&self.ckpt.net, self.lstm.as_mut()) {
             (Network::Lstm(net), Some(actor)) => {
-                let x = self
-                    .ckpt
-                    .normalizer
-                    .normalize_batch(std::slice::from_ref(obs));
+                let norm = &self.ckpt.normalizer;
+                let x = if lidar {
+                    norm.normalize_batch(&[[&obs[..], env.lidar()].concat()])
+                } else {
+                    norm.normalize_batch(std::slice::from_ref(obs))
+                };
                 actor.act(net, &x)
             }
-            // a lidar policy reads the env's rays after the 115 values (the sweep has checked
-            // that the env gives as many as the checkpoint reads, at its recorded range)
-            _ if self.ckpt.meta.obs_dim != OBS_DIM => {
+            _ if lidar => {
                 let row = [&obs[..], env.lidar()].concat();
                 self.ckpt.act_batch(&[row], &self.device)[0]
             }

@@ -31,11 +31,11 @@ pub fn obs_layout(obs_dim: usize) -> String {
     }
 }
 
-/// Whether a network of `arch` can read `obs_dim` values: the paper's 115, or for the MLP
-/// 115 + 1..=360 lidar rays.
+/// Whether a network of `arch` can read `obs_dim` values: the paper's 115, or for the MLP and
+/// the LSTM 115 + 1..=360 lidar rays.
 fn reads(arch: Architecture, obs_dim: usize) -> bool {
     obs_dim == OBS_DIM
-        || (arch == Architecture::Mlp
+        || (matches!(arch, Architecture::Mlp | Architecture::Lstm)
             && (OBS_DIM + 1..=OBS_DIM + crate::obs::lidar::MAX_RAYS).contains(&obs_dim))
 }
 
@@ -204,7 +204,7 @@ impl Checkpoint {
             .ok_or_else(|| {
                 let known: Vec<&str> = Architecture::ALL.iter().map(|a| a.name()).collect();
                 not(format!(
-                    "architecture {} {}→{} is not supported (this build reads {} with {OBS_DIM}→{ACTION_DIM}, the MLP also with 115 + 1..=360 lidar rays)",
+                    "architecture {} {}→{} is not supported (this build reads {} with {OBS_DIM}→{ACTION_DIM}, the MLP and the LSTM also with 115 + 1..=360 lidar rays)",
                     one_line(&meta.architecture),
                     meta.obs_dim,
                     meta.action_dim,

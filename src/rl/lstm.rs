@@ -51,6 +51,14 @@ impl LstmDims {
         action: super::policy::ACTION_DIM,
     };
 
+    /// The paper's sizes reading `input` observation values (115 + the rays of a lidar).
+    pub const fn with_input(input: usize) -> Self {
+        Self {
+            input,
+            ..Self::PAPER
+        }
+    }
+
     /// FLOPs of one sample's forward pass (multiply-adds count 2).
     pub fn forward_flops(&self) -> usize {
         let (i, h, d, a) = (self.input, self.hidden, self.head, self.action);
@@ -257,6 +265,22 @@ impl Layout {
 
 /// The paper's layout.
 pub const PAPER: Layout = Layout::new(LstmDims::PAPER);
+
+impl Layout {
+    /// The paper's network reading `input` observation values.
+    pub const fn for_input(input: usize) -> Self {
+        Self::new(LstmDims::with_input(input))
+    }
+
+    /// The observation width of an sb3-contrib state dict: `lstm_actor.weight_ih_l0` is
+    /// `[4H, IN]` (`None` without that tensor, or another shape).
+    pub fn input_of(sd: &StateDict) -> Option<usize> {
+        match sd.get("lstm_actor.weight_ih_l0")?.shape[..] {
+            [rows, input] if rows == 4 * LstmDims::PAPER.hidden => Some(input),
+            _ => None,
+        }
+    }
+}
 
 /// Writes a PyTorch tensor (row-major `values` of `shape`) to its place in the flat vector.
 pub fn place(flat: &mut [f32], values: &[f32], shape: &[usize], at: usize, stride: Option<usize>) {

@@ -4,7 +4,7 @@
 //! recurrent state through an evaluation episode, as `evaluate_recurrent_agent` keeps
 //! `lstm_states` and passes `episode_start`.
 
-use super::lstm::{self, ARCH, LstmState, LstmWorkspace, PAPER};
+use super::lstm::{self, ARCH, Layout, LstmState, LstmWorkspace, PAPER};
 use super::policy::ACTION_DIM;
 use super::sb3_layers::{expect_consumed, put_linear, put_param, take_linear, take_param};
 use super::state_dict::{StateDict, StateDictError};
@@ -60,9 +60,13 @@ const LINEARS: [&str; 6] = [
 ];
 
 impl LstmTensors {
-    fn from_sb3_state_dict(sd: &StateDict, device: &Device) -> Result<Self, StateDictError> {
+    fn from_sb3_state_dict(
+        sd: &StateDict,
+        lay: &Layout,
+        device: &Device,
+    ) -> Result<Self, StateDictError> {
         let mut sd = sd.clone();
-        let d = PAPER.dims;
+        let d = lay.dims;
         let (i, h, hd, a) = (d.input, d.hidden, d.head, d.action);
         let mut layer = |name: &str| -> Result<LstmLayerTensors, StateDictError> {
             Ok(LstmLayerTensors {
@@ -152,24 +156,43 @@ impl LstmTensors {
 pub struct LstmNet {
     tensors: LstmTensors,
     flat: Vec<f32>,
+    /// The flat vector's layout: the paper's sizes at the observation's width.
+    layout: Layout,
 }
 
 impl LstmNet {
-    /// A network with sb3-contrib's initialisation from a fixed seed (a shape to load into).
+    /// The paper's network with sb3-contrib's initialisation from a fixed seed (a shape to load
+    /// into).
     pub fn new(device: &Device) -> Self {
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(0);
-        Self::from_flat(PAPER.initial_params(0.0, &mut rng), device)
+        Self::with_input(PAPER.dims.input, device)
     }
 
-    /// The network of flat parameters ([`lstm::PAPER`] layout).
+    /// [`Self::new`] reading `input` observation values (115 + the rays of a lidar): only the
+    /// LSTMs' input weights `weight_ih_l0` widen.
+    pub fn with_input(input: usize, device: &Device) -> Self {
+        let lay = Layout::for_input(input);
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(0);
+        Self::from_flat(lay, lay.initial_params(0.0, &mut rng), device)
+    }
+
+    /// The network of flat parameters in layout `lay`.
     ///
     /// # Panics
     /// When `flat` has another length (a caller bug).
-    pub fn from_flat(flat: Vec<f32>, device: &Device) -> Self {
-        let sd = PAPER.state_dict_from_flat(&flat);
-        let tensors = LstmTensors::from_sb3_state_dict(&sd, device)
+    pub fn from_flat(lay: Layout, flat: Vec<f32>, device: &Device) -> Self {
+        let sd = lay.state_dict_from_flat(&flat);
+        let tensors = LstmTensors::from_sb3_state_dict(&sd, &lay, device)
             .expect("invariant: the flat layout has every tensor");
-        Self { tensors, flat }
+        Self {
+            tensors,
+            flat,
+            layout: lay,
+        }
+    }
+
+    /// The flat vector's layout.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
     }
 
     /// The flat parameters.
@@ -187,6 +210,7 @@ impl LstmNet {
         let mut net = Self {
             tensors: self.tensors.map(mapper),
             flat: self.flat,
+            layout: self.layout,
         };
         net.refresh_flat();
         net
@@ -195,7 +219,7 @@ impl LstmNet {
     /// The flat parameters recomputed from the tensors.
     fn refresh_flat(&mut self) {
         let sd = self.tensors.to_sb3_state_dict();
-        for (name, shape, at, stride) in PAPER.tensors() {
+        for (name, shape, at, stride) in self.layout.tensors() {
             if let Some(t) = sd.get(&name) {
                 lstm::place(&mut self.flat, &t.values, &shape, at, stride);
             }
@@ -204,16 +228,18 @@ impl LstmNet {
 
     /// The sb3-contrib state dict.
     pub fn to_sb3_state_dict(&self) -> StateDict {
-        PAPER.state_dict_from_flat(&self.flat)
+        self.layout.state_dict_from_flat(&self.flat)
     }
 
-    /// Builds the network from an sb3-contrib state dict.
+    /// Builds the network from an sb3-contrib state dict, at the input width of its
+    /// `lstm_actor.weight_ih_l0`.
     ///
     /// # Errors
     /// A tensor is missing, has another shape, or the dict holds others.
     pub fn from_sb3_state_dict(sd: &StateDict, device: &Device) -> Result<Self, StateDictError> {
-        let flat = PAPER.flat_from_state_dict(sd)?;
-        Ok(Self::from_flat(flat, device))
+        let lay = Layout::input_of(sd).map_or(PAPER, Layout::for_input);
+        let flat = lay.flat_from_state_dict(sd)?;
+        Ok(Self::from_flat(lay, flat, device))
     }
 
     /// μ `[B, 5]` and V `[B, 1]` of normalised observations, each row the first step of an
@@ -222,9 +248,16 @@ impl LstmNet {
         let device = obs_n.device();
         let [b, _] = obs_n.dims();
         let x: Vec<f32> = obs_n.into_data().try_to_vec::<f32>().unwrap_or_default();
-        let mut state = LstmState::zeros(&PAPER, b);
+        let mut state = LstmState::zeros(&self.layout, b);
         let mut ws = LstmWorkspace::default();
-        lstm::step(&PAPER, &self.flat, &x, &vec![true; b], &mut state, &mut ws);
+        lstm::step(
+            &self.layout,
+            &self.flat,
+            &x,
+            &vec![true; b],
+            &mut state,
+            &mut ws,
+        );
         (
             Tensor::from_data(
                 TensorData::new(ws.mu[..b * ACTION_DIM].to_vec(), [b, ACTION_DIM]),
@@ -286,7 +319,7 @@ impl LstmActor {
     /// advances.
     pub fn act(&mut self, net: &LstmNet, obs_n: &[f32]) -> [f32; ACTION_DIM] {
         lstm::actor_step(
-            &PAPER,
+            &net.layout,
             &net.flat,
             obs_n,
             &mut self.h,
@@ -307,7 +340,7 @@ mod tests {
         let dev = Device::flex();
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
         let flat = PAPER.initial_params(-0.5, &mut rng);
-        let net = LstmNet::from_flat(flat.clone(), &dev);
+        let net = LstmNet::from_flat(PAPER, flat.clone(), &dev);
         let dir = std::env::temp_dir().join(format!("throng-lstm-store-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("model.bpk");
@@ -318,6 +351,39 @@ mod tests {
         back.load_from(&mut BurnpackStore::from_file(&path))
             .unwrap();
         assert_eq!(back.flat(), &flat[..]);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_lidar_width_round_trips_through_the_store_and_the_state_dict() {
+        let dev = Device::flex();
+        let lay = Layout::for_input(147);
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
+        let net = LstmNet::from_flat(lay, lay.initial_params(-0.5, &mut rng), &dev);
+        assert_eq!(net.layout().dims.input, 147);
+        assert_eq!(net.flat().len(), PAPER.n_params + 2 * 4 * 256 * 32);
+        let dir = std::env::temp_dir().join(format!("throng-lstm-wide-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("model.bpk");
+        net.save_into(&mut BurnpackStore::from_file(&path).overwrite(true))
+            .unwrap();
+        // a store loads into its own width only (the checkpoint builds it from `obs_dim`)
+        let mut paper = LstmNet::new(&dev);
+        assert!(
+            paper
+                .load_from(&mut BurnpackStore::from_file(&path))
+                .is_err()
+        );
+        let mut back = LstmNet::with_input(147, &dev);
+        assert!(back.flat() != net.flat());
+        back.load_from(&mut BurnpackStore::from_file(&path))
+            .unwrap();
+        assert_eq!(back.layout(), net.layout());
+        assert!(back.flat() == net.flat());
+        let sd = net.to_sb3_state_dict();
+        assert_eq!(sd["lstm_actor.weight_ih_l0"].shape, [1024, 147]);
+        let again = LstmNet::from_sb3_state_dict(&sd, &dev).unwrap();
+        assert!(again.flat() == net.flat());
         std::fs::remove_dir_all(&dir).ok();
     }
 

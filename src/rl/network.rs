@@ -122,10 +122,10 @@ impl Network {
     }
 
     /// A randomly initialised network of `arch` reading `obs_dim` observation values: the MLP
-    /// reads any width (115 + lidar rays), the others the paper's 115 only.
+    /// and the LSTM read any width (115 + lidar rays), SARL and DS-RNN the paper's 115 only.
     ///
     /// # Errors
-    /// Another width than 115 for a network other than the MLP (the message names both).
+    /// Another width than 115 for SARL or DS-RNN (the message names both).
     pub fn with_obs_dim(
         arch: Architecture,
         obs_dim: usize,
@@ -133,9 +133,10 @@ impl Network {
     ) -> Result<Self, String> {
         match arch {
             Architecture::Mlp => Ok(Self::Mlp(ActorCritic::with_input(obs_dim, device))),
+            Architecture::Lstm => Ok(Self::Lstm(LstmNet::with_input(obs_dim, device))),
             _ if obs_dim == OBS_DIM => Ok(Self::new(arch, device)),
             _ => Err(format!(
-                "{arch} reads the paper's {OBS_DIM} observation values, not {obs_dim} (only the MLP reads a lidar)"
+                "{arch} reads the paper's {OBS_DIM} observation values, not {obs_dim} (only the MLP and the LSTM read a lidar)"
             )),
         }
     }
@@ -144,7 +145,8 @@ impl Network {
     pub fn obs_dim(&self) -> usize {
         match self {
             Self::Mlp(n) => n.input(),
-            Self::Sarl(_) | Self::DsRnn(_) | Self::Lstm(_) => OBS_DIM,
+            Self::Lstm(n) => n.layout().dims.input,
+            Self::Sarl(_) | Self::DsRnn(_) => OBS_DIM,
         }
     }
 

@@ -266,7 +266,7 @@ impl Learner for RecurrentPpo {
     }
 
     fn network(&self, device: &Device) -> Network {
-        Network::Lstm(LstmNet::from_flat(self.params.clone(), device))
+        Network::Lstm(LstmNet::from_flat(self.layout, self.params.clone(), device))
     }
 
     fn adam(&self) -> &Adam {

@@ -14,7 +14,7 @@
 //! LSTM-RL `BaselineCallback` of SPEC §10.5).
 
 use super::error::CheckpointError;
-use super::lstm::{self, LstmState, LstmWorkspace, PAPER};
+use super::lstm::{self, Layout, LstmState, LstmWorkspace, PAPER};
 use super::network::Network;
 use super::policy::ACTION_DIM;
 use super::ppo::UpdateStats;
@@ -73,6 +73,7 @@ fn load_states(path: &Path, envs: usize) -> Result<LstmState, TrainError> {
 /// One policy step of every env, the envs cut in two fixed halves that run in parallel (rows
 /// are independent, and the cut does not depend on the thread count); μ and V into `out`.
 fn step_halves(
+    lay: &Layout,
     p: &[f32],
     x: &[f32],
     starts: &[bool],
@@ -81,14 +82,14 @@ fn step_halves(
     out: &mut (Vec<f32>, Vec<f32>),
 ) {
     let b = starts.len();
-    let (w, inp) = (2 * PAPER.dims.hidden, PAPER.dims.input);
+    let (w, inp) = (2 * lay.dims.hidden, lay.dims.input);
     let m = b / 2;
     let (h0, h1) = s.h.split_at_mut(m * w);
     let (c0, c1) = s.c.split_at_mut(m * w);
     let [w0, w1] = ws;
     rayon::join(
-        || lstm::step_rows(&PAPER, p, &x[..m * inp], &starts[..m], h0, c0, w0),
-        || lstm::step_rows(&PAPER, p, &x[m * inp..], &starts[m..], h1, c1, w1),
+        || lstm::step_rows(lay, p, &x[..m * inp], &starts[..m], h0, c0, w0),
+        || lstm::step_rows(lay, p, &x[m * inp..], &starts[m..], h1, c1, w1),
     );
     out.0.clear();
     out.0.extend_from_slice(&ws[0].mu[..m * ACTION_DIM]);
@@ -121,20 +122,24 @@ pub fn train_recurrent(
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<TrainSummary, TrainError> {
     let p = &cfg.ppo;
+    // NOTE: the paper's sizes; only the input width follows the observation (115 + lidar rays)
     let (core, ppo) = set_up(cfg, opts, |origin, _| {
-        let params = match origin {
+        let (lay, params) = match origin {
             Origin::Resumed(net) => match *net {
-                Network::Lstm(n) => n.flat().to_vec(),
+                Network::Lstm(n) => (*n.layout(), n.flat().to_vec()),
                 _ => unreachable!("set-up checked the architecture"),
             },
-            Origin::Fresh { mut rng, .. } => PAPER.initial_params(p.log_std_init as f32, &mut rng),
+            Origin::Fresh { mut rng, obs_dim } => {
+                let lay = Layout::for_input(obs_dim);
+                (lay, lay.initial_params(p.log_std_init as f32, &mut rng))
+            }
         };
-        Ok(RecurrentPpo::new(PAPER, params, p.clone()))
+        Ok(RecurrentPpo::new(lay, params, p.clone()))
     })?;
     let lstm_states = if opts.resume {
         load_states(&opts.out.join("periodic").join(STATE_FILE), p.n_envs)?
     } else {
-        LstmState::zeros(&PAPER, p.n_envs)
+        LstmState::zeros(&ppo.layout, p.n_envs)
     };
     let mut t = Recurrent {
         ppo,
@@ -168,7 +173,8 @@ impl Rollouts for Recurrent {
     ) -> Result<(Vec<f32>, Vec<f32>), TrainError> {
         let cfg = core.cfg;
         let p = &cfg.ppo;
-        let w = 2 * PAPER.dims.hidden;
+        let lay = &self.ppo.layout;
+        let w = 2 * lay.dims.hidden;
         let params = &self.ppo.params;
         self.rollout.clear();
         for _ in 0..p.n_steps {
@@ -177,6 +183,7 @@ impl Rollouts for Recurrent {
             self.rollout.c.extend_from_slice(&self.lstm_states.c);
             // [2] one step, reset where an episode starts
             step_halves(
+                lay,
                 params,
                 &core.stepper.obs_n,
                 &core.stepper.episode_starts,
@@ -199,7 +206,7 @@ impl Rollouts for Recurrent {
                         s.c.extend_from_slice(&states.c[e * w..(e + 1) * w]);
                     }
                     let no_starts = vec![false; truncated.len()];
-                    lstm::step(&PAPER, params, term, &no_starts, &mut s, tv_ws);
+                    lstm::step(lay, params, term, &no_starts, &mut s, tv_ws);
                     tv_ws.v[..truncated.len()].to_vec()
                 },
             )?;
@@ -207,7 +214,7 @@ impl Rollouts for Recurrent {
         // [4] V(s_T) from the current states, not advancing them
         let mut s = self.lstm_states.clone();
         let (obs_n, dones) = (&core.stepper.obs_n, &core.stepper.last_dones);
-        lstm::step(&PAPER, params, obs_n, dones, &mut s, &mut self.tv_ws);
+        lstm::step(lay, params, obs_n, dones, &mut s, &mut self.tv_ws);
         let last_values = self.tv_ws.v[..p.n_envs].to_vec();
         Ok(core.gae(&self.rollout.base, &last_values))
     }

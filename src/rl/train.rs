@@ -299,11 +299,11 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
             m(ranges[0])
         )));
     }
-    // LIMITATION: SARL, DS-RNN and LSTM-RL split the 115 values into fixed slots and scalars;
-    // only the MLP's first layer takes any width.
-    if dims[0].0 != OBS_DIM && cfg.ppo.network != Architecture::Mlp {
+    // LIMITATION: SARL and DS-RNN split the 115 values into fixed slots and scalars; only the
+    // MLP's first layer and the LSTMs' input weights take any width.
+    if dims[0].0 != OBS_DIM && !matches!(cfg.ppo.network, Architecture::Mlp | Architecture::Lstm) {
         return Err(TrainError::Config(format!(
-            "train.scenario_mix: scenario {} gives {} but [ppo] network = \"{}\" reads the paper's {OBS_DIM} only; train it with network = \"mlp\" or remove [observation] lidar from the file",
+            "train.scenario_mix: scenario {} gives {} but [ppo] network = \"{}\" reads the paper's {OBS_DIM} only; train it with network = \"mlp\" or \"lstm\", or remove [observation] lidar from the file",
             dims[0].1,
             describe_width(dims[0].0),
             network_key(cfg.ppo.network)
