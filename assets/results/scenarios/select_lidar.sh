@@ -1,17 +1,23 @@
 #!/bin/sh
-# Picks the lidar PSS_Social checkpoint to ship from each training run and copies it to
-# assets/policies/pss_social_lidar/seed_S/. The rule is the one every shipped agent follows, fixed
+# Picks the lidar checkpoint to ship from each training run of AGENT (pss_social_lidar, default, or
+# lstm_rl_lidar: assets/configs/AGENT.toml) and copies it to assets/policies/AGENT/seed_S/. The
+# rule is the one every shipped agent follows, fixed
 # before any test cell is read: of RUNS/seed_S/best and RUNS/seed_S/final, the one with the higher
 # mean safe success on validation layouts (seeds 1-5, disjoint from the reported 9,10,42,123,456),
 # averaged over the four lidar scenario files; ties go to best/.
-#   sh assets/results/scenarios/select_lidar.sh RUNS     (RUNS/seed_S: the `throng train` output
-#   folders of assets/configs/pss_social_lidar.toml for S = 9, 10, 42, 123, 456; absent seeds are
+#   sh assets/results/scenarios/select_lidar.sh RUNS [AGENT]    (RUNS/seed_S: the `throng train`
+#   output folders of assets/configs/AGENT.toml for S = 9, 10, 42, 123, 456; absent seeds are
 #   skipped, e.g. runs/pss_social_lidar)
-# Writes lidar_selection.csv (one row per seed) and lidar_training_seedS.csv (each run's metrics).
+# Writes AGENT_selection.csv (one row per seed) and AGENT_training_seedS.csv (each run's metrics).
 # THRONG selects the binary (default: cargo run --release).
 set -eu
 cd "$(dirname "$0")/../../.."
-RUNS=${1:?usage: select_lidar.sh RUNS}
+RUNS=${1:?usage: select_lidar.sh RUNS [pss_social_lidar|lstm_rl_lidar]}
+AGENT=${2:-pss_social_lidar}
+case "$AGENT" in
+  pss_social_lidar|lstm_rl_lidar) ;;
+  *) echo "error: unknown lidar agent $AGENT; use pss_social_lidar or lstm_rl_lidar" >&2; exit 2 ;;
+esac
 THRONG=${THRONG:-"cargo run --release --quiet --"}
 OUT=assets/results/scenarios
 TMP=$(mktemp -d)
@@ -26,7 +32,7 @@ for seed in 9 10 42 123 456; do
     done
   done
 done
-python3 - "$TMP" "$OUT/lidar_selection.csv" <<'PY'
+python3 - "$TMP" "$OUT/${AGENT}_selection.csv" <<'PY'
 import csv, os, sys
 tmp, out = sys.argv[1], sys.argv[2]
 rows = []
@@ -47,11 +53,11 @@ with open(out + ".tmp", "w", newline="") as f:
 os.replace(out + ".tmp", out)
 print(open(out).read(), end="")
 PY
-tail -n +2 "$OUT/lidar_selection.csv" | while IFS=, read -r seed _ _ pick; do
-  dest=assets/policies/pss_social_lidar/seed_$seed
+tail -n +2 "$OUT/${AGENT}_selection.csv" | while IFS=, read -r seed _ _ pick; do
+  dest=assets/policies/$AGENT/seed_$seed
   rm -rf "$dest"; mkdir -p "$dest"
   cp "$RUNS/seed_$seed/$pick"/checkpoint.toml "$RUNS/seed_$seed/$pick"/model.bpk \
     "$RUNS/seed_$seed/$pick"/normalizer.toml "$dest/"
-  cp "$RUNS/seed_$seed/metrics.csv" "$OUT/lidar_training_seed$seed.csv"
+  cp "$RUNS/seed_$seed/metrics.csv" "$OUT/${AGENT}_training_seed$seed.csv"
   echo "shipped $RUNS/seed_$seed/$pick as $dest"
 done
