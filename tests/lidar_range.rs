@@ -14,7 +14,7 @@ use common::cli::{
 use std::path::{Path, PathBuf};
 use throng::obs::{OBS_DIM, ObsNormalizer};
 use throng::rl::checkpoint::{FORMAT_VERSION, OBS_LAYOUT};
-use throng::rl::{ActorCritic, Checkpoint, CheckpointMeta, DeviceKind};
+use throng::rl::{ActorCritic, Architecture, Checkpoint, CheckpointMeta, DeviceKind};
 use throng::sim::scenario_file::load_scenario_file;
 
 fn dir(name: &str) -> PathBuf {
@@ -327,37 +327,49 @@ fn a_lidar_checkpoint_with_a_range_that_is_no_distance_is_refused() {
 
 #[test]
 fn the_shipped_lidar_policies_record_the_range_of_their_training_files() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/policies/pss_social_lidar");
-    let mut seeds = Vec::new();
-    for entry in std::fs::read_dir(&root).unwrap() {
-        let path = entry.unwrap().path();
-        if !path.is_dir() {
+    let policies = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/policies");
+    // (folder, network, required): the LSTM one ships once trained
+    for (agent, arch, required) in [
+        ("pss_social_lidar", Architecture::Mlp, true),
+        ("lstm_rl_lidar", Architecture::Lstm, false),
+    ] {
+        let root = policies.join(agent);
+        if !required && !root.exists() {
             continue;
         }
-        let ck = load(&path).unwrap();
-        assert_eq!(
-            (ck.meta.obs_dim, ck.meta.lidar_range_m),
-            (147, Some(3.0)),
-            "{path:?}"
-        );
-        let seed = ck.meta.seed.expect("a trained checkpoint records its seed");
-        assert_eq!(
-            path.file_name().unwrap().to_str(),
-            Some(&*format!("seed_{seed}"))
-        );
-        seeds.push(seed);
-        for name in LIDAR_SCENARIOS {
-            let f = load_scenario_file(Path::new(&shipped(&format!("lidar/{name}.toml")))).unwrap();
-            let lidar = f.lidar.unwrap();
+        let mut seeds = Vec::new();
+        for entry in std::fs::read_dir(&root).unwrap() {
+            let path = entry.unwrap().path();
+            if !path.is_dir() {
+                continue;
+            }
+            let ck = load(&path).unwrap();
+            assert_eq!(ck.net.architecture(), arch, "{path:?}");
             assert_eq!(
-                (OBS_DIM + lidar.rays, Some(lidar.range)),
                 (ck.meta.obs_dim, ck.meta.lidar_range_m),
-                "{path:?} on {name}"
+                (147, Some(3.0)),
+                "{path:?}"
             );
+            let seed = ck.meta.seed.expect("a trained checkpoint records its seed");
+            assert_eq!(
+                path.file_name().unwrap().to_str(),
+                Some(&*format!("seed_{seed}"))
+            );
+            seeds.push(seed);
+            for name in LIDAR_SCENARIOS {
+                let f =
+                    load_scenario_file(Path::new(&shipped(&format!("lidar/{name}.toml")))).unwrap();
+                let lidar = f.lidar.unwrap();
+                assert_eq!(
+                    (OBS_DIM + lidar.rays, Some(lidar.range)),
+                    (ck.meta.obs_dim, ck.meta.lidar_range_m),
+                    "{path:?} on {name}"
+                );
+            }
         }
+        assert!(
+            seeds.contains(&42),
+            "{agent}: the default lidar policy seed_42 is shipped: {seeds:?}"
+        );
     }
-    assert!(
-        seeds.contains(&42),
-        "the default lidar policy seed_42 is shipped: {seeds:?}"
-    );
 }
