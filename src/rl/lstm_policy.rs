@@ -335,56 +335,49 @@ mod tests {
     use super::*;
     use burn::store::BurnpackStore;
 
-    #[test]
-    fn the_store_round_trips_the_flat_parameters() {
+    /// A network of `input` values from seed 9, saved to a burn store and loaded into a fresh
+    /// network of the same width: the flat parameters come back.
+    fn round_trip_through_the_store(input: usize) -> LstmNet {
         let dev = Device::flex();
-        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
-        let flat = PAPER.initial_params(-0.5, &mut rng);
-        let net = LstmNet::from_flat(PAPER, flat.clone(), &dev);
-        let dir = std::env::temp_dir().join(format!("throng-lstm-store-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("model.bpk");
-        net.save_into(&mut BurnpackStore::from_file(&path).overwrite(true))
-            .unwrap();
-        let mut back = LstmNet::new(&dev);
-        assert_ne!(back.flat(), &flat[..]);
-        back.load_from(&mut BurnpackStore::from_file(&path))
-            .unwrap();
-        assert_eq!(back.flat(), &flat[..]);
-        std::fs::remove_dir_all(&dir).ok();
-    }
-
-    #[test]
-    fn a_lidar_width_round_trips_through_the_store_and_the_state_dict() {
-        let dev = Device::flex();
-        let lay = Layout::for_input(147);
+        let lay = Layout::for_input(input);
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
         let net = LstmNet::from_flat(lay, lay.initial_params(-0.5, &mut rng), &dev);
-        assert_eq!(net.layout().dims.input, 147);
-        assert_eq!(net.flat().len(), PAPER.n_params + 2 * 4 * 256 * 32);
-        let dir = std::env::temp_dir().join(format!("throng-lstm-wide-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("throng-lstm-store-{input}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("model.bpk");
         net.save_into(&mut BurnpackStore::from_file(&path).overwrite(true))
             .unwrap();
         // a store loads into its own width only (the checkpoint builds it from `obs_dim`)
-        let mut paper = LstmNet::new(&dev);
-        assert!(
-            paper
-                .load_from(&mut BurnpackStore::from_file(&path))
-                .is_err()
-        );
-        let mut back = LstmNet::with_input(147, &dev);
+        if input != PAPER.dims.input {
+            let mut paper = LstmNet::new(&dev);
+            let err = paper.load_from(&mut BurnpackStore::from_file(&path));
+            assert!(err.is_err());
+        }
+        let mut back = LstmNet::with_input(input, &dev);
         assert!(back.flat() != net.flat());
         back.load_from(&mut BurnpackStore::from_file(&path))
             .unwrap();
         assert_eq!(back.layout(), net.layout());
         assert!(back.flat() == net.flat());
+        std::fs::remove_dir_all(&dir).ok();
+        net
+    }
+
+    #[test]
+    fn the_store_round_trips_the_flat_parameters() {
+        round_trip_through_the_store(PAPER.dims.input);
+    }
+
+    #[test]
+    fn a_lidar_width_round_trips_through_the_store_and_the_state_dict() {
+        let net = round_trip_through_the_store(147);
+        assert_eq!(net.flat().len(), PAPER.n_params + 2 * 4 * 256 * 32);
         let sd = net.to_sb3_state_dict();
         assert_eq!(sd["lstm_actor.weight_ih_l0"].shape, [1024, 147]);
-        let again = LstmNet::from_sb3_state_dict(&sd, &dev).unwrap();
+        let again = LstmNet::from_sb3_state_dict(&sd, &Device::flex()).unwrap();
+        assert_eq!(again.layout().dims.input, 147);
         assert!(again.flat() == net.flat());
-        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]
