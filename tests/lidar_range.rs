@@ -8,7 +8,7 @@
 mod common;
 
 use common::cli::{
-    LIDAR_SCENARIOS, assert_ok, assert_one_line, eval_one_episode as eval,
+    LIDAR_SCENARIOS, assert_ok, assert_one_line, eval_one_episode as eval, inspect_one_episode,
     shipped_scenario as shipped, small_run_config, throng, train,
 };
 use std::path::{Path, PathBuf};
@@ -137,21 +137,8 @@ fn a_lidar_checkpoint_runs_on_its_range_only_and_an_old_one_on_any() {
     assert!(!d.join("rec_bad").exists());
 
     // inspect
-    let inspect = |scenario: &str, recordings: &Path| {
-        throng(&[
-            "inspect",
-            "--policy",
-            fin.to_str().unwrap(),
-            "--scenario",
-            scenario,
-            "--seeds",
-            "1",
-            "--episodes",
-            "1",
-            "--recordings",
-            recordings.to_str().unwrap(),
-        ])
-    };
+    let inspect =
+        |scenario: &str, recordings: &Path| inspect_one_episode(&fin, scenario, recordings);
     assert_ok(&inspect(
         &shipped("lidar/crossing_flows.toml"),
         &d.join("insp_ok"),

@@ -8,8 +8,8 @@
 mod common;
 
 use common::cli::{
-    LIDAR_SCENARIOS, assert_ok, assert_one_line, eval_one_episode, shipped_scenario as shipped,
-    small_run_config, throng, throng_with, train,
+    LIDAR_SCENARIOS, assert_ok, assert_one_line, eval_one_episode, inspect_one_episode,
+    shipped_scenario as shipped, small_run_config, throng, throng_with, train,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -100,21 +100,8 @@ fn trains_a_147_input_network(network: &str, arch: Architecture) {
     assert_ok(&record(&shipped("lidar/doorway.toml")));
     assert!(rrd.is_file());
     assert_one_line(&record(&shipped("doorway.toml")), &["147", fix]);
-    let inspect = |scenario: &str| {
-        throng(&[
-            "inspect",
-            "--policy",
-            fin,
-            "--scenario",
-            scenario,
-            "--seeds",
-            "1",
-            "--episodes",
-            "1",
-            "--recordings",
-            d.join("recordings").to_str().unwrap(),
-        ])
-    };
+    let recordings = d.join("recordings");
+    let inspect = |scenario: &str| inspect_one_episode(Path::new(fin), scenario, &recordings);
     // inspect replays each failure and checks it reproduces the sweep: the rays are fed the same
     assert_ok(&inspect(&shipped("lidar/crossing_flows.toml")));
     assert_one_line(&inspect(&shipped("crossing_flows.toml")), &["147", fix]);

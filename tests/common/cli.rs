@@ -99,10 +99,11 @@ pub fn train(cfg: &Path, run: &Path, seed: u64, extra: &[&str]) -> Output {
     throng(&args)
 }
 
-/// `throng eval` of `policy` on `scenario`, one episode of layout seed 1, into `out`.
-pub fn eval_one_episode(policy: &Path, scenario: &str, out: &Path) -> Output {
+/// `throng COMMAND` of `policy` on `scenario`, one episode of layout seed 1, writing to
+/// `OUT_FLAG out`.
+fn one_episode(command: &str, policy: &Path, scenario: &str, out_flag: &str, out: &Path) -> Output {
     throng(&[
-        "eval",
+        command,
         "--policy",
         policy.to_str().unwrap(),
         "--scenario",
@@ -111,7 +112,18 @@ pub fn eval_one_episode(policy: &Path, scenario: &str, out: &Path) -> Output {
         "1",
         "--episodes",
         "1",
-        "--out",
+        out_flag,
         out.to_str().unwrap(),
     ])
+}
+
+/// `throng eval` of `policy` on `scenario`, one episode of layout seed 1, into `out`.
+pub fn eval_one_episode(policy: &Path, scenario: &str, out: &Path) -> Output {
+    one_episode("eval", policy, scenario, "--out", out)
+}
+
+/// `throng inspect` of `policy` on `scenario`, one episode of layout seed 1, its failure
+/// recordings into `recordings`.
+pub fn inspect_one_episode(policy: &Path, scenario: &str, recordings: &Path) -> Output {
+    one_episode("inspect", policy, scenario, "--recordings", recordings)
 }
