@@ -48,22 +48,14 @@ impl Policy for CheckpointPolicy {
     fn act(&mut self, env: &CrowdEnv, obs: &Observation) -> [f32; 5] {
         // a lidar policy reads the env's rays after the 115 values (the sweep has checked that
         // the env gives as many as the checkpoint reads, at its recorded range)
-        let lidar = self.ckpt.meta.obs_dim != OBS_DIM;
+        let with_rays =
+            (self.ckpt.meta.obs_dim != OBS_DIM).then(|| [&obs[..], env.lidar()].concat());
+        let row = with_rays.as_deref().unwrap_or(&obs[..]);
         match (&self.ckpt.net, self.lstm.as_mut()) {
             (Network::Lstm(net), Some(actor)) => {
-                let norm = &self.ckpt.normalizer;
-                let x = if lidar {
-                    norm.normalize_batch(&[[&obs[..], env.lidar()].concat()])
-                } else {
-                    norm.normalize_batch(std::slice::from_ref(obs))
-                };
-                actor.act(net, &x)
+                actor.act(net, &self.ckpt.normalizer.normalize_batch(&[row]))
             }
-            _ if lidar => {
-                let row = [&obs[..], env.lidar()].concat();
-                self.ckpt.act_batch(&[row], &self.device)[0]
-            }
-            _ => self.ckpt.act_batch(std::slice::from_ref(obs), &self.device)[0],
+            _ => self.ckpt.act_batch(&[row], &self.device)[0],
         }
     }
 }
