@@ -14,7 +14,7 @@
 //! LSTM-RL `BaselineCallback` of SPEC §10.5).
 
 use super::error::CheckpointError;
-use super::lstm::{self, Layout, LstmState, LstmWorkspace, PAPER};
+use super::lstm::{self, Layout, LstmState, LstmWorkspace};
 use super::network::Network;
 use super::policy::ACTION_DIM;
 use super::ppo::UpdateStats;
@@ -42,9 +42,9 @@ fn save_states(path: &Path, s: &LstmState) -> Result<(), CheckpointError> {
     })
 }
 
-fn load_states(path: &Path, envs: usize) -> Result<LstmState, TrainError> {
+fn load_states(path: &Path, lay: &Layout, envs: usize) -> Result<LstmState, TrainError> {
     let bytes = std::fs::read(path).map_err(io(path))?;
-    let w = 2 * PAPER.dims.hidden;
+    let w = 2 * lay.dims.hidden;
     if bytes.len() != 2 * envs * w * 4 {
         return Err(TrainError::Config(format!(
             "{}: {} bytes, expected {} for {envs} envs; resume with the same config",
@@ -137,10 +137,15 @@ pub fn train_recurrent(
         Ok(RecurrentPpo::new(lay, params, p.clone()))
     })?;
     let lstm_states = if opts.resume {
-        load_states(&opts.out.join("periodic").join(STATE_FILE), p.n_envs)?
+        load_states(
+            &opts.out.join("periodic").join(STATE_FILE),
+            &ppo.layout,
+            p.n_envs,
+        )?
     } else {
         LstmState::zeros(&ppo.layout, p.n_envs)
     };
+    let state_width = 2 * ppo.layout.dims.hidden;
     let mut t = Recurrent {
         ppo,
         rollout: RecurrentRollout {
@@ -148,7 +153,7 @@ pub fn train_recurrent(
                 n_envs: p.n_envs,
                 ..Default::default()
             },
-            state_width: 2 * PAPER.dims.hidden,
+            state_width,
             ..Default::default()
         },
         lstm_states,
