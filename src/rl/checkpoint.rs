@@ -35,7 +35,7 @@ pub fn obs_layout(obs_dim: usize) -> String {
 /// the LSTM 115 + 1..=360 lidar rays.
 fn reads(arch: Architecture, obs_dim: usize) -> bool {
     obs_dim == OBS_DIM
-        || (matches!(arch, Architecture::Mlp | Architecture::Lstm)
+        || (arch.reads_any_width()
             && (OBS_DIM + 1..=OBS_DIM + crate::obs::lidar::MAX_RAYS).contains(&obs_dim))
 }
 

@@ -39,6 +39,12 @@ impl Architecture {
     /// Every architecture.
     pub const ALL: [Self; 4] = [Self::Mlp, Self::Sarl, Self::DsRnn, Self::Lstm];
 
+    /// Whether the network reads an observation of any width (115 + lidar rays): the MLP's
+    /// first layer and the LSTMs' input weights widen; SARL and DS-RNN parse the 115 as slots.
+    pub fn reads_any_width(self) -> bool {
+        matches!(self, Self::Mlp | Self::Lstm)
+    }
+
     /// The name written to `checkpoint.toml` (the MLP's is the one existing checkpoints carry).
     pub fn name(self) -> &'static str {
         match self {

@@ -299,9 +299,8 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
             m(ranges[0])
         )));
     }
-    // LIMITATION: SARL and DS-RNN split the 115 values into fixed slots and scalars; only the
-    // MLP's first layer and the LSTMs' input weights take any width.
-    if dims[0].0 != OBS_DIM && !matches!(cfg.ppo.network, Architecture::Mlp | Architecture::Lstm) {
+    // LIMITATION: SARL and DS-RNN split the 115 values into fixed slots and scalars
+    if dims[0].0 != OBS_DIM && !cfg.ppo.network.reads_any_width() {
         return Err(TrainError::Config(format!(
             "train.scenario_mix: scenario {} gives {} but [ppo] network = \"{}\" reads the paper's {OBS_DIM} only; train it with network = \"mlp\" or \"lstm\", or remove [observation] lidar from the file",
             dims[0].1,
