@@ -9,9 +9,9 @@ use common::metrics::metrics_without_timings;
 use rand::SeedableRng;
 use throng::rl::DeviceKind;
 use throng::rl::checkpoint::Checkpoint;
-use throng::rl::network::Architecture;
-use throng::rl::run_config::RunConfig;
-use throng::rl::sb3_init::initial_network;
+use throng::rl::config::RunConfig;
+use throng::rl::networks::Architecture;
+use throng::rl::ppo::sb3_init::initial_network;
 use throng::rl::train::{TrainOptions, train};
 
 fn tiny(network: &str, best_check: &str) -> RunConfig {

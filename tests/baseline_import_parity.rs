@@ -8,8 +8,8 @@ mod common;
 use std::path::{Path, PathBuf};
 use throng::cli::policies::CheckpointSpec;
 use throng::eval::{PolicySpec, SweepConfig, run_sweep};
-use throng::rl::sb3_import::read_sb3_zip;
-use throng::rl::state_dict::StateDictError;
+use throng::rl::checkpoint::sb3::read::read_sb3_zip;
+use throng::rl::networks::state_dict::StateDictError;
 use throng::rl::{Architecture, Checkpoint, DeviceKind, Network, import_sb3};
 
 /// (checkpoint folder, architecture, agent name in the CSVs).
@@ -220,7 +220,7 @@ fn unshared_extractor_aliases_and_foreign_dicts_are_rejected_by_name() {
 
 #[test]
 fn unknown_policy_and_extractor_classes_are_one_line_naming_them() {
-    let ac = throng::rl::network::SB3_ACTOR_CRITIC;
+    let ac = throng::rl::networks::SB3_ACTOR_CRITIC;
     assert_eq!(
         Architecture::from_sb3_classes(ac, None),
         Ok(Architecture::Mlp)

@@ -17,10 +17,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use throng::obs::{OBS_DIM, ObsNormalizer};
-use throng::rl::sb3_import::{
+use throng::rl::checkpoint::sb3::read::{
     Sb3Meta, parse_data_json, parse_vecnormalize, read_policy_pth, read_sb3_zip_bytes,
 };
-use throng::rl::state_dict::StateDict;
+use throng::rl::networks::state_dict::StateDict;
 use throng::rl::{ActorCritic, Checkpoint, DeviceKind, Network};
 
 /// SplitMix64: seeded, so a failing case can be replayed from its number.
@@ -456,11 +456,11 @@ fn throng_checkpoint_files() -> [Vec<u8>; 3] {
         normalizer,
         meta: throng::rl::CheckpointMeta {
             format_version: throng::rl::checkpoint::FORMAT_VERSION,
-            architecture: throng::rl::policy::ARCH.into(),
+            architecture: throng::rl::networks::mlp::ARCH.into(),
             obs_layout: throng::rl::checkpoint::OBS_LAYOUT.into(),
             obs_dim: OBS_DIM,
             lidar_range_m: None,
-            action_dim: throng::rl::policy::ACTION_DIM,
+            action_dim: throng::obs::ACTION_DIM,
             agent_name: "Fuzz".into(),
             seed: Some(1),
             num_timesteps: Some(2),

@@ -18,7 +18,7 @@ use throng::env::{CrowdEnv, EnvConfig};
 use throng::eval::PolicySpec;
 use throng::obs::ObsNormalizer;
 use throng::rl::checkpoint::{FORMAT_VERSION, obs_layout};
-use throng::rl::run_config::RunConfig;
+use throng::rl::config::RunConfig;
 use throng::rl::train::training_env_configs;
 use throng::rl::{Architecture, Checkpoint, CheckpointMeta, DeviceKind, Network};
 use throng::sim::scenario_file::{LidarConfig, load_scenario_file};

@@ -5,16 +5,17 @@
 
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
+use throng::obs::ACTION_DIM;
 use throng::obs::OBS_DIM;
-use throng::rl::fused_mlp::{self, Workspace};
-use throng::rl::gaussian;
-use throng::rl::lstm::{self, Layout, LstmDims, LstmState, LstmWorkspace};
-use throng::rl::policy::{ACTION_DIM, ActorCritic};
+use throng::rl::ActorCritic;
+use throng::rl::config::PpoConfig;
+use throng::rl::networks::lstm::{self, Layout, LstmDims, LstmState, LstmWorkspace};
+use throng::rl::networks::mlp::fused::{self, Workspace};
+use throng::rl::ops::gaussian;
+use throng::rl::ppo::RecurrentPpo;
+use throng::rl::ppo::recurrent_rollout::RecurrentRollout;
+use throng::rl::ppo::rollout::{Rollout, gae_advantages};
 use throng::rl::ppo::{Ppo, initial_state_dict};
-use throng::rl::ppo_config::PpoConfig;
-use throng::rl::recurrent_ppo::RecurrentPpo;
-use throng::rl::recurrent_rollout::RecurrentRollout;
-use throng::rl::rollout::{Rollout, gae_advantages};
 
 const LEN: usize = 4;
 const ENVS: usize = 16;

@@ -8,7 +8,7 @@ use common::cli::throng_ok;
 use std::path::Path;
 use throng::rl::Architecture;
 use throng::rl::DeviceKind;
-use throng::rl::run_config::RunConfig;
+use throng::rl::config::RunConfig;
 use throng::rl::train::{TrainOptions, train};
 
 /// A small LSTM policy trained for 4 updates: far from good, so its episodes differ.

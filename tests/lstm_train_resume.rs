@@ -11,8 +11,8 @@ use throng::cli::policies::CheckpointSpec;
 use throng::env::{CrowdEnv, EnvConfig};
 use throng::eval::PolicySpec;
 use throng::rl::checkpoint::Checkpoint;
-use throng::rl::ppo_config::BestCheck;
-use throng::rl::run_config::RunConfig;
+use throng::rl::config::BestCheck;
+use throng::rl::config::RunConfig;
 use throng::rl::{Architecture, DeviceKind};
 use throng::sim::scenarios::Scenario;
 

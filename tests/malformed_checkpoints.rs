@@ -7,12 +7,13 @@ use rand::SeedableRng;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+use throng::obs::ACTION_DIM;
+use throng::rl::checkpoint::pickle::{PickleValue, parse_pickle};
+use throng::rl::checkpoint::sb3::read::{read_sb3_zip, read_vecnormalize};
 use throng::rl::checkpoint::{FORMAT_VERSION, OBS_LAYOUT};
-use throng::rl::pickle::{PickleValue, parse_pickle};
-use throng::rl::policy::{ACTION_DIM, ARCH};
+use throng::rl::config::PpoConfig;
+use throng::rl::networks::mlp::ARCH;
 use throng::rl::ppo::initial_state_dict;
-use throng::rl::ppo_config::PpoConfig;
-use throng::rl::sb3_import::{read_sb3_zip, read_vecnormalize};
 use throng::rl::{ActorCritic, Checkpoint, CheckpointMeta, DeviceKind};
 
 fn tmp(name: &str) -> PathBuf {
@@ -359,7 +360,7 @@ fn a_list_of_unexpected_tensors_stays_one_short_line() {
     for i in 0..1000 {
         sd.insert(
             format!("extra.{i}.{}", "x".repeat(300)),
-            throng::rl::state_dict::NamedTensor {
+            throng::rl::networks::state_dict::NamedTensor {
                 shape: vec![1],
                 values: vec![0.0],
             },

@@ -9,8 +9,8 @@ use rand::SeedableRng;
 use throng::cli::policies::CheckpointSpec;
 use throng::eval::{PolicySpec, SweepConfig, run_sweep};
 use throng::rl::checkpoint::{Checkpoint, CheckpointMeta};
+use throng::rl::config::RunConfig;
 use throng::rl::ppo::initial_state_dict;
-use throng::rl::run_config::RunConfig;
 use throng::rl::train::{TrainOptions, train};
 use throng::rl::{ActorCritic, DeviceKind};
 

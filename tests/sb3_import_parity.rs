@@ -7,7 +7,7 @@ mod common;
 use std::path::PathBuf;
 use throng::cli::policies::CheckpointSpec;
 use throng::eval::{PolicySpec, SweepConfig, run_sweep};
-use throng::rl::sb3_import::{read_sb3_zip, read_vecnormalize};
+use throng::rl::checkpoint::sb3::read::{read_sb3_zip, read_vecnormalize};
 use throng::rl::{ActorCritic, Checkpoint, DeviceKind, import_sb3};
 
 fn checkpoint_dir(test: &str) -> Option<PathBuf> {
@@ -163,10 +163,10 @@ fn throng_checkpoint_round_trips_on_both_devices() {
 #[test]
 fn unsupported_architectures_are_rejected_naming_the_tensor() {
     let device = DeviceKind::Flex.device();
-    let mut sd = throng::rl::state_dict::StateDict::new();
+    let mut sd = throng::rl::networks::state_dict::StateDict::new();
     sd.insert(
         "mlp_extractor.policy_net.0.weight".into(),
-        throng::rl::state_dict::NamedTensor {
+        throng::rl::networks::state_dict::NamedTensor {
             shape: vec![64, 64],
             values: vec![0.0; 64 * 64],
         },

@@ -108,7 +108,7 @@ fn a_resumed_file_mix_run_equals_an_uninterrupted_one() {
     // stream included, is `tests/scenario_file_sim.rs`): cut after 2 updates mid-episode,
     // resumed from periodic/, the run equals an uninterrupted one.
     use common::metrics::metrics_without_timings;
-    use throng::rl::run_config::RunConfig;
+    use throng::rl::config::RunConfig;
     let mut cfg: RunConfig = toml::from_str("name = \"files_resume\"").unwrap();
     cfg.ppo.n_envs = 2;
     cfg.ppo.n_steps = 64;

@@ -191,17 +191,17 @@ const REFERENCE_TRAIN_SPS: f64 = 98.0;
 fn train_flop_per_sample(arch: crate::rl::Architecture, obs_dim: usize) -> usize {
     use crate::rl::Architecture;
     match arch {
-        Architecture::Mlp => crate::rl::fused_mlp::MlpShape::new(obs_dim).train_flops(),
-        Architecture::Sarl => 3 * crate::rl::sarl::FORWARD_FLOPS,
-        Architecture::DsRnn => 3 * crate::rl::ds_rnn::FORWARD_FLOPS,
-        Architecture::Lstm => crate::rl::lstm::LstmDims::PAPER.train_flops(),
+        Architecture::Mlp => crate::rl::networks::mlp::fused::MlpShape::new(obs_dim).train_flops(),
+        Architecture::Sarl => 3 * crate::rl::networks::sarl::FORWARD_FLOPS,
+        Architecture::DsRnn => 3 * crate::rl::networks::ds_rnn::FORWARD_FLOPS,
+        Architecture::Lstm => crate::rl::networks::lstm::LstmDims::PAPER.train_flops(),
     }
 }
 
 fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
     super::allocator::tune_for_training();
-    use crate::rl::ppo_config::Learner;
-    use crate::rl::run_config::RunConfig;
+    use crate::rl::config::Learner;
+    use crate::rl::config::RunConfig;
     use crate::rl::train::{TrainOptions, train};
     let device: crate::rl::DeviceKind = args.device.parse().map_err(anyhow::Error::msg)?;
     if args.updates == 0 {
@@ -237,12 +237,12 @@ fn bench_train(args: &BenchArgs) -> anyhow::Result<()> {
     let ms_per_minibatch = 1e3 * s.update_s / minibatches.max(1) as f64;
     let (train_flops, forward_flops) = match p.network {
         crate::rl::Architecture::Lstm => {
-            let d = crate::rl::lstm::LstmDims::PAPER;
+            let d = crate::rl::networks::lstm::LstmDims::PAPER;
             (d.train_flops(), d.forward_flops())
         }
         crate::rl::Architecture::Mlp => (
             flop_per_sample,
-            crate::rl::fused_mlp::MlpShape::new(s.obs_dim).forward_flops(),
+            crate::rl::networks::mlp::fused::MlpShape::new(s.obs_dim).forward_flops(),
         ),
         _ => (flop_per_sample, flop_per_sample / 3),
     };

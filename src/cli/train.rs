@@ -2,7 +2,7 @@
 
 use super::args::TrainArgs;
 use crate::rl::DeviceKind;
-use crate::rl::run_config::RunConfig;
+use crate::rl::config::RunConfig;
 use crate::rl::train::{TrainOptions, train};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};

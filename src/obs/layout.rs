@@ -12,6 +12,9 @@ pub const DEFAULT_K_CAP: usize = 16;
 pub const SCALAR_DIM: usize = 12;
 /// Total dimension: 7 + 24·4 + 12 = 115.
 pub const OBS_DIM: usize = EGO_DIM + MAX_SLOTS * SLOT_DIM + SCALAR_DIM;
+/// Action dimension (MPE's 5-d continuous action, SPEC §2): what every policy answers an
+/// observation with.
+pub const ACTION_DIM: usize = 5;
 
 /// Robot velocity (x, y).
 pub const VEL: usize = 0;

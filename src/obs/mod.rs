@@ -9,7 +9,7 @@ pub mod lidar;
 pub mod normalize;
 
 pub use knn_slots::KnnSlots;
-pub use layout::{OBS_DIM, Observation};
+pub use layout::{ACTION_DIM, OBS_DIM, Observation};
 pub use lidar::{CurrentLidar, LidarConfig};
 pub use normalize::ObsNormalizer;
 

@@ -2,15 +2,16 @@
 //! clip range, the loss sums two learners of the same loss must agree on, and the fused
 //! attention learners' comparison with the burn module and its autodiff.
 
-use super::burn_grad::BurnGrad;
-use super::data_parallel::{LossCoefs, Shard, ShardGrad, ShardStats};
-use super::gaussian;
-use super::network::Architecture;
-use super::param_layout::ParamLayout;
-use super::policy::ACTION_DIM as A;
-use super::ppo_config::PpoConfig;
-use super::sb3_init::initial_sb3_state_dict;
+use crate::obs::ACTION_DIM as A;
 use crate::obs::OBS_DIM;
+use crate::rl::config::ppo::PpoConfig;
+use crate::rl::loss::coefs::{LossCoefs, ShardStats};
+use crate::rl::loss::shard::{Shard, ShardGrad};
+use crate::rl::networks::architecture::Architecture;
+use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::ops::gaussian;
+use crate::rl::ppo::burn_learner::BurnGrad;
+use crate::rl::ppo::sb3_init::initial_sb3_state_dict;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};

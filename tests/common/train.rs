@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use throng::rl::DeviceKind;
-use throng::rl::run_config::RunConfig;
+use throng::rl::config::RunConfig;
 use throng::rl::train::{TrainOptions, train};
 
 /// A run of `seed` into `out` on the Flex device, from scratch, to its end.

@@ -1,0 +1,96 @@
+//! The training envs of a run configuration (the scenario mix, densities, scenario files and
+//! their lidar), and how messages name an observation width and a network.
+
+use crate::env::{EnvConfig, MixScenario, training_mix};
+use crate::obs::OBS_DIM;
+use crate::rl::config::run::RunConfig;
+use crate::rl::networks::architecture::Architecture;
+use crate::rl::train::error::TrainError;
+use crate::sim::rng::RngMode;
+
+/// The training envs of a run configuration: scenario per env index, density range, slots.
+/// A scenario file's env keeps the file's own crowd counts (drawn per episode from its
+/// `count` ranges), slots, `max_steps`, pedestrian model and lidar; `n_slots` and the
+/// `min_active..=max_active` randomisation apply to the built-in scenarios only.
+///
+/// # Errors
+/// A bad scenario mix, scenario file or density range, envs whose observations differ in
+/// length, or a lidar for a network that reads the paper's 115 values only (all but the MLP).
+pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainError> {
+    let t = &cfg.train;
+    let rng: RngMode = t.rng.parse().map_err(TrainError::Config)?;
+    let scenarios =
+        training_mix(&t.scenario_mix, cfg.ppo.n_envs).map_err(|cause| TrainError::Env { cause })?;
+    let configs: Vec<EnvConfig> = scenarios
+        .into_iter()
+        .map(|sc| match sc {
+            MixScenario::Builtin(sc) => EnvConfig {
+                n_slots: t.n_slots,
+                // NOTE: an empty crowd has nothing to randomise.
+                density: (t.max_active > 0).then_some((t.min_active, t.max_active)),
+                reward: cfg.reward.clone(),
+                rng,
+                ..EnvConfig::training(sc)
+            },
+            MixScenario::File(f) => EnvConfig {
+                reward: cfg.reward.clone(),
+                rng,
+                ..EnvConfig::from_file(f)
+            },
+        })
+        .collect();
+    for c in &configs {
+        c.validate().map_err(|cause| TrainError::Env { cause })?;
+    }
+    let dims: Vec<(usize, &str)> = configs
+        .iter()
+        .map(|c| (c.obs.obs_dim(), c.scenario_name()))
+        .collect();
+    if let Some((dim, name)) = dims.iter().find(|(d, _)| *d != dims[0].0) {
+        return Err(TrainError::Config(format!(
+            "train.scenario_mix: scenario {name} gives {dim} observation values but {} gives {}; every scenario of a mix needs the same [observation] lidar",
+            dims[0].1, dims[0].0
+        )));
+    }
+    // the same rays at another range read at another scale: a checkpoint records one range
+    let ranges: Vec<Option<f32>> = configs
+        .iter()
+        .map(|c| c.obs.lidar.map(|l| l.range))
+        .collect();
+    if let Some(i) = ranges.iter().position(|r| *r != ranges[0]) {
+        let m = |r: Option<f32>| r.map_or_else(|| "no".to_string(), |r| format!("a {r} m"));
+        return Err(TrainError::Config(format!(
+            "train.scenario_mix: scenario {} has {} lidar but {} has {} lidar; every scenario of a mix needs the same [observation] lidar (rays and range)",
+            configs[i].scenario_name(),
+            m(ranges[i]),
+            dims[0].1,
+            m(ranges[0])
+        )));
+    }
+    // LIMITATION: SARL and DS-RNN split the 115 values into fixed slots and scalars
+    if dims[0].0 != OBS_DIM && !cfg.ppo.network.reads_any_width() {
+        return Err(TrainError::Config(format!(
+            "train.scenario_mix: scenario {} gives {} but [ppo] network = \"{}\" reads the paper's {OBS_DIM} only; train it with network = \"mlp\" or \"lstm\", or remove [observation] lidar from the file",
+            dims[0].1,
+            describe_width(dims[0].0),
+            network_key(cfg.ppo.network)
+        )));
+    }
+    Ok(configs)
+}
+
+/// `115 observation values` or `147 observation values (115 + 32 lidar rays)`, for messages.
+pub(crate) fn describe_width(dim: usize) -> String {
+    match dim.checked_sub(OBS_DIM) {
+        Some(0) | None => format!("{dim} observation values"),
+        Some(rays) => format!("{dim} observation values (115 + {rays} lidar rays)"),
+    }
+}
+
+/// The `[ppo] network` key of an architecture.
+pub(crate) fn network_key(arch: Architecture) -> String {
+    serde_json::to_value(arch)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_else(|| arch.name().to_string())
+}
