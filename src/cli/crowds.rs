@@ -1,7 +1,7 @@
 //! `--densities` / `--density` against `--scenario`: a built-in scenario takes the sizes, a
 //! scenario file sets its own crowd.
 
-use super::eval::parse_list;
+use super::flag_list::parse_list;
 use crate::sim::scenario_file::ScenarioFile;
 use anyhow::bail;
 

@@ -2,76 +2,22 @@
 
 use super::args::{DEFAULT_DENSITIES, EvalArgs};
 use super::crowds::Crowds;
-use super::policies::{default_policy, resolve_policy};
+use super::failure_triage::{record_failures, triage_config};
+use super::flag_list::parse_list;
+use super::output_dir::prepare_output;
+use super::policies::default_policy;
+use super::policy_args::policy_specs;
 use super::scenario_arg::resolve_scenario;
 use crate::eval::plots::write_plots;
 use crate::eval::results_csv::{write_atomic, write_episodes, write_per_seed};
 use crate::eval::tables::summary_markdown;
-use crate::eval::{EvalError, PolicySpec, SweepConfig, run_sweep};
+use crate::eval::{EvalError, SweepConfig, run_sweep};
 use crate::obs::{KnnSlots, ObsConfig};
 use crate::rl::DeviceKind;
-use anyhow::{Context, bail};
+use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
-
-/// Resolves `--policy` values to specs; every problem is reported before any work starts.
-pub fn policy_specs(
-    policies: &[String],
-    names: &[String],
-    device: DeviceKind,
-) -> anyhow::Result<Vec<Box<dyn PolicySpec>>> {
-    if names.len() > policies.len() {
-        bail!(
-            "{} --name values for {} --policy values; give at most one name per policy",
-            names.len(),
-            policies.len()
-        );
-    }
-    let specs = policies
-        .iter()
-        .enumerate()
-        .map(|(i, p)| resolve_policy(p, names.get(i).map(String::as_str), device))
-        .collect::<anyhow::Result<Vec<_>>>()?;
-    let mut seen = std::collections::HashSet::new();
-    for s in &specs {
-        if !seen.insert(s.name().to_string()) {
-            bail!(
-                "two policies are named '{}'; give one of them another --name",
-                s.name()
-            );
-        }
-    }
-    Ok(specs)
-}
-
-/// Creates `dir` and proves it writable, so a bad `--out` fails before the sweep.
-pub fn prepare_output(dir: &Path) -> Result<(), EvalError> {
-    let err = |cause| EvalError::Output {
-        path: dir.to_path_buf(),
-        cause,
-    };
-    std::fs::create_dir_all(dir).map_err(err)?;
-    let probe = dir.join(format!(".throng-write-test-{}", std::process::id()));
-    std::fs::write(&probe, b"").map_err(err)?;
-    let _ = std::fs::remove_file(&probe);
-    Ok(())
-}
-
-/// Parses a comma-separated list (`11,13,15`); empty items are skipped, so `""` is empty.
-pub fn parse_list<T: std::str::FromStr>(flag: &str, text: &str) -> anyhow::Result<Vec<T>> {
-    text.split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| {
-            s.parse::<T>().map_err(|_| {
-                anyhow::anyhow!(
-                    "{flag}: '{s}' is not a non-negative integer; write e.g. {flag} 11,13,15"
-                )
-            })
-        })
-        .collect()
-}
 
 /// Runs the command.
 ///
@@ -111,7 +57,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         cfg.check_policy(spec.as_ref())?;
     }
     if args.record_failures {
-        super::inspect::triage_config(&args.triage)?;
+        triage_config(&args.triage)?;
         prepare_output(&args.triage.recordings).map_err(|e| anyhow::anyhow!("{e}"))?;
     }
     let out: PathBuf = args.out.clone().unwrap_or_else(|| {
@@ -160,7 +106,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     })?;
     write_plots(&out, &cells).context("writing plots")?;
     if args.record_failures {
-        super::inspect::record_failures(&policies, &specs, &cfg, &cells, &args.triage)?;
+        record_failures(&policies, &specs, &cfg, &cells, &args.triage)?;
     }
 
     // The headline table on stdout.

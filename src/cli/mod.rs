@@ -1,17 +1,23 @@
-//! The command line: argument parsing and one module per subcommand.
+//! The command line: argument parsing, one module per subcommand, and the flag helpers the
+//! subcommands share (none imports another subcommand).
 
 pub mod allocator;
 pub mod args;
 pub mod bench;
 pub mod crowds;
 pub mod eval;
+pub mod failure_triage;
+pub mod flag_list;
 pub mod import_sb3;
 pub mod inspect;
 pub mod model_sets;
+pub mod output_dir;
 pub mod policies;
+pub mod policy_args;
 pub mod record;
 pub mod reproduce;
 pub mod scenario_arg;
+pub mod sweep_args;
 pub mod train;
 
 use clap::Parser;

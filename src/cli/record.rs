@@ -1,12 +1,11 @@
 //! `throng record`: replays evaluation episodes exactly as the sweep ran them and writes one
 //! Rerun recording (`.rrd`) per episode.
 
-use super::args::{DEFAULT_DENSITIES, RecordArgs};
+use super::args::RecordArgs;
 use super::crowds::Crowds;
-use super::eval::{parse_list, policy_specs, prepare_output};
-use super::scenario_arg::resolve_scenario;
-use crate::eval::{Baseline, SweepConfig};
-use crate::obs::{KnnSlots, ObsConfig};
+use super::output_dir::prepare_output;
+use super::policy_args::{policy_key, policy_specs};
+use super::sweep_args::sweep_config;
 use crate::viz::{EpisodeMeta, RecordRequest, record_cell};
 use anyhow::{Context, bail};
 use std::path::{Path, PathBuf};
@@ -32,41 +31,6 @@ fn target(out: Option<&Path>, episodes: usize) -> anyhow::Result<Target> {
         Some(p) => Ok(Target::Folder(p.to_path_buf())),
         None => Ok(Target::Folder(PathBuf::from("recordings"))),
     }
-}
-
-/// The sweep settings shared by `record` and `inspect`.
-pub fn sweep_config(
-    scenario: &str,
-    densities: Crowds,
-    seeds: Vec<u64>,
-    episodes: usize,
-    k_cap: usize,
-    no_sort: bool,
-) -> anyhow::Result<SweepConfig> {
-    let (scenario, file) = resolve_scenario(scenario)?;
-    let cfg = SweepConfig {
-        densities: densities.resolve(file.as_deref())?,
-        seeds,
-        episodes,
-        scenario,
-        obs: ObsConfig {
-            slots: KnnSlots {
-                k_cap,
-                sort_by_distance: !no_sort,
-            },
-            lidar: None,
-        },
-        file,
-    };
-    // NOTE: the message already names the cause; stringified here so it prints once.
-    cfg.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
-    Ok(cfg)
-}
-
-/// The `--policy` value as replay commands repeat it: a baseline's canonical key (`orca`,
-/// `sfm`), otherwise the value as given (a checkpoint path, validated when it was loaded).
-pub fn policy_key(policy: &str) -> anyhow::Result<String> {
-    Ok(Baseline::parse(policy).map_or_else(|| policy.to_string(), |b| b.key().to_string()))
 }
 
 /// Runs the command.
@@ -163,12 +127,4 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
             .map_or_else(String::new, |w| w.path.display().to_string())
     );
     Ok(())
-}
-
-/// Parses the `--densities` / `--seeds` lists of `inspect` (shared with `eval`).
-pub fn lists(densities: Option<&str>, seeds: &str) -> anyhow::Result<(Crowds, Vec<u64>)> {
-    Ok((
-        Crowds::from_flag("--densities", densities, DEFAULT_DENSITIES)?,
-        parse_list("--seeds", seeds)?,
-    ))
 }

@@ -2,8 +2,9 @@
 //! writes the authors' CSVs, `summary.csv`, the figures and `REPORT.md`.
 
 use super::args::ReproduceArgs;
-use super::eval::{parse_list, prepare_output};
+use super::flag_list::parse_list;
 use super::model_sets::{Found, ModelSet};
+use super::output_dir::prepare_output;
 use super::policies::resolve_policy;
 use crate::eval::reproduce::csv_out::{write_summary, write_table};
 use crate::eval::reproduce::figures::{FigureData, figure_list, write_figures};

@@ -1,0 +1,46 @@
+//! The sweep flags of `record` and `inspect` (scenario, densities, seeds, episodes, slots) as
+//! one checked [`SweepConfig`].
+
+use super::args::DEFAULT_DENSITIES;
+use super::crowds::Crowds;
+use super::flag_list::parse_list;
+use super::scenario_arg::resolve_scenario;
+use crate::eval::SweepConfig;
+use crate::obs::{KnnSlots, ObsConfig};
+
+/// The sweep settings shared by `record` and `inspect`.
+pub fn sweep_config(
+    scenario: &str,
+    densities: Crowds,
+    seeds: Vec<u64>,
+    episodes: usize,
+    k_cap: usize,
+    no_sort: bool,
+) -> anyhow::Result<SweepConfig> {
+    let (scenario, file) = resolve_scenario(scenario)?;
+    let cfg = SweepConfig {
+        densities: densities.resolve(file.as_deref())?,
+        seeds,
+        episodes,
+        scenario,
+        obs: ObsConfig {
+            slots: KnnSlots {
+                k_cap,
+                sort_by_distance: !no_sort,
+            },
+            lidar: None,
+        },
+        file,
+    };
+    // NOTE: the message already names the cause; stringified here so it prints once.
+    cfg.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(cfg)
+}
+
+/// Parses the `--densities` / `--seeds` lists of `inspect` (shared with `eval`).
+pub fn lists(densities: Option<&str>, seeds: &str) -> anyhow::Result<(Crowds, Vec<u64>)> {
+    Ok((
+        Crowds::from_flag("--densities", densities, DEFAULT_DENSITIES)?,
+        parse_list("--seeds", seeds)?,
+    ))
+}
