@@ -136,13 +136,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     let commit = commit();
     let seeds: Vec<u64> = parse_list("--seeds", &args.seeds)?;
     if args.plan {
-        if seeds.is_empty() {
-            bail!("the seed list is empty; pass e.g. --seeds 42");
-        }
-        for line in plan(&seeds, &args.runs) {
-            println!("{line}");
-        }
-        return Ok(());
+        return print_plan(&seeds, &args.runs);
     }
     let p = Protocol {
         densities: parse_list("--densities", &args.densities)?,
@@ -160,6 +154,39 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     let explicit = parse_agents(args.agents.as_deref())?;
     let agents = explicit.clone().unwrap_or_else(|| Agent::ALL.to_vec());
 
+    let sets = model_sets(&args, &agents, explicit.is_some(), &p.seeds, device)?;
+    prepare_output(&args.out)?;
+    if sets.len() > 1 {
+        prepare_output(&args.out.join("authors"))?;
+    }
+
+    let (results, total, secs) = evaluate(&sets, &p)?;
+    write_tables(&args.out, &sets, &results, &p.seeds)?;
+    write_report(&args.out, &commit, total, secs, &sets, &results, &p)?;
+    print_outcome(&args.out, total, secs, &sets, &results, &p.seeds);
+    Ok(())
+}
+
+/// `--plan`: one `throng train` command per line for the models behind the tables.
+fn print_plan(seeds: &[u64], runs: &Path) -> anyhow::Result<()> {
+    if seeds.is_empty() {
+        bail!("the seed list is empty; pass e.g. --seeds 42");
+    }
+    for line in plan(seeds, runs) {
+        println!("{line}");
+    }
+    Ok(())
+}
+
+/// The model sets to evaluate: throng's under `--models` (with the analytic agents), then the
+/// authors' under `--authors` when given.
+fn model_sets(
+    args: &ReproduceArgs,
+    agents: &[Agent],
+    explicit: bool,
+    seeds: &[u64],
+    device: DeviceKind,
+) -> anyhow::Result<Vec<Resolved>> {
     if !args.models.is_dir() {
         bail!(
             "--models {}: no such folder; pass the folder holding <agent>/seed_<s>/ (default assets/policies)",
@@ -168,10 +195,10 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     }
     let mut sets = vec![resolve(
         ModelSet::Throng(args.models.clone()),
-        &agents,
-        explicit.is_some(),
+        agents,
+        explicit,
         true,
-        &p.seeds,
+        seeds,
         device,
     )?];
     if let Some(dir) = &args.authors {
@@ -186,22 +213,23 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         }
         sets.push(resolve(
             ModelSet::Authors(dir.clone()),
-            &agents,
-            explicit.is_some(),
+            agents,
+            explicit,
             false,
-            &p.seeds,
+            seeds,
             device,
         )?);
     }
     if sets.iter().all(|s| s.entries.is_empty()) {
         bail!("no agent to evaluate; see the models layout in 'throng reproduce --help'");
     }
-    prepare_output(&args.out)?;
-    if sets.len() > 1 {
-        prepare_output(&args.out.join("authors"))?;
-    }
+    Ok(sets)
+}
 
-    let total: usize = sets.iter().map(|s| episode_count(&s.entries, &p)).sum();
+/// Every set's episodes under one progress bar: the rows of each set, the episode count and
+/// the wall time in seconds.
+fn evaluate(sets: &[Resolved], p: &Protocol) -> anyhow::Result<(Vec<Vec<Row>>, usize, f64)> {
+    let total: usize = sets.iter().map(|s| episode_count(&s.entries, p)).sum();
     let bar = ProgressBar::new(total as u64).with_style(
         ProgressStyle::with_template(
             "{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({per_sec}, eta {eta})",
@@ -211,8 +239,8 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     );
     let start = Instant::now();
     let mut results: Vec<Vec<Row>> = Vec::new();
-    for s in &sets {
-        results.push(run_all(&s.entries, &p, &|| bar.inc(1))?);
+    for s in sets {
+        results.push(run_all(&s.entries, p, &|| bar.inc(1))?);
     }
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
@@ -225,29 +253,45 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
             .collect();
         results[1].extend(analytic);
     }
+    Ok((results, total, secs))
+}
 
-    for (i, (s, rows)) in sets.iter().zip(&results).enumerate() {
+/// Each set's CSVs, `summary.csv` and figures: throng's in `out`, the authors' in
+/// `out/authors`.
+fn write_tables(
+    out: &Path,
+    sets: &[Resolved],
+    results: &[Vec<Row>],
+    seeds: &[u64],
+) -> anyhow::Result<()> {
+    for (i, (s, rows)) in sets.iter().zip(results).enumerate() {
         let dir = if i == 0 {
-            args.out.clone()
+            out.to_path_buf()
         } else {
-            args.out.join("authors")
+            out.join("authors")
         };
         for t in Table::ALL {
             write_table(&dir, rows, t)?;
         }
-        write_summary(&dir, rows, &p.seeds)?;
+        write_summary(&dir, rows, seeds)?;
         if !rows.is_empty() {
-            write_figures(
-                &dir,
-                &FigureData {
-                    rows,
-                    seeds: &p.seeds,
-                },
-            )
-            .with_context(|| format!("figures of {}", s.set.label()))?;
+            write_figures(&dir, &FigureData { rows, seeds })
+                .with_context(|| format!("figures of {}", s.set.label()))?;
         }
     }
+    Ok(())
+}
 
+/// `REPORT.md`: the run's header, the figures and one section per set.
+fn write_report(
+    out: &Path,
+    commit: &str,
+    total: usize,
+    secs: f64,
+    sets: &[Resolved],
+    results: &[Vec<Row>],
+    p: &Protocol,
+) -> anyhow::Result<()> {
     let header = format!(
         "- commit: `{}`\n- command: `throng {}`\n- wall time: {secs:.1} s for {total} episodes \
          ({:.0} episodes/s, {} threads)\n- protocol: random scenario, N = {:?}, seeds {:?}, {} \
@@ -263,7 +307,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     );
     let sections: Vec<Section<'_>> = sets
         .iter()
-        .zip(&results)
+        .zip(results)
         .enumerate()
         .map(|(i, (s, rows))| Section {
             heading: format!(
@@ -288,9 +332,20 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         _ => Vec::new(),
     };
     let report = report_markdown(&header, &figures, &sections, &p.seeds);
-    write_text(&args.out.join("REPORT.md"), &report)?;
+    write_text(&out.join("REPORT.md"), &report)?;
+    Ok(())
+}
 
-    for s in &sets {
+/// The agents left out (stderr), then the one-line outcome (stdout).
+fn print_outcome(
+    out: &Path,
+    total: usize,
+    secs: f64,
+    sets: &[Resolved],
+    results: &[Vec<Row>],
+    seeds: &[u64],
+) {
+    for s in sets {
         for (a, why) in &s.absent {
             eprintln!(
                 "note: {} left out ({}): {why}",
@@ -299,11 +354,10 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
             );
         }
     }
-    let marked: usize = results.iter().map(|r| outliers(r, &p.seeds).len()).sum();
+    let marked: usize = results.iter().map(|r| outliers(r, seeds).len()).sum();
     println!(
         "{total} episodes in {secs:.1} s ({:.0} episodes/s); {marked} cells outside the authors' spread; report: {}",
         total as f64 / secs.max(1e-9),
-        args.out.join("REPORT.md").display()
+        out.join("REPORT.md").display()
     );
-    Ok(())
 }
