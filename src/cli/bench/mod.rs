@@ -1,0 +1,28 @@
+//! `throng bench env`: env-steps/s on one thread and for a VecEnv on all cores; `bench eval`:
+//! one policy's paper sweep; `bench train`: a few PPO updates timed; `bench record`: recording
+//! an episode against simulating it. One file per bench; this face dispatches.
+
+mod env;
+mod eval;
+mod record;
+mod thread_pool;
+mod train;
+
+use super::args::{BenchArgs, BenchTarget};
+use env::bench_env;
+use eval::bench_eval;
+use record::bench_record;
+use train::bench_train;
+
+/// Runs the benchmark and prints its figures.
+///
+/// # Errors
+/// A density outside 1..=24, zero envs, or a non-positive duration.
+pub fn run(args: BenchArgs) -> anyhow::Result<()> {
+    match args.target {
+        BenchTarget::Env => bench_env(&args),
+        BenchTarget::Eval => bench_eval(&args),
+        BenchTarget::Train => bench_train(&args),
+        BenchTarget::Record => bench_record(&args),
+    }
+}
