@@ -2,7 +2,8 @@
 //! ours), and a tidy `summary.csv` with the paper's cell beside each of throng's.
 
 use super::agents::{Agent, Condition, Table};
-use super::aggregate::{Metric, Stat, ours, papers};
+use super::aggregate::{Stat, ours, papers};
+use super::metric::Metric;
 use super::paper::paper_rows;
 use super::run::{Row, densities};
 use crate::eval::EvalError;

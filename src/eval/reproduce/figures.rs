@@ -3,7 +3,8 @@
 //! outcomes, and the K-cap ablation bars.
 
 use super::agents::{Agent, Condition, Table};
-use super::aggregate::{Metric, ours, papers};
+use super::aggregate::{ours, papers};
+use super::metric::Metric;
 use super::paper::{PaperRow, paper_rows};
 use super::run::{Row, densities};
 use crate::eval::EvalError;

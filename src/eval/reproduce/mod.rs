@@ -6,6 +6,7 @@ pub mod agents;
 pub mod aggregate;
 pub mod csv_out;
 pub mod figures;
+pub mod metric;
 pub mod paper;
 pub mod plan;
 pub mod report;

@@ -2,7 +2,7 @@
 //! so every report can stand the paper's numbers beside throng's.
 
 use super::agents::{Agent, Condition, Table};
-use super::aggregate::Metric;
+use super::metric::Metric;
 use crate::eval::CellMetrics;
 
 /// One row of an authors' CSV (one agent × condition × density × seed, 100 episodes).

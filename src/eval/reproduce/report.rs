@@ -2,7 +2,8 @@
 //! where throng and the authors disagree by more than their seed spread.
 
 use super::agents::{Agent, Condition, Table};
-use super::aggregate::{Metric, Stat, disagrees, ours, papers};
+use super::aggregate::{Stat, disagrees, ours, papers};
+use super::metric::Metric;
 use super::paper::{PaperRow, paper_rows};
 use super::run::{Row, densities};
 use std::fmt::Write;
