@@ -4,15 +4,19 @@ pub mod model_choice;
 pub mod orca;
 pub mod orca_agent_tree;
 pub mod orca_obstacles;
+pub mod orca_types;
+pub mod pedestrian_model;
 pub mod sfm;
 
 pub use model_choice::{model_in_use, model_of};
 pub use orca::{
-    OrcaAgent, OrcaParams, PedestrianModel, orca_velocity, orca_velocity_in,
-    orca_velocity_with_obstacles, steer_pedestrians_orca, velocity_to_native_action,
+    orca_velocity, orca_velocity_in, orca_velocity_with_obstacles, steer_pedestrians_orca,
+    velocity_to_native_action,
 };
 pub use orca_agent_tree::AgentTree;
 pub use orca_obstacles::OrcaObstacles;
+pub use orca_types::{OrcaAgent, OrcaParams};
+pub use pedestrian_model::PedestrianModel;
 pub use sfm::{
     ObstacleForceParams, SfmAgent, SfmParams, clip_force, force_to_native_action, obstacle_force,
     obstacles_force, pedestrian_force, social_force, social_force_unclipped, steer_pedestrians_sfm,

@@ -8,6 +8,8 @@
 use super::model_choice::ModelChoice;
 use super::orca_agent_tree::AgentTree;
 use super::orca_obstacles::OrcaObstacles;
+use super::orca_types::{Line, OrcaAgent, OrcaParams, RVO_EPSILON};
+use super::pedestrian_model::PedestrianModel;
 use crate::sim::components::{
     Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Velocity,
 };
@@ -15,68 +17,6 @@ use crate::sim::obstacles::{Obstacle, ObstacleShape};
 use crate::sim::routes::Route;
 use bevy_ecs::prelude::*;
 use glam::{DVec2, Vec2};
-
-/// RVO2's `RVO_EPSILON`.
-pub const RVO_EPSILON: f32 = 0.00001;
-
-/// ORCA settings (SPEC §11.1 values as defaults).
-#[derive(Resource, Clone, Debug, PartialEq)]
-pub struct OrcaParams {
-    /// Simulator time step, s.
-    pub time_step: f32,
-    /// Neighbour search radius, m.
-    pub neighbor_dist: f32,
-    /// Most neighbours considered.
-    pub max_neighbors: usize,
-    /// Time horizon τ for agents, s.
-    pub time_horizon: f32,
-    /// Time horizon for static obstacles (`timeHorizonObst`), s.
-    pub time_horizon_obst: f32,
-    /// Agent radius, m.
-    pub radius: f32,
-    /// Maximum speed, m/s.
-    pub max_speed: f32,
-    /// Velocity → native force gain (the ORCA policy's `2.0·(v_orca − v)`).
-    pub force_gain: f64,
-    /// Preferred speed of ORCA pedestrians, m/s (the SFM's desired speed by default).
-    pub ped_pref_speed: f32,
-}
-
-impl Default for OrcaParams {
-    fn default() -> Self {
-        Self {
-            time_step: 0.1,
-            neighbor_dist: 5.0,
-            max_neighbors: 20,
-            time_horizon: 3.0,
-            time_horizon_obst: 3.0,
-            radius: 0.15,
-            max_speed: 1.0,
-            force_gain: 2.0,
-            ped_pref_speed: 0.5,
-        }
-    }
-}
-
-/// One agent in an ORCA solve.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct OrcaAgent {
-    /// Position, m.
-    pub pos: Vec2,
-    /// Current velocity, m/s.
-    pub vel: Vec2,
-    /// Preferred velocity, m/s.
-    pub pref_vel: Vec2,
-}
-
-/// A half-plane constraint of velocity space: the permitted side is left of `direction`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Line {
-    /// A point on the boundary.
-    pub point: Vec2,
-    /// Unit direction of the boundary.
-    pub direction: Vec2,
-}
 
 fn det(a: Vec2, b: Vec2) -> f32 {
     a.x * b.y - a.y * b.x
@@ -358,33 +298,6 @@ pub fn velocity_to_native_action(v_orca: Vec2, v: Vec2, gain: f64) -> [f64; 5] {
         f.y.max(0.0),
     ]
     .map(|c| c.clamp(0.0, 1.0))
-}
-
-/// Which model steers the pedestrians.
-#[derive(
-    Resource, Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize,
-)]
-#[serde(rename_all = "lowercase")]
-pub enum PedestrianModel {
-    /// The reference social force model (SPEC §3).
-    #[default]
-    Sfm,
-    /// ORCA pedestrians heading to their goals at `ped_pref_speed` (CrowdNav-style), reacting to
-    /// the robot and to each other; their ORCA velocity becomes a force as the ORCA robot's does.
-    Orca,
-}
-
-impl std::str::FromStr for PedestrianModel {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "sfm" => Ok(Self::Sfm),
-            "orca" => Ok(Self::Orca),
-            other => Err(format!(
-                "unknown pedestrian model '{other}'; use 'sfm' or 'orca'"
-            )),
-        }
-    }
 }
 
 /// Sets the native action of every pedestrian ORCA steers (all of them under the option

@@ -6,7 +6,7 @@
 //! long-lived simulator's ties depend on its history: [`AgentTree::build`] does the same on a
 //! kept tree, and [`AgentTree::fresh`] is a new simulator's tree (agents in the order added).
 
-use super::orca::OrcaAgent;
+use super::orca_types::OrcaAgent;
 
 /// RVO2's `MAX_LEAF_SIZE`.
 const MAX_LEAF_SIZE: usize = 10;

@@ -9,7 +9,7 @@
 //! distance ties) change which lines ORCA builds. `tests/orca_obstacle_parity.rs` replays
 //! RVO2 traces (`tools/rvo2_traces/`) bit for bit.
 
-use super::orca::{Line, OrcaAgent, OrcaParams, RVO_EPSILON};
+use super::orca_types::{Line, OrcaAgent, OrcaParams, RVO_EPSILON};
 use crate::sim::obstacles::ObstacleShape;
 use glam::Vec2;
 

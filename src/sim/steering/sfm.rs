@@ -2,7 +2,7 @@
 //! by the SFM robot baseline.
 
 use super::model_choice::ModelChoice;
-use super::orca::PedestrianModel;
+use super::pedestrian_model::PedestrianModel;
 use crate::sim::components::{
     Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Velocity,
 };
