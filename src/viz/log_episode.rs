@@ -382,11 +382,22 @@ impl EpisodeRecording {
         Ok(())
     }
 
+    /// The temporal columns of every entity over all frames: the robot, the pedestrians (with
+    /// the observation slots that point at them), the lidar rays.
     fn log_world(&self, out: &mut ChunkSink) -> Result<(), RecordingError> {
-        let f = &self.frames;
-        if f.is_empty() {
+        if self.frames.is_empty() {
             return Ok(());
         }
+        self.log_robot(out)?;
+        self.log_pedestrians(out)?;
+        self.log_lidar(out)?;
+        Ok(())
+    }
+
+    /// The robot: its body, proxemic zones, velocity, and its decisions (action force, ORCA's
+    /// velocity) on the frames that have them.
+    fn log_robot(&self, out: &mut ChunkSink) -> Result<(), RecordingError> {
+        let f = &self.frames;
         let s = &self.scene;
         let all = || self.times(0..f.len());
         let unit = || splat(1usize, f.len());
@@ -467,7 +478,15 @@ impl EpisodeRecording {
                     .columns(f.iter().map(|fr| usize::from(pick(fr).is_some())))?,
             )?;
         }
+        Ok(())
+    }
 
+    /// The pedestrians: bodies, velocities, social forces (under the SFM), and the robot's
+    /// observation slots as lines to them.
+    fn log_pedestrians(&self, out: &mut ChunkSink) -> Result<(), RecordingError> {
+        let f = &self.frames;
+        let s = &self.scene;
+        let all = || self.times(0..f.len());
         let n = s.ped_slots.len();
         if n > 0 {
             let peds = || f.iter().flat_map(|fr| fr.ped_pos.iter().copied());
@@ -524,6 +543,14 @@ impl EpisodeRecording {
                     .columns(f.iter().map(|fr| fr.slots.len()))?,
             )?;
         }
+        Ok(())
+    }
+
+    /// The lidar rays (red where they hit, grey where free), when the observation has a lidar.
+    fn log_lidar(&self, out: &mut ChunkSink) -> Result<(), RecordingError> {
+        let f = &self.frames;
+        let s = &self.scene;
+        let all = || self.times(0..f.len());
         if let Some(lidar) = s.obs.lidar {
             out.send_columns(
                 paths::OBS_LIDAR,
