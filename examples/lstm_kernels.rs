@@ -4,10 +4,10 @@
 //! lstm_kernels [rows] [mean_len]`.
 
 use rand::{RngExt, SeedableRng};
-use throng::rl::data_parallel::LossCoefs;
-use throng::rl::kernels::{Mat, matmul};
-use throng::rl::lstm::{self, LstmWorkspace, PAPER, SeqBatch, SeqTargets};
-use throng::rl::recurrent_rollout::{Sequence, pack};
+use throng::rl::loss::LossCoefs;
+use throng::rl::networks::lstm::{self, LstmWorkspace, PAPER, SeqBatch, SeqTargets};
+use throng::rl::ops::kernels::{Mat, matmul};
+use throng::rl::ppo::recurrent_rollout::{Sequence, pack};
 
 /// Seconds of CPU time this thread has used (the machine is shared: wall time would count
 /// other processes' turns).
@@ -212,7 +212,7 @@ fn main() {
         5,
         || {
             g.copy_from_slice(&g0);
-            lstm::lstm_cell(&mut g, &hp, &mut c, &mut tc, &mut hh, h);
+            lstm::cell::lstm_cell(&mut g, &hp, &mut c, &mut tc, &mut hh, h);
         },
     );
     let act = g.clone();
@@ -220,7 +220,7 @@ fn main() {
     time("cell backward, all rows, + copies", 0.0, 5, || {
         g.copy_from_slice(&act);
         dc.fill(0.0);
-        lstm::lstm_cell_backward(&mut g, &hp, &tc, &hh, &mut dc, h);
+        lstm::cell::lstm_cell_backward(&mut g, &hp, &tc, &hh, &mut dc, h);
     });
     time("the copies alone", 0.0, 5, || {
         g.copy_from_slice(&act);

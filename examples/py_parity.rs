@@ -8,7 +8,7 @@ use std::path::Path;
 use std::sync::Arc;
 use throng::env::{CrowdEnv, EnvConfig};
 use throng::reward::beta3;
-use throng::rl::run_config::RunConfig;
+use throng::rl::config::RunConfig;
 use throng::sim::scenario_file::load_scenario_file;
 
 fn main() -> anyhow::Result<()> {

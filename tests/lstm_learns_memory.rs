@@ -10,7 +10,7 @@ use throng::obs::OBS_DIM;
 use throng::rl::ActorCritic;
 use throng::rl::config::PpoConfig;
 use throng::rl::networks::lstm::{self, Layout, LstmDims, LstmState, LstmWorkspace};
-use throng::rl::networks::mlp::fused::{self, Workspace};
+use throng::rl::networks::mlp::fused::{self as fused_mlp, Workspace};
 use throng::rl::ops::gaussian;
 use throng::rl::ppo::RecurrentPpo;
 use throng::rl::ppo::recurrent_rollout::RecurrentRollout;

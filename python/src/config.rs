@@ -8,7 +8,7 @@ use std::sync::Arc;
 use throng::env::{EnvConfig, MixScenario, training_mix};
 use throng::obs::KnnSlots;
 use throng::reward::RewardConfig;
-use throng::rl::run_config::RunConfig;
+use throng::rl::config::RunConfig;
 use throng::sim::rng::RngMode;
 use throng::sim::scenario_file::{is_scenario_path, load_scenario_file};
 use throng::sim::steering::PedestrianModel;

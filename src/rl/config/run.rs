@@ -166,7 +166,7 @@ mod tests {
         let lstm = asset("lstm_rl.toml");
         assert_eq!(
             lstm.ppo.network,
-            crate::rl::networks::network::Architecture::Lstm
+            crate::rl::networks::Architecture::Lstm
         );
         // r_env only: no shaping, no extra collision penalty
         assert_eq!(beta3(&lstm.reward.beta3, 6_000_000), 0.0);
@@ -175,7 +175,7 @@ mod tests {
         assert_eq!(
             PpoConfig {
                 batch_size: 256,
-                network: crate::rl::networks::network::Architecture::Mlp,
+                network: crate::rl::networks::Architecture::Mlp,
                 ..lstm.ppo.clone()
             },
             PpoConfig::default()
@@ -190,7 +190,7 @@ mod tests {
         // BaselineCallback: the 1st, 3rd, 5th … percent of 12 M, over 200 episodes
         assert_eq!(
             (t.best_check, t.best_window),
-            (crate::rl::train::report::Progress, 200)
+            (crate::rl::config::ppo::BestCheck::Progress, 200)
         );
     }
 

@@ -192,6 +192,8 @@ impl ParamLayout {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rl::networks::network::Network;
+    use burn::tensor::Device;
 
     #[test]
     fn layouts_count_the_trainable_parameters() {

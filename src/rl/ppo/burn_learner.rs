@@ -136,6 +136,7 @@ impl ShardGrad for BurnGrad {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rl::networks::Architecture;
     use crate::obs::OBS_DIM;
     use crate::rl::config::ppo::PpoConfig;
     use crate::rl::ppo::sb3_init::initial_sb3_state_dict;

@@ -231,6 +231,9 @@ pub fn ppo_losses(model: &ActorCritic, x: LossInputs, clip_range: f64) -> Losses
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::obs::OBS_DIM;
+    use crate::rl::ppo::sb3_init::initial_mlp_state_dict;
+    use burn::tensor::Tensor;
     use crate::rl::grad_check::{assert_stats_agree, shifted_old_log_probs, whole_batch};
     use crate::rl::loss::coefs::ShardStats;
     use crate::rl::loss::shard::{Shard, ShardGrad};

@@ -1,8 +1,9 @@
 //! Tests of the LSTM: hand-computed cells, the packed forward pass against a step-by-step
 //! one, and the backward pass against finite differences and burn's autodiff.
 
-use super::{backward::*, cell::*, forward::*, layout::*, loss::*, step::*, workspace::*};
-use rand::SeedableRng;
+use super::{forward::*, layout::*, loss::*, step::*, workspace::*};
+use crate::rl::loss::LossCoefs;
+use rand::{RngExt, SeedableRng};
 
 const TINY: Layout = Layout::new(LstmDims {
     input: 3,
