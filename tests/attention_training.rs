@@ -66,7 +66,7 @@ fn resumed_equals_straight(network: &str, best_check: &str, arch: Architecture) 
         fa.net.to_sb3_state_dict() == fb.net.to_sb3_state_dict(),
         "{network}: resumed final weights differ"
     );
-    // the run changed the network it started from (the seed's init, SPEC §11.3 ortho init)
+    // the run changed the network it started from (the seed's init, docs/reference-mode.md §11.3 ortho init)
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(0);
     let other = initial_network(arch, &cfg.ppo, &mut rng, &device).unwrap();
     assert!(fa.net.to_sb3_state_dict() != other.to_sb3_state_dict());

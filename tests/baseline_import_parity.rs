@@ -1,4 +1,4 @@
-//! The authors' SARL and DS-RNN checkpoints (SPEC §11.3, §11.4, §13), read in Rust, are the
+//! The authors' SARL and DS-RNN checkpoints (docs/reference-mode.md §11.3, §11.4, §13), read in Rust, are the
 //! networks they evaluated: the zip's classes pick the network, every tensor equals
 //! `exported.json`, actions equal the independent forward pass of `baseline-actions.json` on
 //! both devices, and the sweep reproduces their seed-42 rows of `results_random.csv`.

@@ -1,4 +1,4 @@
-//! Parity with the reference environment's golden traces (SPEC Appendix C): the MT19937 port,
+//! Parity with the reference environment's golden traces (docs/reference-mode.md Appendix C): the MT19937 port,
 //! the evaluation layouts, and step-by-step replays of the eval and training traces.
 
 mod common;

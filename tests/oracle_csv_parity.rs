@@ -1,5 +1,5 @@
 //! The ORCA and SFM robots reproduce the authors' per-seed rows of `results_random.csv`
-//! (SPEC §11.1–§11.2, §12): success, safe success, collisions, length and freezing exactly,
+//! (docs/reference-mode.md §11.1–§11.2, §12): success, safe success, collisions, length and freezing exactly,
 //! jerk and min distance within 1e-4, for every density 11–23 and seed.
 
 mod common;

@@ -194,7 +194,7 @@ fn the_authors_seed_42_checkpoint_replays_their_rows_through_their_layout() {
             .iter()
             .find(|p| p[0] == "PSS_Social" && p[1] == r[1] && p[3] == "42")
             .unwrap();
-        // success, safe success, collisions and length exactly as the authors measured (SPEC §14)
+        // success, safe success, collisions and length exactly as the authors measured (docs/reference-mode.md §14)
         assert_eq!(&r[4..8], &p[4..8], "N = {}", r[1]);
     }
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();

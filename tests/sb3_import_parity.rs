@@ -1,4 +1,4 @@
-//! The authors' SB3 checkpoint, read in Rust, is the network they evaluated (SPEC §9, §10.1,
+//! The authors' SB3 checkpoint, read in Rust, is the network they evaluated (docs/reference-mode.md §9, §10.1,
 //! §13): tensors equal `exported.json`, actions equal the golden trace's, and the sweep
 //! reproduces their seed-42 PSS_Social rows.
 

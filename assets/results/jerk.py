@@ -1,4 +1,4 @@
-"""Why throng's shipped PSS_Social jerk is above the paper's (SPEC §14 T6): per agent and seed,
+"""Why throng's shipped PSS_Social jerk is above the paper's (docs/reference-mode.md §14 T6): per agent and seed,
 the jerk of the run's best/ and final/ checkpoints (test protocol, mean over N = 11..23) beside
 the policy entropy at the update each was saved (metrics.csv; the diagonal Gaussian's entropy is
 5·(½ + ½ ln 2π) + Σ log σ, so it tracks log σ) and the step it was saved at.

@@ -18,7 +18,7 @@ mkdir -p "$here"
 throng() { if [ -n "${THRONG:-}" ]; then "$THRONG" "$@"; else cargo run --release --quiet -- "$@"; fi; }
 for s in 9 10 42 123 456; do
   envs=()
-  # SPEC §11.4: the authors' DS-RNN ran 32 envs for seeds 42, 123 and 456
+  # docs/reference-mode.md §11.4: the authors' DS-RNN ran 32 envs for seeds 42, 123 and 456
   if [ "$agent" = ds_rnn ] && [[ " 42 123 456 " == *" $s "* ]]; then envs=(--n-envs 32); fi
   resume=()
   [ -f "$runs/seed_$s/periodic/checkpoint.toml" ] && resume=(--resume)

@@ -13,7 +13,7 @@ use throng::sim::rng::RngMode;
 use throng::sim::scenario_file::{is_scenario_path, load_scenario_file};
 use throng::sim::steering::PedestrianModel;
 
-/// The shipped experiment configurations (SPEC §7.4), compiled in so a wheel needs no data files.
+/// The shipped experiment configurations (docs/reference-mode.md §7.4), compiled in so a wheel needs no data files.
 const SHIPPED: [(&str, &str); 3] = [
     (
         "pss_social",
@@ -163,7 +163,7 @@ pub fn single_scenario(spec: &str) -> PyResult<MixScenario> {
 
 /// Env `i`'s config: one scenario for all, or a mix such as `random:0.5,circle:0.5` or
 /// `file:assets/scenarios/doorway.toml:0.5,random:0.5`, split as the authors'
-/// `parse_scenario_mix` does (SPEC §4.5), each file loaded once.
+/// `parse_scenario_mix` does (docs/reference-mode.md §4.5), each file loaded once.
 pub fn vec_configs(args: &EnvArgs, n_envs: usize) -> PyResult<Vec<EnvConfig>> {
     if n_envs == 0 {
         return Err(value_error("n_envs must be at least 1"));

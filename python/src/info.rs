@@ -1,4 +1,4 @@
-//! The info dicts of the authors' env (SPEC §5: `SocialNavWrapper`, plus the keys their PSS
+//! The info dicts of the authors' env (docs/reference-mode.md §5: `SocialNavWrapper`, plus the keys their PSS
 //! wrappers add: `PSSSocialLocalWrapper` on episode end, `PSSSocialGlobalVecWrapper` every step),
 //! with throng's r_env terms and Φ added, and for scenario files the robot's obstacle contacts.
 

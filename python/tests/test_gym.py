@@ -39,7 +39,7 @@ def test_gymnasium_check_env_passes(kwargs):
 
 def assert_check_env_passes(env):
     # The checker reports most problems as warnings: any warning fails the test, but for the
-    # unbounded observation Box, which is the authors' space (SPEC §8) and kept as it is.
+    # unbounded observation Box, which is the authors' space (docs/reference-mode.md §8) and kept as it is.
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_env(env, skip_render_check=True)
@@ -74,7 +74,7 @@ def test_info_has_the_authors_keys_and_r_env_terms():
         terms = sum(info[k] for k in ("r_env_time", "r_env_distance", "r_env_goal",
                                        "r_env_collision"))
         assert info["r_ext"] == pytest.approx(terms, abs=1e-12)
-        # r_train = r_env + β3·r_pss − penalty·C (SPEC §7.3), PSS_Social: β3 = 2, penalty 5.
+        # r_train = r_env + β3·r_pss − penalty·C (docs/reference-mode.md §7.3), PSS_Social: β3 = 2, penalty 5.
         assert info["beta3"] == 2.0
         assert reward == pytest.approx(info["r_ext"] + info["r_int"] - info["r_cost"], abs=1e-12)
         assert info["r_cost"] == 5.0 * info["collisions"]

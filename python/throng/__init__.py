@@ -11,11 +11,11 @@ scenario     random | circle | corridor | intersection, or a scenario file (a .t
              "file:assets/scenarios/doorway.toml:0.5,random:0.5" (split as the authors'
              parse_scenario_mix)
 rng          "reference" (numpy's legacy MT19937: replays the authors' layouts) or "fast"
-k_cap, sort  observation slots filled and whether they are distance-sorted (SPEC §8)
+k_cap, sort  observation slots filled and whether they are distance-sorted (docs/reference-mode.md §8)
 reward       pss_social | pss_only | baseline (the shipped configs), env (r_env alone) or a path
              to a run-config .toml; the returned reward is r_env + β3·r_pss − penalty·C
 max_steps    episode length (truncation); default 100
-density      None, or (min, max): active pedestrians drawn per episode from min..=max (SPEC §4.4)
+density      None, or (min, max): active pedestrians drawn per episode from min..=max (docs/reference-mode.md §4.4)
 pedestrians  "sfm" (the reference's social force model, the default) or "orca"
 seed         layout seed (VecEnv: env i gets seed + 1000·i); None draws one
 
@@ -148,8 +148,8 @@ def _as_actions(actions: Any, shape: tuple[int, ...]) -> np.ndarray:
 
 class CrowdEnv(gym.Env):
     """One crowd-navigation episode at a time (the authors' ``make_social_nav_env``), 115-d
-    observation (SPEC §8; 115 + rays with a scenario file's lidar), 5-d action in [-1, 1]
-    (SPEC §2), Gymnasium's 5-tuple.
+    observation (docs/reference-mode.md §8; 115 + rays with a scenario file's lidar), 5-d action in [-1, 1]
+    (docs/reference-mode.md §2), Gymnasium's 5-tuple.
 
     ``reset(seed=s)`` reseeds the layout stream; ``reset()`` continues it, as consecutive
     resets of the reference do. The info dict holds the authors' keys (collisions,
@@ -322,7 +322,7 @@ class VecEnv:
     @classmethod
     def training(cls, n_envs: int = 64, reward: str = "pss_social", seed: int | None = None,
                  threads: int | None = None, rng: str = "fast") -> VecEnv:
-        """The authors' training envs (run_social.py, SPEC §4.4–4.5): 16 slots with
+        """The authors' training envs (run_social.py, docs/reference-mode.md §4.4–4.5): 16 slots with
         N ~ U{11..16} active per episode, ``random:0.5,circle:0.5``. ``rng="fast"``: one stream
         per env, as throng's own trainer (the authors' envs shared numpy's global stream)."""
         return cls(n_envs, num_npcs=16, density=(11, 16), scenario="random:0.5,circle:0.5",

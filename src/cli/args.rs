@@ -76,7 +76,7 @@ pub struct ImportSb3Args {
     pub name: Option<String>,
 }
 
-/// The sweep's crowd sizes without `--densities` (SPEC §12.1's N = 11…21).
+/// The sweep's crowd sizes without `--densities` (docs/reference-mode.md §12.1's N = 11…21).
 pub const DEFAULT_DENSITIES: &str = "11,13,15,17,19,21";
 
 /// The evaluation protocol's flags, shared by `eval` and `inspect`.
@@ -86,7 +86,7 @@ pub struct SweepArgs {
     /// its own crowd, so not with one.
     #[arg(long)]
     pub densities: Option<String>,
-    /// Layout seeds, comma-separated (the reference RNG seeded per seed, SPEC §12.1).
+    /// Layout seeds, comma-separated (the reference RNG seeded per seed, docs/reference-mode.md §12.1).
     #[arg(long, default_value = "9,10,42,123,456")]
     pub seeds: String,
     /// Episodes per (density, seed).

@@ -1,6 +1,6 @@
 //! Where each agent's per-seed models are: throng's layout (`<dir>/<agent>/seed_<s>/`, a
 //! checkpoint folder or a training run folder holding `best/` and `final/`) or the authors'
-//! (`<dir>/runs_PSS_fix/<Agent>/seed_<s>/best_model.zip` + `best_vecnorm.pkl`, SPEC §13).
+//! (`<dir>/runs_PSS_fix/<Agent>/seed_<s>/best_model.zip` + `best_vecnorm.pkl`, docs/reference-mode.md §13).
 
 use crate::eval::reproduce::Agent;
 use crate::rl::checkpoint::is_checkpoint_dir;
@@ -52,7 +52,7 @@ impl ModelSet {
     }
 
     /// The model of one seed folder, if it holds one. A run folder gives its `best/` (the
-    /// reference's rule, SPEC §12.1: best, falling back to final); the authors' folders give
+    /// reference's rule, docs/reference-mode.md §12.1: best, falling back to final); the authors' folders give
     /// `best_model.zip`, falling back to `final_model.zip`.
     pub fn model_in(&self, seed_dir: &Path) -> Option<PathBuf> {
         match self {

@@ -34,7 +34,7 @@ impl CheckpointSpec {
 struct CheckpointPolicy {
     ckpt: Arc<Checkpoint>,
     device: burn::tensor::Device,
-    /// The recurrent state of an LSTM policy (SPEC §11.5: kept across steps, reset per episode).
+    /// The recurrent state of an LSTM policy (docs/reference-mode.md §11.5: kept across steps, reset per episode).
     lstm: Option<LstmActor>,
 }
 

@@ -295,7 +295,7 @@ fn write_report(
     let header = format!(
         "- commit: `{}`\n- command: `throng {}`\n- wall time: {secs:.1} s for {total} episodes \
          ({:.0} episodes/s, {} threads)\n- protocol: random scenario, N = {:?}, seeds {:?}, {} \
-         episodes per cell; each learned model on its own layout seed (SPEC §12.1), ORCA and SFM \
+         episodes per cell; each learned model on its own layout seed (docs/reference-mode.md §12.1), ORCA and SFM \
          on every seed; deterministic actions\n",
         commit,
         std::env::args().skip(1).collect::<Vec<_>>().join(" "),

@@ -17,7 +17,7 @@ pub struct EnvConfig {
     pub scenario: Scenario,
     /// Pedestrian slots in the world (evaluation: N; training: 16).
     pub n_slots: usize,
-    /// Active pedestrians drawn per episode from `min..=max` (SPEC §4.4); `None`: all slots.
+    /// Active pedestrians drawn per episode from `min..=max` (docs/reference-mode.md §4.4); `None`: all slots.
     pub density: Option<(usize, usize)>,
     /// Steps before truncation.
     pub max_steps: u32,
@@ -34,7 +34,7 @@ pub struct EnvConfig {
 }
 
 impl EnvConfig {
-    /// The evaluation env of SPEC §12.1: `n` pedestrians, all active, reference RNG.
+    /// The evaluation env of docs/reference-mode.md §12.1: `n` pedestrians, all active, reference RNG.
     pub fn evaluation(scenario: Scenario, n: usize) -> Self {
         Self {
             scenario,
@@ -72,7 +72,7 @@ impl EnvConfig {
             .map_or(self.scenario.name(), |f| f.name.as_str())
     }
 
-    /// The training env of SPEC §4.4: 16 slots, N ~ U{11..16}.
+    /// The training env of docs/reference-mode.md §4.4: 16 slots, N ~ U{11..16}.
     pub fn training(scenario: Scenario) -> Self {
         Self {
             n_slots: 16,
@@ -135,7 +135,7 @@ impl EnvConfig {
     }
 }
 
-/// Scenario per env index from a mix such as `random:0.5,circle:0.5` (SPEC §4.5,
+/// Scenario per env index from a mix such as `random:0.5,circle:0.5` (docs/reference-mode.md §4.5,
 /// `parse_scenario_mix`): every scenario but the last gets `max(1, round(frac·n))` envs (round
 /// half to even, as Python), the last the remainder.
 pub fn scenario_mix(mix: &str, n_envs: usize) -> Result<Vec<Scenario>, EnvError> {

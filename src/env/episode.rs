@@ -1,9 +1,9 @@
-//! What one step reports (SPEC §5) and how an episode ends.
+//! What one step reports (docs/reference-mode.md §5) and how an episode ends.
 
 use crate::obs::Observation;
 use crate::reward::RewardTerms;
 
-/// The info dict of one step (SPEC §5).
+/// The info dict of one step (docs/reference-mode.md §5).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StepInfo {
     /// Active pedestrians in contact with the robot this step (C_t).
@@ -56,7 +56,7 @@ impl Step {
     }
 }
 
-/// How an episode ended (SPEC §12.2).
+/// How an episode ended (docs/reference-mode.md §12.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Outcome {
     /// Goal reached without any contact.

@@ -1,4 +1,4 @@
-//! The environment API: [`CrowdEnv`] (reset/step, SPEC §5) and [`VecEnv`] (parallel, SB3
+//! The environment API: [`CrowdEnv`] (reset/step, docs/reference-mode.md §5) and [`VecEnv`] (parallel, SB3
 //! semantics). Composes the simulation, observation and reward layers into one schedule.
 
 pub mod config;

@@ -21,7 +21,7 @@ pub enum EnvSystems {
     Observe,
 }
 
-/// Policy action in [−1, 1]⁵ to MPE native action (SPEC §2), f32:
+/// Policy action in [−1, 1]⁵ to MPE native action (docs/reference-mode.md §2), f32:
 /// ```text
 /// n = clip((a + 1)/2, 0, 1)
 /// ```
@@ -29,7 +29,7 @@ pub fn native_action(a: &[f32; 5]) -> [f32; 5] {
     a.map(|x| ((x + 1.0) / 2.0).clamp(0.0, 1.0))
 }
 
-/// A single crowd-navigation environment (SPEC §1–§8).
+/// A single crowd-navigation environment (docs/reference-mode.md §1–§8).
 pub struct CrowdEnv {
     world: World,
     step_schedule: Schedule,
@@ -148,7 +148,7 @@ impl CrowdEnv {
 
     /// Starts an episode and returns its first observation. `Some(seed)` reseeds the layout
     /// stream first; `None` continues it, as consecutive resets of the reference do.
-    /// Draw order (SPEC Appendix B): active count (if randomised), scenario, parking spots.
+    /// Draw order (docs/reference-mode.md Appendix B): active count (if randomised), scenario, parking spots.
     pub fn reset(&mut self, seed: Option<u64>) -> Observation {
         if let Some(seed) = seed {
             self.rng = EnvRng::new(self.config.rng, seed);

@@ -1,6 +1,6 @@
 //! `n` environments stepped in parallel with SB3's `VecEnv` semantics: auto-reset on done, the
-//! terminal observation kept for the truncation bootstrap (SPEC §5, §10.2), and the global β3
-//! combination of SPEC §7.3. Envs with a lidar report its rays beside the 115 values
+//! terminal observation kept for the truncation bootstrap (docs/reference-mode.md §5, §10.2), and the global β3
+//! combination of docs/reference-mode.md §7.3. Envs with a lidar report its rays beside the 115 values
 //! ([`VecStep::lidar`]); a policy reads them after the 115 ([`policy_rows_into`]).
 
 use super::config::EnvConfig;
@@ -11,7 +11,7 @@ use crate::obs::Observation;
 use crate::reward::{RewardTerms, beta3};
 use rayon::prelude::*;
 
-/// Seed offset between consecutive envs (`seed + 1000·i`, SPEC §4.5).
+/// Seed offset between consecutive envs (`seed + 1000·i`, docs/reference-mode.md §4.5).
 pub const ENV_SEED_STRIDE: u64 = 1000;
 
 /// The result of one vectorised step, one entry per env.

@@ -1,4 +1,4 @@
-//! Oracle robot baselines (SPEC §11.1–§11.2): ORCA with RVO2 semantics and the reference SFM.
+//! Oracle robot baselines (docs/reference-mode.md §11.1–§11.2): ORCA with RVO2 semantics and the reference SFM.
 //! Both read privileged world state and send `2n − 1` (f32) for a native action n.
 
 use super::policy::{Policy, PolicySpec};
@@ -12,10 +12,10 @@ use crate::sim::steering::{
 };
 use glam::Vec2;
 
-/// Pedestrians farther than this from the origin are ignored by the oracles (SPEC §11.1).
+/// Pedestrians farther than this from the origin are ignored by the oracles (docs/reference-mode.md §11.1).
 pub const ORACLE_IGNORE_RADIUS: f32 = 500.0;
 
-/// The ORCA robot (SPEC §11.1): a fresh one-step RVO2 simulator every step with the robot and
+/// The ORCA robot (docs/reference-mode.md §11.1): a fresh one-step RVO2 simulator every step with the robot and
 /// every active pedestrian; the robot prefers the unit goal direction, pedestrians their current
 /// velocity capped at max speed; the resulting velocity becomes a force with gain 2.
 #[derive(Clone, Debug, Default)]
@@ -94,7 +94,7 @@ impl Policy for OrcaPolicy {
     }
 }
 
-/// The SFM robot (SPEC §11.2): the pedestrians' own social force on the robot with its real
+/// The SFM robot (docs/reference-mode.md §11.2): the pedestrians' own social force on the robot with its real
 /// goal; pedestrians' goals are irrelevant (set to their positions). In a file scenario it
 /// uses that world's SFM constants (the ±1.5 soft wall off) and feels its obstacles as
 /// pedestrians do; `params` then applies only to the built-in scenarios.

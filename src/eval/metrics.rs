@@ -1,10 +1,10 @@
-//! Evaluation metrics: the paper's (SPEC §12.2, pooled as the reference pools them) and the
+//! Evaluation metrics: the paper's (docs/reference-mode.md §12.2, pooled as the reference pools them) and the
 //! standard social-navigation ones.
 
 use crate::env::{Outcome, Step};
 use glam::Vec2;
 
-/// Personal-space radius for "time in personal space", m (d_P, SPEC §7.1).
+/// Personal-space radius for "time in personal space", m (d_P, docs/reference-mode.md §7.1).
 pub const PERSONAL_SPACE: f32 = 0.5;
 /// Sum of radii: centre distance at contact, m.
 pub const CONTACT_DISTANCE: f32 = 0.3;
@@ -112,7 +112,7 @@ impl EpisodeRecorder {
         let action = action.map(f64::from);
         let r = &mut self.rec;
         if let Some(prev) = self.last_action {
-            // REFERENCE: mean over all 5 dims, including the unused a0 (SPEC §12.2).
+            // REFERENCE: mean over all 5 dims, including the unused a0 (docs/reference-mode.md §12.2).
             r.jerk_sum += action
                 .iter()
                 .zip(&prev)
@@ -144,7 +144,7 @@ impl EpisodeRecorder {
     }
 }
 
-/// One (agent, density, seed) row of the authors' CSV (SPEC §12.2).
+/// One (agent, density, seed) row of the authors' CSV (docs/reference-mode.md §12.2).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CellMetrics {
     /// Episodes whose last step reached the goal.

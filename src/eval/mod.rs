@@ -1,4 +1,4 @@
-//! Evaluation over a density sweep with the paper's metrics (SPEC §12): policies (learned and
+//! Evaluation over a density sweep with the paper's metrics (docs/reference-mode.md §12): policies (learned and
 //! oracle baselines), the sweep, CSVs, the markdown summary and plots.
 
 pub mod baselines;

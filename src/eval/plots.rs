@@ -13,7 +13,7 @@ use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
-/// Densities the paper trains on (SPEC §4.4), shaded in the plots.
+/// Densities the paper trains on (docs/reference-mode.md §4.4), shaded in the plots.
 pub const TRAINING_RANGE: (f64, f64) = (11.0, 16.0);
 
 static FONT: Once = Once::new();

@@ -1,4 +1,4 @@
-//! The evaluation protocol (SPEC §12.1): for every policy × density × seed, a fresh evaluation
+//! The evaluation protocol (docs/reference-mode.md §12.1): for every policy × density × seed, a fresh evaluation
 //! env seeded with the seed (common random numbers: every policy faces the authors' layouts),
 //! then consecutive episodes with deterministic actions.
 
@@ -12,7 +12,7 @@ use crate::sim::scenarios::Scenario;
 use rayon::prelude::*;
 use std::sync::Arc;
 
-/// The paper's densities (SPEC §12.1).
+/// The paper's densities (docs/reference-mode.md §12.1).
 pub const PAPER_DENSITIES: [usize; 6] = [11, 13, 15, 17, 19, 21];
 /// The paper's seeds, in the authors' CSV order.
 pub const PAPER_SEEDS: [u64; 5] = [9, 10, 42, 123, 456];

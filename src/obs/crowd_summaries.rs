@@ -1,4 +1,4 @@
-//! Bounded crowd summaries (SPEC §8, indices 103–114): computed in f64 from **all** active
+//! Bounded crowd summaries (docs/reference-mode.md §8, indices 103–114): computed in f64 from **all** active
 //! neighbours, not only the K-cap written ones, and stored as f32.
 
 use super::layout::{
@@ -6,7 +6,7 @@ use super::layout::{
 };
 use glam::DVec2;
 
-/// Crowd pressure vector (SPEC §8, index 103):
+/// Crowd pressure vector (docs/reference-mode.md §8, index 103):
 /// ```text
 /// F = Σ_{j : 1e-6 < d_j < 2}  2·exp((0.3 − d_j)/0.5)·(p − q_j)/d_j
 /// ```

@@ -1,4 +1,4 @@
-//! Ego features: the robot's own state in the world frame (SPEC §8, indices 0–6).
+//! Ego features: the robot's own state in the world frame (docs/reference-mode.md §8, indices 0–6).
 
 use super::layout::{GOAL_DIR, GOAL_DIST, POS, VEL};
 use crate::sim::math::norm_f32;

@@ -1,4 +1,4 @@
-//! Distance-sorted K-nearest neighbour slots with the K-cap (SPEC §8, indices 7–102).
+//! Distance-sorted K-nearest neighbour slots with the K-cap (docs/reference-mode.md §8, indices 7–102).
 
 use super::layout::{MAX_SLOTS, SLOT_DIM, SLOT_PADDING, slot};
 use crate::sim::math::norm_f32;

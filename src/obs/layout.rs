@@ -1,4 +1,4 @@
-//! The 115 indices of the observation vector (SPEC §8, `FIXED_OBS_DIM`).
+//! The 115 indices of the observation vector (docs/reference-mode.md §8, `FIXED_OBS_DIM`).
 
 /// Ego features: velocity (2), position (2), goal direction (2), goal distance (1).
 pub const EGO_DIM: usize = 7;
@@ -12,7 +12,7 @@ pub const DEFAULT_K_CAP: usize = 16;
 pub const SCALAR_DIM: usize = 12;
 /// Total dimension: 7 + 24·4 + 12 = 115.
 pub const OBS_DIM: usize = EGO_DIM + MAX_SLOTS * SLOT_DIM + SCALAR_DIM;
-/// Action dimension (MPE's 5-d continuous action, SPEC §2): what every policy answers an
+/// Action dimension (MPE's 5-d continuous action, docs/reference-mode.md §2): what every policy answers an
 /// observation with.
 pub const ACTION_DIM: usize = 5;
 

@@ -3,7 +3,7 @@
 //!
 //! Conventions:
 //! - **Frame: world.** Ray `k` points at angle `2πk / rays` from +x. The robot is holonomic and
-//!   has no heading, and every other feature of the observation is in the world frame (SPEC §8),
+//!   has no heading, and every other feature of the observation is in the world frame (docs/reference-mode.md §8),
 //!   so ray `k` always looks the same way.
 //! - **Value: metres, clipped.** The distance from the robot's centre to the first surface hit,
 //!   `range` when nothing is hit within `range`. It is not rescaled here: the running

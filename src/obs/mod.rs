@@ -1,4 +1,4 @@
-//! The density-invariant observation (SPEC §8): ego features, distance-sorted K-nearest slots
+//! The density-invariant observation (docs/reference-mode.md §8): ego features, distance-sorted K-nearest slots
 //! with the K-cap, and bounded crowd summaries, 115 floats in the world frame.
 
 pub mod crowd_summaries;
@@ -21,7 +21,7 @@ use layout::MAX_SLOTS;
 /// Observation switches; the defaults are the reference's (K-cap 16, sorted, no lidar).
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct ObsConfig {
-    /// Which neighbours fill the slots (the K-cap and sort ablations, SPEC §8).
+    /// Which neighbours fill the slots (the K-cap and sort ablations, docs/reference-mode.md §8).
     pub slots: KnnSlots,
     /// Range rays appended after the 115 values ([`lidar`]); `None` in the reference.
     pub lidar: Option<LidarConfig>,
@@ -56,7 +56,7 @@ impl Default for CurrentObservation {
     }
 }
 
-/// The observation of a post-step snapshot (SPEC §8). Inactive slots are never observed.
+/// The observation of a post-step snapshot (docs/reference-mode.md §8). Inactive slots are never observed.
 pub fn observe(snap: &CrowdSnapshot, cfg: &ObsConfig) -> Observation {
     let mut out = [0.0f32; OBS_DIM];
     let p = snap.robot_pos;
@@ -82,7 +82,7 @@ pub fn observe(snap: &CrowdSnapshot, cfg: &ObsConfig) -> Observation {
         let (q, vq) = (snap.ped_pos[j], snap.ped_vel[j]);
         rel_pos[n] = q - p;
         rel_vel[n] = vq - v;
-        // REFERENCE: the crowd scalars are computed in f64 (SPEC §1.4).
+        // REFERENCE: the crowd scalars are computed in f64 (docs/reference-mode.md §1.4).
         away[n] = p.as_dvec2() - q.as_dvec2();
         rel_vel64[n] = vq.as_dvec2() - v.as_dvec2();
         dist[n] = away[n].length();
@@ -103,7 +103,7 @@ pub fn observe(snap: &CrowdSnapshot, cfg: &ObsConfig) -> Observation {
 /// Slots and summaries of a crowd larger than the 24 slots (file scenarios): the slots take
 /// the 24 nearest active pedestrians (f32 centre distance, ties by index), kept in index order
 /// so the K-cap and sort switches act on them as on a small crowd; the summaries are computed
-/// from **all** active pedestrians, as SPEC §8 defines them, and stay bounded (zone and active
+/// from **all** active pedestrians, as docs/reference-mode.md §8 defines them, and stay bounded (zone and active
 /// fractions clip at 1).
 fn observe_large_crowd(out: &mut Observation, snap: &CrowdSnapshot, cfg: &ObsConfig) {
     let p = snap.robot_pos;
@@ -133,7 +133,7 @@ fn observe_large_crowd(out: &mut Observation, snap: &CrowdSnapshot, cfg: &ObsCon
     crowd_summaries::fill_crowd_summaries(out, &away, &rel_vel64, &dist, v.as_dvec2());
 }
 
-/// REFERENCE: `nan_to_num(obs, nan=10, posinf=10, neginf=−10)` (SPEC §8).
+/// REFERENCE: `nan_to_num(obs, nan=10, posinf=10, neginf=−10)` (docs/reference-mode.md §8).
 pub fn nan_to_num(obs: &mut [f32]) {
     for x in obs.iter_mut() {
         if x.is_nan() || *x == f32::INFINITY {

@@ -1,4 +1,4 @@
-//! Observation normalisation as SB3's `VecNormalize` (SPEC §9): running mean and variance with
+//! Observation normalisation as SB3's `VecNormalize` (docs/reference-mode.md §9): running mean and variance with
 //! the parallel (Chan) update, frozen at evaluation.
 
 use super::layout::OBS_DIM;
@@ -83,7 +83,7 @@ impl ObsNormalizer {
         Ok(())
     }
 
-    /// Normalises one observation (SPEC §9), in f64 and cast to f32:
+    /// Normalises one observation (docs/reference-mode.md §9), in f64 and cast to f32:
     /// ```text
     /// o_n = clip((o − μ) / sqrt(σ² + ε), −c, c)
     /// ```

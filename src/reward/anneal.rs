@@ -1,4 +1,4 @@
-//! The β3 schedule and the training reward (SPEC §7.3).
+//! The β3 schedule and the training reward (docs/reference-mode.md §7.3).
 
 use serde::{Deserialize, Serialize};
 
@@ -30,7 +30,7 @@ impl Default for Beta3Schedule {
     }
 }
 
-/// β3 after `total_steps` VecEnv transitions (SPEC §7.3):
+/// β3 after `total_steps` VecEnv transitions (docs/reference-mode.md §7.3):
 /// ```text
 /// progress = min(1, total_steps / horizon)
 /// β3 = β3_init + (progress − s)/(1 − s)·(β3_final − β3_init)   if anneal and progress > s, else β3_init
@@ -44,7 +44,7 @@ pub fn beta3(s: &Beta3Schedule, total_steps: u64) -> f64 {
     }
 }
 
-/// The reward PPO sees (SPEC §7.3):
+/// The reward PPO sees (docs/reference-mode.md §7.3):
 /// ```text
 /// r_train = r_env + β3·r_pss − collision_penalty·C_t
 /// ```

@@ -1,8 +1,8 @@
-//! The environment reward r_env (SPEC §6), the only reward of SARL, DS-RNN and LSTM-RL.
+//! The environment reward r_env (docs/reference-mode.md §6), the only reward of SARL, DS-RNN and LSTM-RL.
 
 use serde::{Deserialize, Serialize};
 
-/// Constants of r_env (SPEC §6; `SocialNavConfig`).
+/// Constants of r_env (docs/reference-mode.md §6; `SocialNavConfig`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExtrinsicParams {
@@ -14,7 +14,7 @@ pub struct ExtrinsicParams {
     pub goal_bonus: f64,
     /// Penalty per pedestrian in contact per step (`reward_collision`).
     pub collision_penalty: f64,
-    /// Penalty per intrusion (`reward_intrusion_penalty`; dead code in the reference, SPEC §5).
+    /// Penalty per intrusion (`reward_intrusion_penalty`; dead code in the reference, docs/reference-mode.md §5).
     pub intrusion_penalty: f64,
 }
 
@@ -47,7 +47,7 @@ pub struct ExtrinsicTerms {
     pub total: f64,
 }
 
-/// Environment reward (SPEC §6):
+/// Environment reward (docs/reference-mode.md §6):
 /// ```text
 /// r_env = −0.01 − 0.1·d(t) + 10·[d(t) < 0.2] − 5·C_t − 0.1·I_t      (−0.01 if not finite)
 /// ```

@@ -1,5 +1,5 @@
-//! Rewards: the environment reward r_env (SPEC §6) and the potential-based proxemic shaping
-//! r_pss with density-adaptive scaling (SPEC §7), combined for training by the β3 schedule.
+//! Rewards: the environment reward r_env (docs/reference-mode.md §6) and the potential-based proxemic shaping
+//! r_pss with density-adaptive scaling (docs/reference-mode.md §7), combined for training by the β3 schedule.
 //!
 //! The three shipped configurations are data: `assets/configs/{pss_social,pss_only,baseline}.toml`.
 
@@ -17,7 +17,7 @@ use crate::sim::resources::{ContactReport, CrowdSnapshot, EpisodeStatus};
 use bevy_ecs::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Everything that defines an experiment's reward (SPEC §7.4).
+/// Everything that defines an experiment's reward (docs/reference-mode.md §7.4).
 #[derive(Resource, Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RewardConfig {
@@ -57,7 +57,7 @@ pub struct RewardTerms {
 }
 
 impl RewardTerms {
-    /// r_train for a given β3 (SPEC §7.3).
+    /// r_train for a given β3 (docs/reference-mode.md §7.3).
     pub fn training(&self, beta3: f64, collision_penalty: f64) -> f64 {
         training_reward(
             self.extrinsic.total,
@@ -90,7 +90,7 @@ pub fn compute_rewards(
         status.dist_to_goal,
         status.terminated,
         contacts.collisions,
-        0, // REFERENCE: intrusions can never fire (SPEC §5).
+        0, // REFERENCE: intrusions can never fire (docs/reference-mode.md §5).
     );
     let pot = potential(snap.robot_pos, snap.goal, &snap.ped_pos, &cfg.pss);
     let phi = pot.phi as f64;

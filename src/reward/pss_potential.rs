@@ -1,9 +1,9 @@
-//! The proxemic potential Φ of PSS-Social (SPEC §7.1, `SocialPSS_Module.get_phi`, "v5.0").
+//! The proxemic potential Φ of PSS-Social (docs/reference-mode.md §7.1, `SocialPSS_Module.get_phi`, "v5.0").
 
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
-/// Zone geometry and weights of Φ; defaults are PSS_Social's (SPEC §7.4).
+/// Zone geometry and weights of Φ; defaults are PSS_Social's (docs/reference-mode.md §7.4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PssParams {
@@ -66,7 +66,7 @@ pub struct PotentialTerms {
     pub phi: f32,
 }
 
-/// Density-adaptive scale η of the intimate and personal terms (SPEC §7.1):
+/// Density-adaptive scale η of the intimate and personal terms (docs/reference-mode.md §7.1):
 /// ```text
 /// η(n) = 1 / max(1, n / 3),   n = #{ j : d_j < 2·d_P }
 /// ```
@@ -75,7 +75,7 @@ pub fn density_scale(n_near: usize) -> f64 {
     1.0 / (n_near as f64 / 3.0).max(1.0)
 }
 
-/// Intimate contribution of one neighbour at distance d (SPEC §7.1), zero outside d_I:
+/// Intimate contribution of one neighbour at distance d (docs/reference-mode.md §7.1), zero outside d_I:
 /// ```text
 /// k_rep·exp(clip((d_I − d)/σ_I, −50, 50))   for d < d_I
 /// ```
@@ -102,7 +102,7 @@ pub fn personal_penalty(d: f32, p: &PssParams) -> f32 {
     }
 }
 
-/// Φ at a state (SPEC §7.1), f32 as the reference:
+/// Φ at a state (docs/reference-mode.md §7.1), f32 as the reference:
 /// ```text
 /// Φ = −w_g·|p − g| − η·w_I·Σ_j intimate(d_j) − η·w_P·Σ_j personal(d_j)
 /// ```

@@ -1,6 +1,6 @@
-//! The potential-based shaping term r_pss (SPEC §7.2).
+//! The potential-based shaping term r_pss (docs/reference-mode.md §7.2).
 
-/// Shaping between consecutive potentials (SPEC §7.2):
+/// Shaping between consecutive potentials (docs/reference-mode.md §7.2):
 /// ```text
 /// r_pss = 0                                   on a done step or without a previous Φ
 ///       = clip(γ·Φ(s_{t+1}) − Φ(s_t), −c, c)  otherwise

@@ -3,15 +3,15 @@
 use bevy_ecs::prelude::*;
 use glam::{DVec2, Vec2};
 
-/// Planar position in m, world frame; f32 like the reference state (SPEC §1.4).
+/// Planar position in m, world frame; f32 like the reference state (docs/reference-mode.md §1.4).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Position(pub Vec2);
 
-/// Planar velocity in m/s, world frame; f32 like the reference state (SPEC §1.4).
+/// Planar velocity in m/s, world frame; f32 like the reference state (docs/reference-mode.md §1.4).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Velocity(pub Vec2);
 
-/// Body radius in m (0.15 for every agent, SPEC §1.1).
+/// Body radius in m (0.15 for every agent, docs/reference-mode.md §1.1).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Radius(pub f32);
 
@@ -40,15 +40,15 @@ pub struct Pedestrian {
 pub struct AgentIndex(pub usize);
 
 /// Marks the robot and the pedestrians taking part in this episode. Inactive slots are parked
-/// far away (SPEC §4.4): never observed, never counted, never clamped.
+/// far away (docs/reference-mode.md §4.4): never observed, never counted, never clamped.
 #[derive(Component, Clone, Copy, Debug, Default)]
 pub struct Active;
 
-/// MPE native action in [0, 1]⁵: (no-op, left, right, down, up), f32 (SPEC §2).
+/// MPE native action in [0, 1]⁵: (no-op, left, right, down, up), f32 (docs/reference-mode.md §2).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct NativeAction(pub [f32; 5]);
 
-/// Total force on a body this step in N, f64 as MPE's `p_force` (SPEC §1.4).
+/// Total force on a body this step in N, f64 as MPE's `p_force` (docs/reference-mode.md §1.4).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Force(pub DVec2);
 

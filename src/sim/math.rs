@@ -1,6 +1,6 @@
 //! Float widths and the only glam ↔ parry2d conversions.
 //!
-//! State is f32 (parry2d's `Real`), forces f64, as the reference (SPEC §1.4).
+//! State is f32 (parry2d's `Real`), forces f64, as the reference (docs/reference-mode.md §1.4).
 
 use glam::Vec2;
 use parry2d::math::Pose;

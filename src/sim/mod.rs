@@ -1,14 +1,14 @@
 //! The ECS crowd world: one `bevy_ecs::World` per environment, stepped by one [`Schedule`].
 //!
-//! Knows nothing of observations, rewards or learning. One step runs, in order (SPEC §10.3,
+//! Knows nothing of observations, rewards or learning. One step runs, in order (docs/reference-mode.md §10.3,
 //! Appendix A):
-//! 1. [`SimSystems::Steer`]: pedestrian steering on the pre-step state (SFM, SPEC §3, or the
+//! 1. [`SimSystems::Steer`]: pedestrian steering on the pre-step state (SFM, docs/reference-mode.md §3, or the
 //!    ORCA option);
 //! 2. [`SimSystems::Act`]: the robot's command becomes its native action;
-//! 3. [`SimSystems::Forces`]: action forces, then soft contact forces (SPEC §1.2), then
+//! 3. [`SimSystems::Forces`]: action forces, then soft contact forces (docs/reference-mode.md §1.2), then
 //!    obstacle contact forces (file scenarios);
 //! 4. [`SimSystems::Integrate`]: explicit Euler, position first;
-//! 5. [`SimSystems::Boundaries`]: NaN guard, then the ±2 clamp of active agents (SPEC §1.3);
+//! 5. [`SimSystems::Boundaries`]: NaN guard, then the ±2 clamp of active agents (docs/reference-mode.md §1.3);
 //! 6. [`SimSystems::Contact`]: robot–pedestrian, then robot–obstacle contacts via parry2d;
 //! 7. [`SimSystems::Bookkeeping`]: step count, termination flags, pedestrian routes (file
 //!    scenarios), the post-step snapshot.
@@ -144,7 +144,7 @@ pub fn advance_clock(mut clock: ResMut<SimClock>) {
     clock.step += 1;
 }
 
-/// Termination, truncation and freezing on the post-step state (SPEC §5):
+/// Termination, truncation and freezing on the post-step state (docs/reference-mode.md §5):
 /// ```text
 /// terminated = |p − g| < 0.2;   truncated = t ≥ 100 ∧ ¬terminated;   freezing = |v| < 0.05 ∧ |p − g| > 0.2
 /// ```

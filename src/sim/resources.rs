@@ -3,7 +3,7 @@
 use bevy_ecs::prelude::*;
 use glam::Vec2;
 
-/// MPE world constants (SPEC §0, §1.1).
+/// MPE world constants (docs/reference-mode.md §0, §1.1).
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct WorldParams {
     /// dt, s.
@@ -20,7 +20,7 @@ pub struct WorldParams {
     pub contact_margin: f32,
     /// Agent radius, m (robot and pedestrians).
     pub agent_radius: f32,
-    /// Hard clamp of active agents to [−clamp, clamp]², m (SPEC §1.3).
+    /// Hard clamp of active agents to [−clamp, clamp]², m (docs/reference-mode.md §1.3).
     pub arena_clamp: f32,
 }
 
@@ -39,7 +39,7 @@ impl Default for WorldParams {
     }
 }
 
-/// Episode rules (SPEC §5).
+/// Episode rules (docs/reference-mode.md §5).
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct EpisodeParams {
     /// Goal tolerance, m: terminated when the robot centre is closer than this.
@@ -61,7 +61,7 @@ impl Default for EpisodeParams {
 }
 
 /// The robot's command for the next step, set by the environment before the step runs: its
-/// native action and the action force computed from it (SPEC §2).
+/// native action and the action force computed from it (docs/reference-mode.md §2).
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct RobotCommand {
     /// Native action in [0, 1]⁵ (for display; the force below is what moves the robot).
@@ -80,7 +80,7 @@ pub struct SimClock {
 /// What the contact query found after the step (post-physics, post-clamp state).
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
 pub struct ContactReport {
-    /// Active pedestrians whose centre is within 0.30 of the robot's (SPEC §5).
+    /// Active pedestrians whose centre is within 0.30 of the robot's (docs/reference-mode.md §5).
     pub collisions: usize,
     /// Their slots, ascending.
     pub touching: Vec<usize>,
@@ -88,7 +88,7 @@ pub struct ContactReport {
     pub min_dist: f32,
 }
 
-/// Termination flags of the current step (SPEC §5).
+/// Termination flags of the current step (docs/reference-mode.md §5).
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct EpisodeStatus {
     /// Robot centre within the goal tolerance.
@@ -134,7 +134,7 @@ impl CrowdSnapshot {
 }
 
 /// The box active centres are clamped into, when a scenario file sets one; without it the
-/// reference's `±arena_clamp` square applies (SPEC §1.3).
+/// reference's `±arena_clamp` square applies (docs/reference-mode.md §1.3).
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct ArenaBounds {
     /// Lower-left corner, m.

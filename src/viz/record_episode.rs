@@ -35,7 +35,7 @@ use rerun::Color;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, PoisonError};
 
-/// Half-width of the random scenario's spawn and goal box, m (SPEC §4.1).
+/// Half-width of the random scenario's spawn and goal box, m (docs/reference-mode.md §4.1).
 pub const SPAWN_BOX: f32 = 1.1;
 /// Steps per trail block (see `EpisodeRecording::log_trails`): fewer blocks mean fewer chunks,
 /// longer ones more points. Measured for 100 steps at N = 21, 10…100 steps per block differ by
@@ -399,12 +399,12 @@ impl EpisodeRecording {
     }
 }
 
-/// REFERENCE: NaNs become 0 before the SFM (SPEC §3), as in the steering system.
+/// REFERENCE: NaNs become 0 before the SFM (docs/reference-mode.md §3), as in the steering system.
 fn finite_or_zero(v: Vec2) -> Vec2 {
     if v.is_nan() { Vec2::ZERO } else { v }
 }
 
-/// The pedestrians in the observation slots, as the observation orders them (SPEC §8): the
+/// The pedestrians in the observation slots, as the observation orders them (docs/reference-mode.md §8): the
 /// active pedestrians by unclipped centre distance `dist` (stable sort; index order without
 /// sorting), the first `min(N, K_cap, 24)`. Returns indices into `dist`.
 pub fn knn_slot_order(dist: &[f32], obs: ObsConfig) -> Vec<usize> {

@@ -32,7 +32,7 @@ pub fn reference_dir(test: &str) -> Option<PathBuf> {
     let dir = std::env::var_os("THRONG_REFERENCE")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference"));
-    if dir.join("SPEC.md").exists() {
+    if dir.join("checkpoints").is_dir() && dir.join("results").is_dir() {
         return Some(dir);
     }
     if std::env::var("THRONG_REQUIRE_REFERENCE").as_deref() == Ok("1") {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates tests/data/rvo2-obstacle-traces.json from RVO2's C++ sources, the library
-# Python-RVO2 wraps (the one SPEC §11.1's ORCA ran).
+# Python-RVO2 wraps (the one docs/reference-mode.md §11.1's ORCA ran).
 # Usage: bash tools/rvo2_traces/generate.sh PATH/TO/Python-RVO2
 #   (git clone https://github.com/sybrenstuvel/Python-RVO2 && git -C Python-RVO2 checkout c2c46ba)
 # No -march / -ffast-math: plain SSE2 f32 arithmetic, as the Python wheel builds it.

@@ -1,4 +1,4 @@
-//! The paper's agents and observation conditions (SPEC §12.3, §14): who appears in which of the
+//! The paper's agents and observation conditions (docs/reference-mode.md §12.3, §14): who appears in which of the
 //! authors' three CSVs, under which names and folders.
 
 use crate::eval::Baseline;
@@ -82,7 +82,7 @@ impl Agent {
         }
     }
 
-    /// The authors' runs folder holding this agent (SPEC §12.3).
+    /// The authors' runs folder holding this agent (docs/reference-mode.md §12.3).
     pub fn authors_runs(self) -> &'static str {
         match self {
             Self::Baseline | Self::PssOnly => "runs_PSS_baseline_v0",
@@ -140,7 +140,7 @@ impl Table {
     }
 }
 
-/// The observation ablation's conditions (SPEC §8): K-cap on/off × distance sort on/off.
+/// The observation ablation's conditions (docs/reference-mode.md §8): K-cap on/off × distance sort on/off.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Condition {
     /// The paper's observation (K_cap 16, sorted): every table but T9's other three.

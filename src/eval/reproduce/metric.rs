@@ -3,7 +3,7 @@
 
 use crate::eval::CellMetrics;
 
-/// The metrics of the authors' CSVs (SPEC §12.2), by their column names.
+/// The metrics of the authors' CSVs (docs/reference-mode.md §12.2), by their column names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Metric {
     /// Goal reached.

@@ -1,4 +1,4 @@
-//! `throng reproduce`: the paper's whole evaluation (SPEC §14) — every agent × its seeds, the
+//! `throng reproduce`: the paper's whole evaluation (docs/reference-mode.md §14) — every agent × its seeds, the
 //! reward ablation and the observation ablation — as the authors' three CSVs, a tidy
 //! `summary.csv`, figures and `REPORT.md` with throng beside the paper cell by cell.
 

@@ -1,4 +1,4 @@
-//! The authors' per-seed results (SPEC §14): their three CSVs, compiled in from `tests/data/`
+//! The authors' per-seed results (docs/reference-mode.md §14): their three CSVs, compiled in from `tests/data/`
 //! so every report can stand the paper's numbers beside throng's.
 
 use super::agents::{Agent, Condition, Table};
@@ -107,7 +107,7 @@ mod tests {
                 assert_eq!(r.metrics.num_episodes, 100);
             }
         }
-        // SPEC §14 T1: PSS_Social at N = 11, seed 10.
+        // docs/reference-mode.md §14 T1: PSS_Social at N = 11, seed 10.
         let r = main
             .iter()
             .find(|r| r.agent == Agent::PssSocial && r.density == 11 && r.seed == 10)

@@ -16,7 +16,7 @@ pub const TRAINED: [Agent; 6] = [
 ];
 
 /// The `throng train` arguments of one run; the output folder is `<runs>/<agent>/seed_<s>`, the
-/// layout `--models` reads. DS-RNN's seeds 42, 123 and 456 ran with 32 envs (SPEC §11.4).
+/// layout `--models` reads. DS-RNN's seeds 42, 123 and 456 ran with 32 envs (docs/reference-mode.md §11.4).
 pub fn train_command(agent: Agent, seed: u64, runs: &Path) -> String {
     let out = runs.join(agent.key()).join(format!("seed_{seed}"));
     let mut cmd = format!(

@@ -1,4 +1,4 @@
-//! `REPORT.md`: every table of SPEC §14 with each cell as throng beside the paper, Δ, and a mark
+//! `REPORT.md`: every table of docs/reference-mode.md §14 with each cell as throng beside the paper, Δ, and a mark
 //! where throng and the authors disagree by more than their seed spread.
 
 use super::agents::{Agent, Condition, Table};
@@ -8,7 +8,7 @@ use super::paper::{PaperRow, paper_rows};
 use super::run::{Row, densities};
 use std::fmt::Write;
 
-/// One table of the report (SPEC §14's numbering).
+/// One table of the report (docs/reference-mode.md §14's numbering).
 pub struct ReportTable {
     /// "T1" …
     pub id: &'static str,
@@ -38,7 +38,7 @@ const fn t(
     }
 }
 
-/// SPEC §14's tables, in order.
+/// docs/reference-mode.md §14's tables, in order.
 pub const TABLES: [ReportTable; 14] = [
     t(
         "T1",
@@ -140,7 +140,7 @@ pub const TABLES: [ReportTable; 14] = [
     ),
 ];
 
-/// Decimals a metric is shown with (as in SPEC §14).
+/// Decimals a metric is shown with (as in docs/reference-mode.md §14).
 fn decimals(m: Metric) -> usize {
     match m {
         Metric::Success | Metric::SafeSuccess | Metric::Length => 1,
@@ -289,7 +289,10 @@ pub fn report_markdown(
     seeds: &[u64],
 ) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# throng reproduce: the paper's evaluation (SPEC §14)\n");
+    let _ = writeln!(
+        s,
+        "# throng reproduce: the paper's evaluation (docs/reference-mode.md §14)\n"
+    );
     s.push_str(header);
     s.push_str(
         "\nEach cell: throng (mean ± sample std over seeds), the paper's over the same seeds, and \

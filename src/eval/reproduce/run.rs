@@ -10,7 +10,7 @@ use rayon::prelude::*;
 pub struct Entry {
     /// The agent.
     pub agent: Agent,
-    /// The model's training seed; it is evaluated on that layout seed only (SPEC §12.1).
+    /// The model's training seed; it is evaluated on that layout seed only (docs/reference-mode.md §12.1).
     pub model_seed: Option<u64>,
     /// The policy.
     pub spec: Box<dyn PolicySpec>,

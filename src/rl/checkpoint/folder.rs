@@ -1,6 +1,6 @@
 //! throng's checkpoint format: one folder holding
 //! - `model.bpk`: the network in burn's own store (burnpack);
-//! - `normalizer.toml`: the frozen observation statistics (SPEC §9; TOML because its float
+//! - `normalizer.toml`: the frozen observation statistics (docs/reference-mode.md §9; TOML because its float
 //!   parser round-trips f64 exactly, which serde_json's default parser does not);
 //! - `checkpoint.toml`: metadata (architecture, observation layout, agent name, source).
 //!
@@ -48,7 +48,7 @@ pub struct CheckpointMeta {
     pub format_version: u32,
     /// Network architecture ([`Architecture::name`]).
     pub architecture: String,
-    /// Observation layout ([`obs_layout`]: [`OBS_LAYOUT`], SPEC §8, or with a lidar after it).
+    /// Observation layout ([`obs_layout`]: [`OBS_LAYOUT`], docs/reference-mode.md §8, or with a lidar after it).
     pub obs_layout: String,
     /// Observation length.
     pub obs_dim: usize,

@@ -1,5 +1,5 @@
 //! Every PPO and training hyper-parameter, one documented field each, with the paper's values
-//! as defaults (SPEC §10.2, §4.4–§4.5, §10.5).
+//! as defaults (docs/reference-mode.md §10.2, §4.4–§4.5, §10.5).
 
 use crate::rl::loss::coefs::LossCoefs;
 use crate::rl::networks::architecture::Architecture;
@@ -44,7 +44,7 @@ pub struct PpoConfig {
     pub update_shards: usize,
     /// Which implementation computes the gradients.
     pub learner: Learner,
-    /// The actor-critic trained: `"mlp"` (SPEC §10.1), `"sarl"` (§11.3) or `"ds_rnn"` (§11.4).
+    /// The actor-critic trained: `"mlp"` (docs/reference-mode.md §10.1), `"sarl"` (§11.3) or `"ds_rnn"` (§11.4).
     pub network: Architecture,
 }
 
@@ -111,11 +111,11 @@ pub struct TrainConfig {
     /// Steps between best-rule checks (≥ 1000, i.e. every 16 VecEnv steps with 64 envs), when
     /// `best_check = "interval"`.
     pub best_check_every: u64,
-    /// When the best rule runs (each baseline's callback, SPEC §10.5).
+    /// When the best rule runs (each baseline's callback, docs/reference-mode.md §10.5).
     pub best_check: BestCheck,
 }
 
-/// When the best-checkpoint rule of SPEC §10.5 looks at the rolling safe success.
+/// When the best-checkpoint rule of docs/reference-mode.md §10.5 looks at the rolling safe success.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BestCheck {
@@ -151,7 +151,7 @@ pub const PROGRESS_FIRST_PERCENT: u64 = 1;
 pub const PROGRESS_STEP_PERCENT: u64 = 2;
 
 /// The first progress print strictly after `last` transitions of a `total`-transition run:
-/// `total·(1 + 2j)/100` for the smallest such j (SPEC §10.5, SARL).
+/// `total·(1 + 2j)/100` for the smallest such j (docs/reference-mode.md §10.5, SARL).
 pub fn next_progress_check(last: u64, total: u64) -> u64 {
     let at = |j: u64| total * (PROGRESS_FIRST_PERCENT + PROGRESS_STEP_PERCENT * j) / 100;
     // NOTE: j from a division, then a step forward past rounding; a few iterations at most.

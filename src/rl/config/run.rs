@@ -1,5 +1,5 @@
 //! Run configurations as data: `assets/configs/{pss_social,pss_only,baseline}.toml` hold the
-//! reward (SPEC §7.4), PPO (§10.2) and training-protocol settings of one experiment.
+//! reward (docs/reference-mode.md §7.4), PPO (§10.2) and training-protocol settings of one experiment.
 
 use crate::reward::RewardConfig;
 use crate::rl::config::ppo::{PpoConfig, TrainConfig};
@@ -126,13 +126,13 @@ mod tests {
             assert_eq!(c.name, name);
             assert_eq!(c.ppo.network, arch);
             assert_eq!(c.ppo.learner, learner);
-            // SPEC §10.2: the MLP's PPO settings, the learner and network aside
+            // docs/reference-mode.md §10.2: the MLP's PPO settings, the learner and network aside
             let ppo = crate::rl::config::ppo::PpoConfig {
                 network: Architecture::Mlp,
                 ..c.ppo.clone()
             };
             assert_eq!(ppo, crate::rl::config::ppo::PpoConfig::default(), "{file}");
-            // r_env only (SPEC §11.3, §11.4)
+            // r_env only (docs/reference-mode.md §11.3, §11.4)
             assert_eq!(beta3(&c.reward.beta3, 0), 0.0);
             assert_eq!(beta3(&c.reward.beta3, 12_000_000), 0.0);
             assert_eq!(c.reward.collision_penalty, 0.0);
@@ -164,10 +164,7 @@ mod tests {
     #[test]
     fn lstm_rl_config_matches_spec_11_5() {
         let lstm = asset("lstm_rl.toml");
-        assert_eq!(
-            lstm.ppo.network,
-            crate::rl::networks::Architecture::Lstm
-        );
+        assert_eq!(lstm.ppo.network, crate::rl::networks::Architecture::Lstm);
         // r_env only: no shaping, no extra collision penalty
         assert_eq!(beta3(&lstm.reward.beta3, 6_000_000), 0.0);
         assert_eq!(lstm.reward.collision_penalty, 0.0);

@@ -1,7 +1,7 @@
 //! The PPO loss's coefficients and the per-shard sums of its terms: what every learner
 //! (fused, autodiff, recurrent) takes in and gives back.
 
-/// The loss coefficients of SPEC §10.2.
+/// The loss coefficients of docs/reference-mode.md §10.2.
 #[derive(Clone, Copy, Debug)]
 pub struct LossCoefs {
     /// ε of the clipped ratio.

@@ -1,4 +1,4 @@
-//! Which network a run trains and a checkpoint holds, by name: the MLP (SPEC §10.1), SARL
+//! Which network a run trains and a checkpoint holds, by name: the MLP (docs/reference-mode.md §10.1), SARL
 //! (§11.3), DS-RNN (§11.4) and LSTM-RL (§11.5). Each network's own `ARCH` constant is its
 //! [`Architecture::name`], the string `checkpoint.toml` carries.
 

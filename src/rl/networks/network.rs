@@ -1,4 +1,4 @@
-//! The networks a checkpoint can hold, behind one interface: the MLP (SPEC §10.1), SARL
+//! The networks a checkpoint can hold, behind one interface: the MLP (docs/reference-mode.md §10.1), SARL
 //! (§11.3), DS-RNN (§11.4) and LSTM-RL (§11.5, recurrent: [`Network::forward`] is its first
 //! step of an episode; evaluation carries its state in [`crate::rl::networks::lstm::module::LstmActor`]). All
 //! read the same normalised 115-d observation (the MLP also 115 + lidar rays) and give an
@@ -24,13 +24,13 @@ use burn::tensor::{Device, Tensor, TensorData};
     reason = "one network per checkpoint or policy; a box would only add an indirection"
 )]
 pub enum Network {
-    /// SPEC §10.1.
+    /// docs/reference-mode.md §10.1.
     Mlp(ActorCritic),
-    /// SPEC §11.3.
+    /// docs/reference-mode.md §11.3.
     Sarl(Sarl),
-    /// SPEC §11.4.
+    /// docs/reference-mode.md §11.4.
     DsRnn(DsRnn),
-    /// SPEC §11.5.
+    /// docs/reference-mode.md §11.5.
     Lstm(LstmNet),
 }
 

@@ -1,4 +1,4 @@
-//! The 115-d observation split the attention networks read (SPEC §8, §11.3, §11.4): ego
+//! The 115-d observation split the attention networks read (docs/reference-mode.md §8, §11.3, §11.4): ego
 //! `e [B,7]`, neighbour slots `S [B,24,4]` and crowd scalars `c [B,12]`, and per-slot layers
 //! applied as one `[B·24, d]` matmul.
 

@@ -197,7 +197,7 @@ mod tests {
 
     #[test]
     fn layouts_count_the_trainable_parameters() {
-        // SPEC §11.4: DS-RNN has 84 939 parameters.
+        // docs/reference-mode.md §11.4: DS-RNN has 84 939 parameters.
         assert_eq!(ParamLayout::of(Architecture::DsRnn).n_params(), 84_939);
         let sarl = ParamLayout::of(Architecture::Sarl);
         assert!(sarl.range("features_extractor.hard_mask").is_none());

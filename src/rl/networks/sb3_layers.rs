@@ -1,4 +1,4 @@
-//! State-dict plumbing shared by the SB3 networks (SPEC §13): Linear layers in and out of
+//! State-dict plumbing shared by the SB3 networks (docs/reference-mode.md §13): Linear layers in and out of
 //! PyTorch layout, the free `log_std`, the custom extractor's aliases, the heads' names, and
 //! the frame of a whole network's export and import.
 //!
@@ -197,7 +197,7 @@ pub fn put_actor_critic(
     put_param(sd, "log_std", log_std);
 }
 
-/// Builds a network with a custom extractor from the authors' state dict (SPEC §13): checks
+/// Builds a network with a custom extractor from the authors' state dict (docs/reference-mode.md §13): checks
 /// that the `pi_`/`vf_features_extractor` aliases equal `features_extractor` and drops them,
 /// lets `build` take the tensors out, and fails on any it leaves.
 ///

@@ -1,4 +1,4 @@
-//! Orthogonal initialisation (SB3 `ortho_init`, SPEC §10.1), seeded and deterministic.
+//! Orthogonal initialisation (SB3 `ortho_init`, docs/reference-mode.md §10.1), seeded and deterministic.
 
 use crate::rl::ops::gaussian::standard_normal;
 

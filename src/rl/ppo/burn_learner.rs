@@ -136,9 +136,9 @@ impl ShardGrad for BurnGrad {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::networks::Architecture;
     use crate::obs::OBS_DIM;
     use crate::rl::config::ppo::PpoConfig;
+    use crate::rl::networks::Architecture;
     use crate::rl::ppo::sb3_init::initial_sb3_state_dict;
     use rand::{RngExt, SeedableRng};
 

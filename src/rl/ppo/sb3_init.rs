@@ -1,4 +1,4 @@
-//! SB3's initialisation of any network (`ActorCriticPolicy._build` with `ortho_init`, SPEC §10.1,
+//! SB3's initialisation of any network (`ActorCriticPolicy._build` with `ortho_init`, docs/reference-mode.md §10.1,
 //! §11.3): every `nn.Linear` is re-initialised orthogonally with the gain of the module it sits
 //! in, biases are zeroed, and `log_std` is `log_std_init`.
 //!

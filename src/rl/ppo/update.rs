@@ -232,8 +232,6 @@ pub fn ppo_losses(model: &ActorCritic, x: LossInputs, clip_range: f64) -> Losses
 mod tests {
     use super::*;
     use crate::obs::OBS_DIM;
-    use crate::rl::ppo::sb3_init::initial_mlp_state_dict;
-    use burn::tensor::Tensor;
     use crate::rl::grad_check::{assert_stats_agree, shifted_old_log_probs, whole_batch};
     use crate::rl::loss::coefs::ShardStats;
     use crate::rl::loss::shard::{Shard, ShardGrad};
@@ -241,6 +239,8 @@ mod tests {
     use crate::rl::networks::mlp::fused::{N_PARAMS, Workspace};
     use crate::rl::ops::gaussian;
     use crate::rl::ppo::burn_learner::BurnGrad;
+    use crate::rl::ppo::sb3_init::initial_mlp_state_dict;
+    use burn::tensor::Tensor;
     use burn::tensor::TensorData;
     use rand::{RngExt, SeedableRng};
 

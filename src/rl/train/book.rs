@@ -1,5 +1,5 @@
 //! The bookkeeping both training loops keep ([`crate::rl::train::trainer`]): the counters and
-//! rolling window of finished episodes, the best rule of SPEC §10.5, `metrics.csv` rows,
+//! rolling window of finished episodes, the best rule of docs/reference-mode.md §10.5, `metrics.csv` rows,
 //! progress reports and the state `periodic/` saves.
 
 use crate::env::{VecEnv, VecStep};
@@ -93,7 +93,7 @@ impl TrainerBook {
         }
     }
 
-    /// The counting half of the best rule (SPEC §10.5): at a due check, the mean safe
+    /// The counting half of the best rule (docs/reference-mode.md §10.5): at a due check, the mean safe
     /// success of the window; strictly better with ≥ `best_min_episodes` episodes → the
     /// new best is recorded and `best/`'s source line returned, for the caller to save.
     pub fn best_check(&mut self, t: &TrainConfig) -> Option<String> {

@@ -1,6 +1,6 @@
-//! The training loop (SB3 `PPO.learn` with the authors' wrappers, SPEC §10.3): rollouts on a
+//! The training loop (SB3 `PPO.learn` with the authors' wrappers, docs/reference-mode.md §10.3): rollouts on a
 //! [`VecEnv`](crate::env::VecEnv) with running observation normalisation, the truncation
-//! bootstrap, GAE, PPO updates, the best-checkpoint rule of SPEC §10.5, periodic and final
+//! bootstrap, GAE, PPO updates, the best-checkpoint rule of docs/reference-mode.md §10.5, periodic and final
 //! checkpoints, and `metrics.csv`. The MLP and attention policies' rollout and
 //! update are in `feed_forward`, LSTM-RL's in `recurrent`; what both share is in `core` and `book`.
 //!

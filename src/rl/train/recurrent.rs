@@ -1,4 +1,4 @@
-//! The training loop of LSTM-RL (sb3-contrib `RecurrentPPO.learn`, SPEC §11.5): the MLP's loop
+//! The training loop of LSTM-RL (sb3-contrib `RecurrentPPO.learn`, docs/reference-mode.md §11.5): the MLP's loop
 //! ([`crate::rl::train`]) with the recurrent state carried through the rollout.
 //!
 //! What `RecurrentPPO.collect_rollouts` adds to each VecEnv step:
@@ -11,7 +11,7 @@
 //!    without advancing them.
 //!
 //! The best rule is the configured one (`lstm_rl.toml`: `best_check = "progress"`, the SARL /
-//! LSTM-RL `BaselineCallback` of SPEC §10.5).
+//! LSTM-RL `BaselineCallback` of docs/reference-mode.md §10.5).
 
 use crate::obs::ACTION_DIM;
 use crate::rl::checkpoint::error::CheckpointError;

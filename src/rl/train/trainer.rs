@@ -353,7 +353,7 @@ impl TrainerCore<'_> {
         s.obs_n = self.normalizer.normalize_batch(&rows);
     }
 
-    /// The best rule (SPEC §10.5) after a VecEnv step: at each check ([`BestCheck`]: every
+    /// The best rule (docs/reference-mode.md §10.5) after a VecEnv step: at each check ([`BestCheck`]: every
     /// ≥ 1000 transitions, at the odd-percent progress prints, or every VecEnv step) the mean
     /// safe success of the last `best_window` training episodes; strictly better and
     /// ≥ `best_min_episodes` episodes → save `best/`.

@@ -1,4 +1,4 @@
-//! Robot–pedestrian contacts on the post-step state (SPEC §5).
+//! Robot–pedestrian contacts on the post-step state (docs/reference-mode.md §5).
 
 use crate::sim::components::{Active, Pedestrian, Position, Radius, Robot};
 use crate::sim::math::{norm_f32, pose12};
@@ -22,7 +22,7 @@ pub fn contact_robot_pedestrian(robot: Vec2, r_robot: f32, ped: Vec2, r_ped: f32
 }
 
 /// Counts the active pedestrians in contact with the robot and the minimum centre distance.
-/// Contacts are counted per step per pedestrian, not as onsets (SPEC §5).
+/// Contacts are counted per step per pedestrian, not as onsets (docs/reference-mode.md §5).
 pub fn detect_collisions(
     robot: Query<(&Position, &Radius), With<Robot>>,
     peds: Query<(&Pedestrian, &Position, &Radius), With<Active>>,

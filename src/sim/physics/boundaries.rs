@@ -1,10 +1,10 @@
-//! Wrapper post-processing of the step (SPEC §1.3): NaN guard and the hard ±2 clamp.
+//! Wrapper post-processing of the step (docs/reference-mode.md §1.3): NaN guard and the hard ±2 clamp.
 
 use crate::sim::components::{Active, Position, Velocity};
 use crate::sim::resources::{ArenaBounds, WorldParams};
 use bevy_ecs::prelude::*;
 
-/// REFERENCE: a position or velocity with any NaN component becomes zero (SPEC §1.3 step 1).
+/// REFERENCE: a position or velocity with any NaN component becomes zero (docs/reference-mode.md §1.3 step 1).
 pub fn guard_non_finite(mut bodies: Query<(&mut Position, &mut Velocity)>) {
     for (mut pos, mut vel) in &mut bodies {
         if pos.0.is_nan() {
@@ -30,7 +30,7 @@ pub fn clamp_axis_to(p: f32, v: f32, lo: f32, hi: f32) -> (f32, f32) {
     if c != p { (c, 0.0) } else { (p, v) }
 }
 
-/// Clamps active agents (robot and active pedestrians) to the arena (SPEC §1.3 step 2): the
+/// Clamps active agents (robot and active pedestrians) to the arena (docs/reference-mode.md §1.3 step 2): the
 /// file's [`ArenaBounds`] when present, else `±arena_clamp`. Parked inactive slots are left
 /// alone.
 pub fn clamp_to_arena(

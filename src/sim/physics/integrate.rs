@@ -1,4 +1,4 @@
-//! Action forces and explicit Euler integration (SPEC §1.2 steps 1 and 3).
+//! Action forces and explicit Euler integration (docs/reference-mode.md §1.2 steps 1 and 3).
 
 use crate::sim::components::{Force, NativeAction, Position, Robot, Velocity};
 use crate::sim::resources::{RobotCommand, WorldParams};
@@ -40,7 +40,7 @@ pub fn apply_action_forces(
     }
 }
 
-/// One explicit Euler step in the reference order and widths (SPEC §1.2, §1.4):
+/// One explicit Euler step in the reference order and widths (docs/reference-mode.md §1.2, §1.4):
 /// ```text
 /// p ← p + v·dt          (f32)
 /// v ← v·(1 − damping)   (f32)

@@ -1,4 +1,4 @@
-//! MPE physics of one step (SPEC §1.2–§1.3), in order:
+//! MPE physics of one step (docs/reference-mode.md §1.2–§1.3), in order:
 //! 1. action forces from native actions ([`apply_action_forces`]);
 //! 2. soft contact forces between every pair of agents ([`apply_soft_contacts`]), then between
 //!    active agents and static obstacles ([`apply_obstacle_contacts`], file scenarios only);

@@ -1,4 +1,4 @@
-//! Soft contact between bodies and static obstacles: MPE's agent–agent law (SPEC §1.2 step 2)
+//! Soft contact between bodies and static obstacles: MPE's agent–agent law (docs/reference-mode.md §1.2 step 2)
 //! with the obstacle's surface in place of the other body.
 
 use super::soft_contact::logaddexp0;

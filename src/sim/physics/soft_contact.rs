@@ -1,4 +1,4 @@
-//! MPE's soft contact force (SPEC §1.2 step 2, `World.get_collision_force`).
+//! MPE's soft contact force (docs/reference-mode.md §1.2 step 2, `World.get_collision_force`).
 
 use crate::sim::components::{AgentIndex, Force, Position, Radius};
 use crate::sim::math::norm_f32;
@@ -17,7 +17,7 @@ pub fn logaddexp0(x: f32) -> f32 {
     }
 }
 
-/// Contact force on body a from body b, f32 as the reference (SPEC §1.2):
+/// Contact force on body a from body b, f32 as the reference (docs/reference-mode.md §1.2):
 /// ```text
 /// pen = k·logaddexp(0, −(d − d_min)/k),   f = c·Δ/d·pen,   Δ = p_a − p_b, d = |Δ|
 /// ```
@@ -30,7 +30,7 @@ pub fn contact_force_pair(delta: Vec2, d_min: f32, k: f32, c: f32) -> Vec2 {
 }
 
 /// Adds the pairwise contact force to every agent, pairs (a, b), a < b, in MPE order, each f32
-/// force added to the f64 total (SPEC §1.4). `d_min` is the pair's radius sum, 0.3 for the
+/// force added to the f64 total (docs/reference-mode.md §1.4). `d_min` is the pair's radius sum, 0.3 for the
 /// reference's equal radii (`0.15 + 0.15` is the same f32 as `2·0.15`).
 pub fn apply_soft_contacts(
     params: Res<WorldParams>,

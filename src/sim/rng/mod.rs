@@ -1,7 +1,7 @@
 //! Random number streams for scenario layouts.
 //!
 //! Two modes (see [`RngMode`]): `reference` replays numpy's legacy global RNG draw for draw
-//! (SPEC Appendix B), `fast` is a seeded `rand` stream for training. Both sit behind
+//! (docs/reference-mode.md Appendix B), `fast` is a seeded `rand` stream for training. Both sit behind
 //! [`ScenarioRng`], so scenario code is written once.
 
 mod fast;

@@ -40,7 +40,7 @@ impl NumpyLegacyRng {
     /// ```text
     /// u = ((x1 >> 5)·2^26 + (x2 >> 6)) / 2^53
     /// ```
-    /// from two consecutive 32-bit outputs x1, x2 (SPEC Appendix B).
+    /// from two consecutive 32-bit outputs x1, x2 (docs/reference-mode.md Appendix B).
     pub fn next_double(&mut self) -> f64 {
         let a = (self.next_u32() >> 5) as f64;
         let b = (self.next_u32() >> 6) as f64;

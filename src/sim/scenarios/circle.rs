@@ -1,4 +1,4 @@
-//! The `circle` scenario (SPEC §4.2, `init_circle_scenario`).
+//! The `circle` scenario (docs/reference-mode.md §4.2, `init_circle_scenario`).
 
 use super::Layout;
 use crate::sim::rng::ScenarioRng;

@@ -1,4 +1,4 @@
-//! The `corridor` scenario (SPEC §4.3; a code default, unused by the shipped runs).
+//! The `corridor` scenario (docs/reference-mode.md §4.3; a code default, unused by the shipped runs).
 
 use super::{Layout, linspace};
 use crate::sim::rng::ScenarioRng;

@@ -1,4 +1,4 @@
-//! The `intersection` scenario (SPEC §4.3; a code default, unused by the shipped runs).
+//! The `intersection` scenario (docs/reference-mode.md §4.3; a code default, unused by the shipped runs).
 
 use super::corridor::noise_pair;
 use super::{Layout, linspace};

@@ -1,7 +1,7 @@
-//! Scenarios: where the robot, the pedestrians and their goals start (SPEC §4).
+//! Scenarios: where the robot, the pedestrians and their goals start (docs/reference-mode.md §4).
 //!
 //! Each scenario is a pure function of a [`ScenarioRng`] stream returning a [`Layout`]; the
-//! draw order is the reference's (SPEC Appendix B), so the `reference` RNG replays the
+//! draw order is the reference's (docs/reference-mode.md Appendix B), so the `reference` RNG replays the
 //! authors' episodes layout for layout.
 
 mod circle;
@@ -18,7 +18,7 @@ use crate::sim::rng::ScenarioRng;
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
-/// Most pedestrians the observation layout supports (`MAX_NPCS`, SPEC §4.4).
+/// Most pedestrians the observation layout supports (`MAX_NPCS`, docs/reference-mode.md §4.4).
 pub const MAX_PEDESTRIANS: usize = 24;
 
 /// A named scenario.
@@ -103,7 +103,7 @@ pub struct Layout {
     pub ped_goal: Vec<Vec2>,
 }
 
-/// Parking spot of inactive slot `slot` (SPEC §4.4):
+/// Parking spot of inactive slot `slot` (docs/reference-mode.md §4.4):
 /// ```text
 /// p = (100 + 10·i + U(−0.1, 0.1), 100 + 10·i + U(−0.1, 0.1))
 /// ```

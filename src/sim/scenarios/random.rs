@@ -1,4 +1,4 @@
-//! The `random` scenario (SPEC §4.1, `init_random_scenario`).
+//! The `random` scenario (docs/reference-mode.md §4.1, `init_random_scenario`).
 
 use super::{Layout, uniform_point};
 use crate::sim::math::norm_f32;
@@ -30,7 +30,7 @@ pub fn random_layout(active: usize, rng: &mut impl ScenarioRng) -> Layout {
             }
         }
         let p = placed.unwrap_or_else(|| {
-            // REFERENCE: the fallback is computed in f64 from the f32 last spawn (SPEC §4.1).
+            // REFERENCE: the fallback is computed in f64 from the f32 last spawn (docs/reference-mode.md §4.1).
             let last = starts.last().copied().unwrap_or(Vec2::ZERO).as_dvec2();
             let dx = rng.uniform(-0.2, 0.2);
             let dy = rng.uniform(-0.2, 0.2);

@@ -2,7 +2,7 @@
 //! same f32 arithmetic, neighbour order and linear programs as `RVO::Agent::computeNewVelocity`
 //! (RVO2 2.0, as wrapped by Python-RVO2), so the ORCA robot baseline replays the authors' runs.
 //!
-//! Used by the ORCA robot (SPEC §11.1, a fresh one-step simulator every step) and, as a named
+//! Used by the ORCA robot (docs/reference-mode.md §11.1, a fresh one-step simulator every step) and, as a named
 //! option, by pedestrians ([`PedestrianModel::Orca`], CrowdNav-style crowds).
 
 use super::model_choice::ModelChoice;
@@ -279,7 +279,7 @@ pub fn orca_velocity_in(
     result
 }
 
-/// The ORCA policy's velocity → native-action conversion (SPEC §11.1):
+/// The ORCA policy's velocity → native-action conversion (docs/reference-mode.md §11.1):
 /// ```text
 /// f = gain·(v_orca − v),  f ← f/|f| if |f| > 1,  n = [0, max(0, −fx), max(0, fx), max(0, −fy), max(0, fy)]
 /// ```

@@ -7,7 +7,7 @@ use glam::Vec2;
 /// RVO2's `RVO_EPSILON`.
 pub const RVO_EPSILON: f32 = 0.00001;
 
-/// ORCA settings (SPEC §11.1 values as defaults).
+/// ORCA settings (docs/reference-mode.md §11.1 values as defaults).
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct OrcaParams {
     /// Simulator time step, s.

@@ -9,7 +9,7 @@ use bevy_ecs::prelude::*;
 )]
 #[serde(rename_all = "lowercase")]
 pub enum PedestrianModel {
-    /// The reference social force model (SPEC §3).
+    /// The reference social force model (docs/reference-mode.md §3).
     #[default]
     Sfm,
     /// ORCA pedestrians heading to their goals at `ped_pref_speed` (CrowdNav-style), reacting to

@@ -1,4 +1,4 @@
-//! The reference social force model (SPEC §3, `_sfm_core_numba`), used by every pedestrian and
+//! The reference social force model (docs/reference-mode.md §3, `_sfm_core_numba`), used by every pedestrian and
 //! by the SFM robot baseline.
 
 use super::model_choice::ModelChoice;
@@ -11,7 +11,7 @@ use crate::sim::routes::Route;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-/// SFM constants (SPEC §3; the defaults are the reference values).
+/// SFM constants (docs/reference-mode.md §3; the defaults are the reference values).
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct SfmParams {
     /// v0, desired speed (`npc_speed`), m/s.
@@ -66,7 +66,7 @@ pub struct SfmAgent {
     pub goal: DVec2,
 }
 
-/// Social force on agent `i` from its goal, every other agent and the soft walls (SPEC §3):
+/// Social force on agent `i` from its goal, every other agent and the soft walls (docs/reference-mode.md §3):
 /// ```text
 /// e_i = (g_i − p_i)/|g_i − p_i|                          (or g_i − p_i when |g_i − p_i| ≤ 1e-6)
 /// F_i = (v0·e_i − v_i)/τ + Σ_{j≠i, r_ij ≥ 1e-6} A·exp(−r_ij/B)·(p_i − p_j)/r_ij + F_wall
@@ -118,7 +118,7 @@ pub fn clip_force(f: DVec2, params: &SfmParams) -> DVec2 {
 }
 
 /// Repulsion of static obstacles in file scenarios; the defaults are the reference's soft
-/// wall constants, so an obstacle pushes as the arena wall of SPEC §3 does.
+/// wall constants, so an obstacle pushes as the arena wall of docs/reference-mode.md §3 does.
 #[derive(Resource, Clone, Debug, PartialEq)]
 pub struct ObstacleForceParams {
     /// A_o, amplitude (the reference wall's `sfm_k_obs`, 2.0).
@@ -163,7 +163,7 @@ pub fn obstacles_force(pos: DVec2, obstacles: &[&Obstacle], p: &ObstacleForcePar
     })
 }
 
-/// Soft-wall force along one axis at coordinate `x` (SPEC §3): active within `m` of `±W`.
+/// Soft-wall force along one axis at coordinate `x` (docs/reference-mode.md §3): active within `m` of `±W`.
 fn wall_force(x: f64, p: &SfmParams) -> f64 {
     let mut f = 0.0;
     if x > p.wall - p.wall_margin {
@@ -175,7 +175,7 @@ fn wall_force(x: f64, p: &SfmParams) -> f64 {
     f
 }
 
-/// MPE native action of a force (SPEC §3), as the f32 array the reference returns:
+/// MPE native action of a force (docs/reference-mode.md §3), as the f32 array the reference returns:
 /// ```text
 /// n = [0, min(−Fx, 1)·[Fx < 0], min(Fx, 1)·[Fx ≥ 0], min(−Fy, 1)·[Fy < 0], min(Fy, 1)·[Fy ≥ 0]]
 /// ```
@@ -193,7 +193,7 @@ pub fn force_to_native_action(f: DVec2) -> [f32; 5] {
 }
 
 /// Sets every active pedestrian's native action from the social force on the pre-step state;
-/// inactive pedestrians get the zero action (SPEC §3). The robot and parked slots take part in
+/// inactive pedestrians get the zero action (docs/reference-mode.md §3). The robot and parked slots take part in
 /// the sums, as in the reference.
 ///
 /// In file scenarios a pedestrian's [`DesiredSpeed`] replaces v0, and every obstacle adds its
@@ -289,7 +289,7 @@ pub fn pedestrian_force(
     clip_force(f, p)
 }
 
-/// REFERENCE: NaNs become 0 before the SFM (SPEC §3).
+/// REFERENCE: NaNs become 0 before the SFM (docs/reference-mode.md §3).
 fn finite_or_zero(v: glam::Vec2) -> glam::Vec2 {
     if v.is_nan() { glam::Vec2::ZERO } else { v }
 }

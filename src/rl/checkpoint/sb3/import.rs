@@ -14,7 +14,7 @@ use crate::rl::networks::network::Network;
 use burn::tensor::Device;
 use std::path::Path;
 
-/// Imports an SB3 model zip and its VecNormalize pickle as a [`Checkpoint`] (SPEC §13). The
+/// Imports an SB3 model zip and its VecNormalize pickle as a [`Checkpoint`] (docs/reference-mode.md §13). The
 /// network (MLP, SARL, DS-RNN) follows the zip's policy and extractor classes; the agent name
 /// comes from `name`, else `meta.json` beside the zip (`exp_name`), else the file name.
 ///

@@ -1,4 +1,4 @@
-//! Reading the authors' Stable-Baselines3 checkpoints in Rust (SPEC §13): the SB3 zip (`data`
+//! Reading the authors' Stable-Baselines3 checkpoints in Rust (docs/reference-mode.md §13): the SB3 zip (`data`
 //! JSON, `policy.pth` torch zip-pickle) and the `VecNormalize` pickle. No Python, no torch.
 //!
 //! The readers return a plain [`StateDict`] and an [`ObsNormalizer`]; modules consume the state
@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 pub struct Sb3Meta {
     /// `module.Class` of the policy (`stable_baselines3.common.policies.ActorCriticPolicy`).
     pub policy_class: String,
-    /// Training seed (also the evaluation layout seed, SPEC §12.1).
+    /// Training seed (also the evaluation layout seed, docs/reference-mode.md §12.1).
     pub seed: Option<u64>,
     /// Steps trained when saved.
     pub num_timesteps: Option<u64>,
@@ -232,7 +232,7 @@ fn unique() -> u64 {
     N.fetch_add(1, Ordering::Relaxed)
 }
 
-/// Reads the observation statistics of a pickled SB3 `VecNormalize` (SPEC §9, §13).
+/// Reads the observation statistics of a pickled SB3 `VecNormalize` (docs/reference-mode.md §9, §13).
 ///
 /// # Errors
 /// Unreadable or oversized pickle, no `obs_rms` with 115-long `mean` and `var`, or statistics
@@ -297,7 +297,7 @@ pub fn parse_vecnormalize(path: &Path, data: &[u8]) -> Result<ObsNormalizer, Che
 }
 
 /// The VecNormalize pickle saved with a model zip, beside it: `best_model.zip` →
-/// `best_vecnorm.pkl`, `final_model.zip` → `vecnorm.pkl` (SPEC §13), `<x>_model.zip` →
+/// `best_vecnorm.pkl`, `final_model.zip` → `vecnorm.pkl` (docs/reference-mode.md §13), `<x>_model.zip` →
 /// `<x>_vecnorm.pkl`, else `<stem>_vecnorm.pkl`. No fallback: another pickle holds another
 /// model's statistics and would quietly change every observation.
 ///

@@ -1,5 +1,5 @@
 //! DS-RNN's forward pass and PPO backward pass written out by hand over the flat parameters of
-//! [`ParamLayout`] (SPEC §11.4): the same network and loss as [`DsRnn`](crate::rl::networks::ds_rnn::module::DsRnn)
+//! [`ParamLayout`] (docs/reference-mode.md §11.4): the same network and loss as [`DsRnn`](crate::rl::networks::ds_rnn::module::DsRnn)
 //! with [`ppo_losses_of`](crate::rl::loss::autodiff::ppo_losses_of), its gradient test's oracle; every per-slot
 //! layer is one `[B·24, ·]` gemm.
 //!
@@ -240,7 +240,7 @@ pub fn forward(l: &DsRnnParams, p: &[f32], obs: &[f32], ws: &mut DsRnnWorkspace)
             let nb = &mut ws.nb_in[r * NB_IN..(r + 1) * NB_IN];
             nb[..SLOT_DIM].copy_from_slice(s);
             nb[SLOT_DIM..].copy_from_slice(&o[GOAL_DIR..GOAL_DIR + 2]);
-            // REFERENCE: active_k = ‖S_k[0:2]‖ < 4 on the normalised observation (SPEC §11.4)
+            // REFERENCE: active_k = ‖S_k[0:2]‖ < 4 on the normalised observation (docs/reference-mode.md §11.4)
             ws.active[r] = (s[0] * s[0] + s[1] * s[1]).sqrt() < ACTIVE_RADIUS;
         }
     }
@@ -373,7 +373,7 @@ mod tests {
             gradients_against_burn(&mut learner(&layout), &layout, &p, &obs, &ws.heads.mu);
         for (name, worst, scale) in tensor_errors(&layout, &fused, &burn) {
             if name == "features_extractor.attention_key.bias" {
-                // SPEC §11.4: its gradient is exactly zero (Σ_k ∂s_k = 0); only rounding is left
+                // docs/reference-mode.md §11.4: its gradient is exactly zero (Σ_k ∂s_k = 0); only rounding is left
                 assert!(worst < 1e-6 && scale < 1e-6, "{name}: {worst}, {scale}");
                 continue;
             }

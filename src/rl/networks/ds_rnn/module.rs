@@ -1,4 +1,4 @@
-//! DS-RNN (SPEC §11.4; the authors' `ds_rnn.DSRNNFeaturesExtractor` under SB3 PPO with
+//! DS-RNN (docs/reference-mode.md §11.4; the authors' `ds_rnn.DSRNNFeaturesExtractor` under SB3 PPO with
 //! `net_arch = dict(pi=[64,64], vf=[64,64])`, features_dim 128) as a burn module. Despite the
 //! name there is no recurrence: it is one multi-head attention from the ego over the slots.
 //!
@@ -94,7 +94,7 @@ pub struct DsRnn {
 }
 
 /// `active_k = ‖S_k[0:2]‖ < 4` on the normalised slots `[B,24,4]` → `[B,24]`. Padding
-/// normalises to about 0, so it counts as active (SPEC §11.4 quirk).
+/// normalises to about 0, so it counts as active (docs/reference-mode.md §11.4 quirk).
 pub fn active_slots(slots: Tensor<3>) -> Tensor<2, Bool> {
     let [b, k, _] = slots.dims();
     let rel = slots.slice([0..b, 0..k, 0..2]);
@@ -226,7 +226,7 @@ impl DsRnn {
         sd
     }
 
-    /// Builds the network from the authors' DS-RNN state dict (SPEC §13), checking that the
+    /// Builds the network from the authors' DS-RNN state dict (docs/reference-mode.md §13), checking that the
     /// `pi_`/`vf_features_extractor` aliases equal `features_extractor`.
     ///
     /// # Errors

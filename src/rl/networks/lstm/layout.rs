@@ -23,7 +23,7 @@ pub struct LstmDims {
 }
 
 impl LstmDims {
-    /// SPEC §11.5.
+    /// docs/reference-mode.md §11.5.
     pub const PAPER: Self = Self {
         input: crate::obs::OBS_DIM,
         hidden: 256,
@@ -218,7 +218,7 @@ impl Layout {
     ///
     /// REFERENCE: the LSTMs are built *after* `ActorCriticPolicy._build` applied `ortho_init`,
     /// so they keep PyTorch's default `nn.LSTM` init: every weight and bias uniform in
-    /// (−1/√H, 1/√H) (SPEC §11.5).
+    /// (−1/√H, 1/√H) (docs/reference-mode.md §11.5).
     pub fn initial_params(&self, log_std_init: f32, rng: &mut impl rand::Rng) -> Vec<f32> {
         let LstmDims {
             hidden: h,

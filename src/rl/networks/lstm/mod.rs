@@ -1,4 +1,4 @@
-//! The LSTM actor-critic of SPEC §11.5 (sb3-contrib `RecurrentActorCriticPolicy`, `MlpLstmPolicy`
+//! The LSTM actor-critic of docs/reference-mode.md §11.5 (sb3-contrib `RecurrentActorCriticPolicy`, `MlpLstmPolicy`
 //! defaults: `shared_lstm = False`, `enable_critic_lstm = True`) over one flat parameter vector,
 //! with its forward pass over a batch of sequences and backpropagation through time written out
 //! by hand on top of [`crate::rl::ops::kernels`].

@@ -1,4 +1,4 @@
-//! The LSTM-RL network (SPEC §11.5) as a checkpoint holds it: its tensors in a burn module (so a
+//! The LSTM-RL network (docs/reference-mode.md §11.5) as a checkpoint holds it: its tensors in a burn module (so a
 //! throng checkpoint folder stores it like the other networks, under sb3-contrib's names) and
 //! the flat vector of [`crate::rl::networks::lstm`] that computes with them. [`LstmActor`] carries the
 //! recurrent state through an evaluation episode, as `evaluate_recurrent_agent` keeps

@@ -1,4 +1,4 @@
-//! The actor-critic MLP of SPEC §10.1 over one flat parameter vector, with its forward pass and
+//! The actor-critic MLP of docs/reference-mode.md §10.1 over one flat parameter vector, with its forward pass and
 //! the PPO loss's backward pass written out by hand: few, large matrix products (the two first
 //! layers as one `[B, in]·[in, 128]` product), fused bias + tanh, and no allocation after
 //! the workspace is sized. Mathematically the same network and loss as

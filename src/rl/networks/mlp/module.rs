@@ -1,4 +1,4 @@
-//! The actor-critic MLP of SPEC §10.1 (SB3 `ActorCriticPolicy`, `MlpPolicy` defaults) as a burn
+//! The actor-critic MLP of docs/reference-mode.md §10.1 (SB3 `ActorCriticPolicy`, `MlpPolicy` defaults) as a burn
 //! module. Device-agnostic: burn 0.22 modules carry no backend type; the device picks Flex or
 //! NdArray at run time.
 //!
@@ -71,7 +71,7 @@ pub struct ActorCritic {
 
 impl ActorCritic {
     /// A randomly initialised network (burn's default init; training re-initialises
-    /// orthogonally, SPEC §10.1).
+    /// orthogonally, docs/reference-mode.md §10.1).
     pub fn new(device: &Device) -> Self {
         Self::with_input(OBS_DIM, device)
     }
@@ -128,7 +128,7 @@ impl ActorCritic {
         sd
     }
 
-    /// Builds the network from an SB3 `MlpPolicy` state dict (PyTorch layout, SPEC §13).
+    /// Builds the network from an SB3 `MlpPolicy` state dict (PyTorch layout, docs/reference-mode.md §13).
     ///
     /// # Errors
     /// A tensor is missing, has another shape, or the dict holds tensors of another

@@ -1,5 +1,5 @@
 //! SARL's forward pass and PPO backward pass written out by hand over the flat parameters of
-//! [`ParamLayout`] (SPEC §11.3): the same network and loss as [`Sarl`](crate::rl::networks::sarl::module::Sarl) with
+//! [`ParamLayout`] (docs/reference-mode.md §11.3): the same network and loss as [`Sarl`](crate::rl::networks::sarl::module::Sarl) with
 //! [`ppo_losses_of`](crate::rl::loss::autodiff::ppo_losses_of), which is the oracle of its gradient test, in
 //! few large products (every per-slot layer one `[B·24, ·]` gemm) and no allocation once the
 //! workspace is sized.
@@ -154,7 +154,7 @@ pub fn forward(l: &SarlParams, p: &[f32], obs: &[f32], ws: &mut SarlWorkspace) {
     bias_relu(&mut ws.hg[..nk * GH], GH, bias(p, l.gate1));
     l.gate2.affine(p, &ws.hg, nk, GH, &mut ws.graw, 1);
     for r in 0..nk {
-        // the logistic as torch computes it (SPEC §11.3: one ulp of a gate is 1e3 logits)
+        // the logistic as torch computes it (docs/reference-mode.md §11.3: one ulp of a gate is 1e3 logits)
         let s = 1.0 / (1.0 + (-ws.graw[r]).exp());
         ws.graw[r] = s;
         ws.g[r] = if r % K < UNMASKED_SLOTS { s } else { 0.0 };
@@ -358,7 +358,7 @@ mod tests {
         assert_forward_matches_burn(&layout, &p, &obs, &ws.heads.mu, &ws.heads.v);
     }
 
-    /// Gates far apart make α one-hot, so the gate layers get no gradient (SPEC §11.3 quirk);
+    /// Gates far apart make α one-hot, so the gate layers get no gradient (docs/reference-mode.md §11.3 quirk);
     /// with `tie_gates` (gate_net.2's weight zero) all gates are equal, the penalty cancels and
     /// the gradient reaches them.
     fn gradient_equals_burn_autodiff(tie_gates: bool) -> Vec<String> {

@@ -1,4 +1,4 @@
-//! SARL (SPEC §11.3; the authors' `train_baselines.SARLFeatureExtractor` under SB3 PPO with
+//! SARL (docs/reference-mode.md §11.3; the authors' `train_baselines.SARLFeatureExtractor` under SB3 PPO with
 //! `net_arch = dict(pi=[64], vf=[64])`) as a burn module, quirks included.
 //!
 //! ```text
@@ -37,7 +37,7 @@ pub const SCALAR_EMBED: usize = 32;
 pub const FUSION_HIDDEN: usize = 128;
 /// Extractor output (`features_dim`) and head width.
 pub const FEATURES: usize = 64;
-/// Slots the hard mask lets through (K_cap: slots 16–23 are always padding, SPEC §8).
+/// Slots the hard mask lets through (K_cap: slots 16–23 are always padding, docs/reference-mode.md §8).
 pub const UNMASKED_SLOTS: usize = 16;
 /// The score penalty per unit of missing gate.
 pub const GATE_PENALTY: f32 = -1e9;
@@ -106,7 +106,7 @@ pub fn gated_mean(gate: Tensor<2>, z: Tensor<3>) -> Tensor<2> {
 }
 
 /// Attention scores `score_k = m · (W_a Z_k) + (1 − g_k)·(−1e9)`: the penalty makes the softmax an
-/// almost hard argmax over the gates (SPEC §11.3 quirk). `m [B,d]`, `wz [B,24,d]`,
+/// almost hard argmax over the gates (docs/reference-mode.md §11.3 quirk). `m [B,d]`, `wz [B,24,d]`,
 /// `gate [B,24]` → `[B,24]`.
 pub fn attention_scores(m: Tensor<2>, wz: Tensor<3>, gate: Tensor<2>) -> Tensor<2> {
     let [b, k, _] = wz.dims();
@@ -128,7 +128,7 @@ pub fn logistic<const D: usize>(x: Tensor<D>) -> Tensor<D> {
 }
 
 impl Sarl {
-    /// A randomly initialised network (burn's default init) with the SPEC's hard mask.
+    /// A randomly initialised network (burn's default init) with the reference's hard mask.
     pub fn new(device: &Device) -> Self {
         let lin = |i, o| LinearConfig::new(i, o).init(device);
         let mask: Vec<f32> = (0..MAX_SLOTS)
@@ -221,7 +221,7 @@ impl Sarl {
         sd
     }
 
-    /// Builds the network from the authors' SARL state dict (SPEC §13), checking that the
+    /// Builds the network from the authors' SARL state dict (docs/reference-mode.md §13), checking that the
     /// `pi_`/`vf_features_extractor` aliases equal `features_extractor`.
     ///
     /// # Errors
