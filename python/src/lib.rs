@@ -16,7 +16,7 @@ use throng::env::{CrowdEnv, EnvConfig, EnvError, VecEnv};
 use throng::obs::OBS_DIM;
 use throng::reward::beta3;
 use throng::sim::obstacles::ObstacleShape;
-use throng::sim::steering::PedestrianModel;
+use throng::sim::pedestrian_model::PedestrianModel;
 
 /// Gymnasium's `(obs, reward, terminated, truncated, info)`.
 type GymStep<'py> = (Bound<'py, PyAny>, f64, bool, bool, Bound<'py, PyDict>);

@@ -4,10 +4,10 @@ use super::error::EnvError;
 use crate::obs::ObsConfig;
 use crate::obs::layout::MAX_SLOTS;
 use crate::reward::RewardConfig;
+use crate::sim::pedestrian_model::PedestrianModel;
 use crate::sim::rng::RngMode;
 use crate::sim::scenario_file::{MAX_FILE_PEDESTRIANS, ScenarioFile, load_scenario_file};
 use crate::sim::scenarios::{MAX_PEDESTRIANS, Scenario};
-use crate::sim::steering::PedestrianModel;
 use std::sync::Arc;
 
 /// Everything that defines one environment.

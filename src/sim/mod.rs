@@ -21,6 +21,7 @@ pub mod contact;
 mod file_world;
 pub mod math;
 pub mod obstacles;
+pub mod pedestrian_model;
 pub mod physics;
 pub mod resources;
 pub mod rng;
@@ -85,10 +86,12 @@ pub fn build_step_schedule() -> Schedule {
     );
     schedule.add_systems((
         (
-            steering::steer_pedestrians_sfm
-                .run_if(steering::model_in_use(steering::PedestrianModel::Sfm)),
-            steering::steer_pedestrians_orca
-                .run_if(steering::model_in_use(steering::PedestrianModel::Orca)),
+            steering::steer_pedestrians_sfm.run_if(steering::model_in_use(
+                pedestrian_model::PedestrianModel::Sfm,
+            )),
+            steering::steer_pedestrians_orca.run_if(steering::model_in_use(
+                pedestrian_model::PedestrianModel::Orca,
+            )),
         )
             .chain()
             .in_set(SimSystems::Steer),
@@ -199,7 +202,7 @@ pub fn insert_default_resources(world: &mut World) {
     world.insert_resource(EpisodeParams::default());
     world.insert_resource(steering::SfmParams::default());
     world.insert_resource(steering::OrcaParams::default());
-    world.insert_resource(steering::PedestrianModel::default());
+    world.insert_resource(pedestrian_model::PedestrianModel::default());
     world.insert_resource(resources::RobotCommand::default());
     world.insert_resource(SimClock::default());
     world.insert_resource(ContactReport::default());

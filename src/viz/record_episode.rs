@@ -24,12 +24,11 @@ use crate::obs::ObsConfig;
 use crate::reward::RewardTerms;
 use crate::sim::math::norm_f32;
 use crate::sim::obstacles::Obstacle;
+use crate::sim::pedestrian_model::PedestrianModel;
 use crate::sim::physics::action_force;
 use crate::sim::resources::WorldParams;
 use crate::sim::scenarios::Scenario;
-use crate::sim::steering::{
-    ObstacleForceParams, PedestrianModel, SfmAgent, SfmParams, pedestrian_force,
-};
+use crate::sim::steering::{ObstacleForceParams, SfmAgent, SfmParams, pedestrian_force};
 use glam::Vec2;
 use rerun::Color;
 use std::path::{Path, PathBuf};

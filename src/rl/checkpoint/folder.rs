@@ -346,7 +346,7 @@ pub fn default_import_dir(agent: &str, seed: Option<u64>) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::ActorCritic;
+    use crate::rl::networks::mlp::module::ActorCritic;
 
     fn checkpoint(agent: &str) -> Checkpoint {
         Checkpoint {

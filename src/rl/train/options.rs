@@ -1,6 +1,6 @@
 //! How to run one training: seed, output folder, device, resume, limits, stop flag.
 
-use crate::rl::DeviceKind;
+use crate::rl::networks::device::DeviceKind;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;

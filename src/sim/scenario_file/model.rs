@@ -1,8 +1,8 @@
 //! A validated scenario file: what the simulator builds a world from.
 
 use crate::sim::obstacles::{Obstacle, ObstacleShape};
+use crate::sim::pedestrian_model::PedestrianModel;
 use crate::sim::rng::ScenarioRng;
-use crate::sim::steering::PedestrianModel;
 use glam::Vec2;
 use std::path::PathBuf;
 

@@ -5,7 +5,6 @@ pub mod orca;
 pub mod orca_agent_tree;
 pub mod orca_obstacles;
 pub mod orca_types;
-pub mod pedestrian_model;
 pub mod sfm;
 
 pub use model_choice::{model_in_use, model_of};
@@ -16,7 +15,6 @@ pub use orca::{
 pub use orca_agent_tree::AgentTree;
 pub use orca_obstacles::OrcaObstacles;
 pub use orca_types::{OrcaAgent, OrcaParams};
-pub use pedestrian_model::PedestrianModel;
 pub use sfm::{
     ObstacleForceParams, SfmAgent, SfmParams, clip_force, force_to_native_action, obstacle_force,
     obstacles_force, pedestrian_force, social_force, social_force_unclipped, steer_pedestrians_sfm,

@@ -2,7 +2,7 @@
 //! built-in scenarios; in a scenario file each group names its own, so one crowd may mix SFM
 //! and ORCA pedestrians (each sees the others as plain agents).
 
-use super::pedestrian_model::PedestrianModel;
+use crate::sim::pedestrian_model::PedestrianModel;
 use crate::sim::routes::{ActiveScenario, Route};
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;

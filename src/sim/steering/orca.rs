@@ -9,11 +9,11 @@ use super::model_choice::ModelChoice;
 use super::orca_agent_tree::AgentTree;
 use super::orca_obstacles::OrcaObstacles;
 use super::orca_types::{Line, OrcaAgent, OrcaParams, RVO_EPSILON};
-use super::pedestrian_model::PedestrianModel;
 use crate::sim::components::{
     Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Velocity,
 };
 use crate::sim::obstacles::{Obstacle, ObstacleShape};
+use crate::sim::pedestrian_model::PedestrianModel;
 use crate::sim::routes::Route;
 use bevy_ecs::prelude::*;
 use glam::{DVec2, Vec2};

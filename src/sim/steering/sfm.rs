@@ -2,11 +2,11 @@
 //! by the SFM robot baseline.
 
 use super::model_choice::ModelChoice;
-use super::pedestrian_model::PedestrianModel;
 use crate::sim::components::{
     Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Velocity,
 };
 use crate::sim::obstacles::Obstacle;
+use crate::sim::pedestrian_model::PedestrianModel;
 use crate::sim::routes::Route;
 use bevy_ecs::prelude::*;
 use glam::DVec2;

@@ -263,7 +263,7 @@ impl DsRnn {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::DeviceKind;
+    use crate::rl::networks::device::DeviceKind;
     use crate::rl::networks::sb3_layers::host;
     use burn::tensor::TensorData;
 

@@ -248,7 +248,7 @@ impl LstmNet {
     }
 
     /// μ `[B, 5]` and V `[B, 1]` of normalised observations, each row the first step of an
-    /// episode (zero state): the stateless view the [`crate::rl::Network`] interface offers.
+    /// episode (zero state): the stateless view the [`crate::rl::networks::network::Network`] interface offers.
     pub fn forward(&self, obs_n: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         let device = obs_n.device();
         let [b, _] = obs_n.dims();

@@ -261,7 +261,7 @@ impl Sarl {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::DeviceKind;
+    use crate::rl::networks::device::DeviceKind;
     use crate::rl::networks::sb3_layers::host;
 
     fn t2(rows: &[&[f32]], device: &Device) -> Tensor<2> {
