@@ -161,7 +161,7 @@ impl Network {
             Self::Mlp(n) => Self::Mlp(n.train()),
             Self::Sarl(n) => Self::Sarl(n.train()),
             Self::DsRnn(n) => Self::DsRnn(n.train()),
-            // NOTE: the LSTM computes on its flat vector (recurrent_ppo differentiates by
+            // NOTE: the LSTM computes on its flat vector (recurrent_update differentiates by
             // hand); burn's autodiff never sees it.
             Self::Lstm(n) => Self::Lstm(n),
         }

@@ -28,7 +28,7 @@ pub struct ParamLayout {
     arch: Architecture,
     /// The MLP's layout (the paper's for the other networks, which read 115 values only).
     mlp: MlpShape,
-    /// Empty for the MLP (its layout is [`fused_mlp`]'s).
+    /// Empty for the MLP (its layout is the fused MLP's, [`MlpShape`]).
     slots: Vec<Slot>,
     /// Buffers, put back into every rebuilt state dict.
     fixed: StateDict,

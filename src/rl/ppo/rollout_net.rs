@@ -24,7 +24,7 @@ pub enum RolloutNet {
     Fused {
         /// Values per observation row.
         obs_dim: usize,
-        /// [`fused_mlp`] layout.
+        /// The fused MLP's layout.
         params: Vec<f32>,
         /// Activations.
         ws: Workspace,
@@ -79,7 +79,7 @@ impl RolloutNet {
                 params: params.to_vec(),
                 ws: DsRnnWorkspace::default(),
             },
-            // NOTE: the LSTM's rollout is `recurrent_train`'s (it carries the state); a
+            // NOTE: the LSTM's rollout is `train::recurrent`'s (it carries the state); a
             // RolloutNet of it is stateless, each row the first step of an episode.
             (Architecture::Lstm, _) | (_, Learner::Burn) => Self::Module {
                 net: layout.network_from_flat(params, device),

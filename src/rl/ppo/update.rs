@@ -16,6 +16,9 @@
 //! ([`crate::rl::ppo::data_parallel`]); the default learner is the fused MLP ([`crate::rl::networks::mlp::fused`]),
 //! `learner = "burn"` runs the same loss through burn's autodiff, for any network
 //! ([`crate::rl::ppo::burn_learner`]). The parameters are one flat vector ([`crate::rl::networks::param_layout`]).
+//! The loss itself, details 5–9, is written once in [`crate::rl::loss`]: as burn tensors
+//! (`autodiff`, the oracle) and as its gradient at the network's outputs (`head_grad`, what
+//! the hand-written passes start their backward from).
 
 use crate::rl::config::ppo::PpoConfig;
 use crate::rl::loss::autodiff::{LossInputs, Losses, ppo_losses_of};

@@ -2,7 +2,7 @@
 //! [`VecEnv`](crate::env::VecEnv) with running observation normalisation, the truncation
 //! bootstrap, GAE, PPO updates, the best-checkpoint rule of docs/reference-mode.md §10.5, periodic and final
 //! checkpoints, and `metrics.csv`. The MLP and attention policies' rollout and
-//! update are in `feed_forward`, LSTM-RL's in `recurrent`; what both share is in `core` and `book`.
+//! update are in `feed_forward`, LSTM-RL's in `recurrent`; what both share is in `trainer` and `book`.
 //!
 //! One VecEnv step, in the reference order:
 //! 1. normalise the current observations (already done when they arrived) and sample a ~ π;

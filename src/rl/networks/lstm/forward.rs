@@ -45,6 +45,20 @@ pub fn forward(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace
     ] {
         grow(v, n * w);
     }
+    input_projection(lay, p, b, ws);
+    forward_through_time(lay, p, b, ws);
+    heads_forward(lay, p, n, ws);
+}
+
+/// The input projection of every step at once, `G = x·W_ihᵀ + b_ih + b_hh`, into `ws.g`.
+fn input_projection(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace) {
+    let LstmDims {
+        input: inp,
+        hidden: hd,
+        ..
+    } = lay.dims;
+    let h8 = 8 * hd;
+    let n = b.rows();
     // the input projection of every step at once, then both biases
     let g = &mut ws.g[..n * h8];
     matmul(
@@ -62,6 +76,13 @@ pub fn forward(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace
         }
     }
     add_bias(g, h8, &bias);
+}
+
+/// Step by step: each step's recurrent product `G_t += h_{t−1}·W_hhᵀ` of its live rows (their
+/// state masked where an episode starts), then the cell; the states into `ws.h`, `ws.c`.
+fn forward_through_time(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace) {
+    let hd = lay.dims.hidden;
+    let (h2, h8) = (2 * hd, 8 * hd);
     let mut prev: Option<usize> = None;
     for (o, nt) in step_offsets(b.batch_sizes) {
         let rows = o * h2..(o + nt) * h2;
@@ -108,6 +129,17 @@ pub fn forward(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace
         );
         prev = Some(o);
     }
+}
+
+/// The actor and critic heads on the LSTMs' h: μ into `ws.mu`, V into `ws.v`.
+fn heads_forward(lay: &Layout, p: &[f32], n: usize, ws: &mut LstmWorkspace) {
+    let LstmDims {
+        hidden: hd,
+        head: d,
+        action: a,
+        ..
+    } = lay.dims;
+    let (h2, d2) = (2 * hd, 2 * d);
     // heads: pi on the actor's h, vf on the critic's; each layer's two nets sit side by side in
     // a `[n, 2D]` block, the first reading the LSTMs' h (width H), the second that block (D)
     for (layer, (w, b, k)) in [(lay.w1, lay.b1, hd), (lay.w2, lay.b2, d)]

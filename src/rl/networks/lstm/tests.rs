@@ -1,5 +1,6 @@
-//! Tests of the LSTM: hand-computed cells, the packed forward pass against a step-by-step
-//! one, and the backward pass against finite differences and burn's autodiff.
+//! Tests of the LSTM: a hand-computed cell, the packed forward pass against one step at a
+//! time, the actor-only step against the full one, backpropagation through time against
+//! finite differences, and the sb3-contrib state dict round trip.
 
 use super::{forward::*, layout::*, loss::*, step::*, workspace::*};
 use crate::rl::loss::LossCoefs;
