@@ -33,9 +33,8 @@ if not any(_here.joinpath("throng").glob("_native*")):
 import throng  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-# README's measurement of the authors' env (one process, N = 11 / 16 / 21), for when their code
-# is not available; printed labelled as such.
-README_REFERENCE = {11: 103.0, 16: 59.0, 21: 38.0}
+# NOTE: the reference column and its ratio appear only when --reference times the authors' env in
+# this same run: a ratio against a figure from another run is not printed.
 
 
 def measure(seconds: float, batch) -> float:
@@ -197,9 +196,6 @@ def main() -> None:
         if a.reference is not None:
             row["reference"] = bench_reference(a.reference, n, a.seconds)
             row["reference_source"] = "measured"
-        elif n in README_REFERENCE:
-            row["reference"] = README_REFERENCE[n]
-            row["reference_source"] = "README (not measured in this run)"
         rows[n] = row
     result = {"n_envs": a.n_envs, "threads": throng.VecEnv(1, num_npcs=1).threads
               if a.threads is None else a.threads, "env_steps_per_s": rows}
