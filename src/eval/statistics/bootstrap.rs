@@ -1,0 +1,172 @@
+//! Stratified bootstrap confidence intervals, as rliable's `get_interval_estimates` computes
+//! them with its `StratifiedBootstrap` (and `StratifiedIndependentBootstrap` for a statistic of
+//! two agents): each resample draws, for every task on its own, as many runs as the task has,
+//! with replacement; the interval is the percentile interval of the statistic over the
+//! resamples. Seeded, so the same scores give the same interval on any machine and thread count.
+
+use super::scores::Scores;
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::{RngExt, SeedableRng};
+
+/// Resamples per interval: rliable's default (`reps = 50000`).
+pub const BOOTSTRAP_RESAMPLES: usize = 50_000;
+/// Seed of the resampling stream.
+pub const BOOTSTRAP_SEED: u64 = 0;
+/// Coverage of the intervals.
+pub const CONFIDENCE: f64 = 0.95;
+
+/// A point estimate with its confidence interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interval {
+    /// The statistic on the scores themselves.
+    pub estimate: f64,
+    /// The (1 − 0.95)/2 percentile of the resampled statistic.
+    pub low: f64,
+    /// The (1 + 0.95)/2 percentile of the resampled statistic.
+    pub high: f64,
+}
+
+/// One stratified resample of `s` into `out` (same shape).
+fn resample(s: &Scores, rng: &mut Xoshiro256PlusPlus, out: &mut Scores) {
+    for (task, o) in s.tasks.iter().zip(out.tasks.iter_mut()) {
+        for v in o.iter_mut() {
+            *v = task[rng.random_range(0..task.len())];
+        }
+    }
+}
+
+/// The `q`-quantile of sorted values with linear interpolation between order statistics
+/// (numpy's default `percentile` method):
+/// ```text
+/// h = q·(R − 1),   Q = v_⌊h⌋ + (h − ⌊h⌋)·(v_⌊h⌋+1 − v_⌊h⌋)
+/// ```
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let h = q * (sorted.len() - 1) as f64;
+    let lo = h.floor() as usize;
+    let hi = (lo + 1).min(sorted.len() - 1);
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+fn percentile_interval(estimate: f64, mut stats: Vec<f64>) -> Interval {
+    stats.sort_by(f64::total_cmp);
+    let tail = (1.0 - CONFIDENCE) / 2.0;
+    Interval {
+        estimate,
+        low: quantile(&stats, tail),
+        high: quantile(&stats, 1.0 - tail),
+    }
+}
+
+/// `statistic(s)` with its stratified-bootstrap percentile interval over `resamples` resamples
+/// seeded with `seed`. A task without runs makes the statistic NaN, and so the interval.
+pub fn interval(
+    s: &Scores,
+    statistic: impl Fn(&Scores) -> f64,
+    resamples: usize,
+    seed: u64,
+) -> Interval {
+    let estimate = statistic(s);
+    if s.tasks.iter().any(Vec::is_empty) || resamples == 0 {
+        return Interval {
+            estimate,
+            low: f64::NAN,
+            high: f64::NAN,
+        };
+    }
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut r = s.clone();
+    let stats = (0..resamples)
+        .map(|_| {
+            resample(s, &mut rng, &mut r);
+            statistic(&r)
+        })
+        .collect();
+    percentile_interval(estimate, stats)
+}
+
+/// `statistic(x, y)` of two agents with its interval: each resample draws `x`'s runs and then
+/// `y`'s, each within its tasks, independently (rliable's `StratifiedIndependentBootstrap`).
+pub fn pair_interval(
+    x: &Scores,
+    y: &Scores,
+    statistic: impl Fn(&Scores, &Scores) -> f64,
+    resamples: usize,
+    seed: u64,
+) -> Interval {
+    let estimate = statistic(x, y);
+    let empty = |s: &Scores| s.tasks.iter().any(Vec::is_empty);
+    if empty(x) || empty(y) || resamples == 0 {
+        return Interval {
+            estimate,
+            low: f64::NAN,
+            high: f64::NAN,
+        };
+    }
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let (mut rx, mut ry) = (x.clone(), y.clone());
+    let stats = (0..resamples)
+        .map(|_| {
+            resample(x, &mut rng, &mut rx);
+            resample(y, &mut rng, &mut ry);
+            statistic(&rx, &ry)
+        })
+        .collect();
+    percentile_interval(estimate, stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::statistics::{mean_of_task_means, probability_of_improvement};
+
+    #[test]
+    fn quantiles_interpolate_between_order_statistics() {
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(quantile(&v, 0.0), 1.0);
+        assert_eq!(quantile(&v, 1.0), 5.0);
+        assert_eq!(quantile(&v, 0.5), 3.0);
+        // h = 0.025·4 = 0.1 → 1.1
+        assert!((quantile(&v, 0.025) - 1.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_interval_is_seeded_and_brackets_its_estimate() {
+        let s = Scores {
+            tasks: vec![
+                vec![0.9, 0.95, 0.97, 0.93, 0.99],
+                vec![0.8, 0.85, 0.9, 0.7, 0.88],
+            ],
+        };
+        let a = interval(&s, mean_of_task_means, 2000, 7);
+        assert_eq!(a, interval(&s, mean_of_task_means, 2000, 7));
+        assert!(a.low < a.estimate && a.estimate < a.high, "{a:?}");
+        assert_ne!(a, interval(&s, mean_of_task_means, 2000, 8));
+        // constant runs have no spread
+        let c = Scores {
+            tasks: vec![vec![0.5; 4]],
+        };
+        let ci = interval(&c, mean_of_task_means, 100, 0);
+        assert_eq!((ci.low, ci.estimate, ci.high), (0.5, 0.5, 0.5));
+        // x always above y: P = 1 in every resample
+        let x = Scores {
+            tasks: vec![vec![2.0, 3.0]],
+        };
+        let y = Scores {
+            tasks: vec![vec![0.0, 1.0]],
+        };
+        let p = pair_interval(&x, &y, probability_of_improvement, 500, 0);
+        assert_eq!((p.low, p.estimate, p.high), (1.0, 1.0, 1.0));
+        assert!(
+            interval(
+                &Scores {
+                    tasks: vec![vec![]]
+                },
+                mean_of_task_means,
+                10,
+                0
+            )
+            .low
+            .is_nan()
+        );
+    }
+}
