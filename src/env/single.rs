@@ -41,6 +41,7 @@ pub struct CrowdEnv {
     active: usize,
     episode_collisions: usize,
     episode_obstacle_collisions: usize,
+    replay_task: Option<sim::recorded::ReplayTask>,
 }
 
 /// Everything that defines a [`CrowdEnv`] mid-episode, for exact checkpoints (`--resume`).
@@ -127,6 +128,7 @@ impl CrowdEnv {
             active: 0,
             episode_collisions: 0,
             episode_obstacle_collisions: 0,
+            replay_task: None,
         })
     }
 
@@ -156,6 +158,9 @@ impl CrowdEnv {
         }
         let n_slots = self.config.n_slots;
         if let Some(file) = self.config.file.clone() {
+            if let Some(spec) = file.replay.clone() {
+                return self.reset_replay(&file, &spec);
+            }
             let fl = sim::sample_file_layout(&file, &mut self.rng);
             let active = fl.layout.ped_pos.len();
             let parked: Vec<_> = (active..n_slots)
@@ -180,6 +185,44 @@ impl CrowdEnv {
             .collect();
         sim::apply_layout(&mut self.world, &self.entities, &layout, &parked);
         self.start_episode(active)
+    }
+
+    /// A replay scenario's episode: the task rule's robot start, goal, step limit and window
+    /// (one draw sequence of the layout stream, `recorded::tasks`), every slot parked (no
+    /// draws), then the recorded crowd as it is at the window's start.
+    fn reset_replay(
+        &mut self,
+        file: &sim::scenario_file::ScenarioFile,
+        spec: &sim::recorded::ReplaySpec,
+    ) -> Observation {
+        let task = sim::sample_replay_task(file, spec, &mut self.rng);
+        let layout = sim::scenarios::Layout {
+            robot_pos: task.start,
+            robot_goal: task.goal,
+            ..Default::default()
+        };
+        let parked: Vec<_> = (0..self.config.n_slots)
+            .map(sim::recorded::replay::parked_spot)
+            .collect();
+        sim::apply_layout(&mut self.world, &self.entities, &layout, &parked);
+        self.world.resource_mut::<EpisodeParams>().max_steps = task.max_steps;
+        sim::recorded::start_replay(&mut self.world, task.start_time, task.max_steps);
+        self.replay_task = Some(task);
+        let active = self
+            .world
+            .get_resource::<sim::recorded::ReplayCrowd>()
+            .map_or(0, |c| c.present_count());
+        self.start_episode(active)
+    }
+
+    /// The robot's task of this episode in a replay scenario (`None` otherwise).
+    pub fn replay_task(&self) -> Option<sim::recorded::ReplayTask> {
+        self.replay_task
+    }
+
+    /// This episode's step limit (a replay's task sets its own).
+    pub fn episode_max_steps(&self) -> u32 {
+        self.world.resource::<EpisodeParams>().max_steps
     }
 
     /// Starts an episode from a recorded state of every agent (robot first) with `active`

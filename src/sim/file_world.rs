@@ -1,12 +1,13 @@
 //! Building a crowd world from a scenario file: its arena, obstacles, robot body and steering
-//! settings, and each episode's layout.
+//! settings, a recorded crowd's replay, and each episode's layout.
 
 use super::components::Radius;
 use super::obstacles::spawn_obstacles;
-use super::resources::ArenaBounds;
+use super::recorded::{ReplayCrowd, ReplaySpec, ReplayTask};
+use super::resources::{ArenaBounds, WorldParams};
 use super::rng::{FastRng, ScenarioRng};
 use super::routes::ActiveScenario;
-use super::scenario_file::{FileLayout, ScenarioFile, sample_layout};
+use super::scenario_file::{FileLayout, ScenarioFile, draw_file_task, sample_layout};
 use super::steering::{ObstacleForceParams, SfmParams};
 use super::world::SimEntities;
 use bevy_ecs::prelude::*;
@@ -34,6 +35,18 @@ pub fn build_file_world(world: &mut World, ents: &SimEntities, file: &Arc<Scenar
     world
         .entity_mut(ents.robot)
         .insert(Radius(file.robot.radius));
+    if let Some(spec) = &file.replay {
+        let dt = world.resource::<WorldParams>().dt;
+        for &e in &ents.peds {
+            world.entity_mut(e).insert(Radius(spec.body_radius()));
+        }
+        world.insert_resource(ReplayCrowd::new(
+            spec.clone(),
+            ents.peds.clone(),
+            ents.ped_goals.clone(),
+            dt,
+        ));
+    }
 }
 
 /// One episode's layout: whole layouts are drawn until one places every body (each body
@@ -55,5 +68,29 @@ pub fn sample_file_layout(file: &ScenarioFile, rng: &mut impl ScenarioRng) -> Fi
         layout: Default::default(),
         peds: Vec::new(),
         route_seed: 0,
+    })
+}
+
+/// One episode's robot task in a replay scenario (`recorded::tasks`). The load-time trial
+/// proved the rule finds tasks, so a miss is reported on stderr and the trial's first task used.
+pub fn sample_replay_task(
+    file: &ScenarioFile,
+    spec: &ReplaySpec,
+    rng: &mut impl ScenarioRng,
+) -> ReplayTask {
+    if let Some(task) = draw_file_task(file, spec, rng) {
+        return task;
+    }
+    eprintln!(
+        "warning: {}: the task rule found no free robot start in {} windows; using the load-time trial task",
+        file.path.display(),
+        file.max_sampling_tries
+    );
+    draw_file_task(file, spec, &mut FastRng::new(0)).unwrap_or(ReplayTask {
+        start_time: spec.t0,
+        start: file.arena.min,
+        goal: file.arena.max,
+        max_steps: file.max_steps,
+        busiest: (file.arena.min + file.arena.max) * 0.5,
     })
 }

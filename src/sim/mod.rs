@@ -8,12 +8,13 @@
 //! 3. [`SimSystems::Forces`]: action forces, then soft contact forces (docs/reference-mode.md §1.2), then
 //!    obstacle contact forces (file scenarios);
 //! 4. [`SimSystems::Integrate`]: explicit Euler, position first;
-//! 5. [`SimSystems::Boundaries`]: NaN guard, then the ±2 clamp of active agents (docs/reference-mode.md §1.3);
+//! 5. [`SimSystems::Boundaries`]: NaN guard, then the ±2 clamp of active agents (docs/reference-mode.md §1.3),
+//!    then a recorded crowd's positions at the new time (replay scenarios);
 //! 6. [`SimSystems::Contact`]: robot–pedestrian, then robot–obstacle contacts via parry2d;
 //! 7. [`SimSystems::Bookkeeping`]: step count, termination flags, pedestrian routes (file
 //!    scenarios), the post-step snapshot.
 //!
-//! Systems for file scenarios (obstacles, routes) find nothing to do in the reference
+//! Systems for file scenarios (obstacles, routes, replays) find nothing to do in the reference
 //! scenarios, so the reference's arithmetic and draw order are untouched.
 
 pub mod components;
@@ -23,6 +24,7 @@ pub mod math;
 pub mod obstacles;
 pub mod pedestrian_model;
 pub mod physics;
+pub mod recorded;
 pub mod resources;
 pub mod rng;
 pub mod routes;
@@ -31,7 +33,7 @@ pub mod scenarios;
 pub mod steering;
 mod world;
 
-pub use file_world::{build_file_world, sample_file_layout};
+pub use file_world::{build_file_world, sample_file_layout, sample_replay_task};
 pub use world::{SimEntities, WorldState, apply_layout, read_state, spawn_crowd, write_state};
 
 use bevy_ecs::prelude::*;
@@ -104,7 +106,11 @@ pub fn build_step_schedule() -> Schedule {
             .chain()
             .in_set(SimSystems::Forces),
         physics::integrate_motion.in_set(SimSystems::Integrate),
-        (physics::guard_non_finite, physics::clamp_to_arena)
+        (
+            physics::guard_non_finite,
+            physics::clamp_to_arena,
+            recorded::drive_replay,
+        )
             .chain()
             .in_set(SimSystems::Boundaries),
         (

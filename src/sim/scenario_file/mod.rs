@@ -25,7 +25,8 @@ pub use model::{
     ScenarioFile, Target,
 };
 pub use sampling::{
-    FileLayout, PedPlan, SamplingFailure, draw_free, goal_is_free, sample_layout, spawn_is_free,
+    FileLayout, PedPlan, SamplingFailure, draw_file_task, draw_free, goal_is_free, sample_layout,
+    spawn_is_free,
 };
 pub use validate::parse_scenario;
 

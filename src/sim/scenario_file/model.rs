@@ -2,9 +2,11 @@
 
 use crate::sim::obstacles::{Obstacle, ObstacleShape};
 use crate::sim::pedestrian_model::PedestrianModel;
+use crate::sim::recorded::ReplaySpec;
 use crate::sim::rng::ScenarioRng;
 use glam::Vec2;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// Most pedestrians a scenario file may hold (slots of its world; the observation still sees
 /// the 24 nearest).
@@ -226,6 +228,9 @@ pub struct ScenarioFile {
     pub max_sampling_tries: usize,
     /// The `[observation] lidar` range sensor, if the file asks for one.
     pub lidar: Option<super::LidarConfig>,
+    /// `[crowd] replay`: a recorded crowd (then `groups` is empty and the robot's start and
+    /// goal come from the task rule, `recorded::tasks`).
+    pub replay: Option<Arc<ReplaySpec>>,
     /// The parry2d form of `obstacles` (derived, for sampling checks).
     pub(crate) bodies: Vec<Obstacle>,
 }
@@ -243,13 +248,15 @@ impl PartialEq for ScenarioFile {
             && self.spawn_clearance == other.spawn_clearance
             && self.max_sampling_tries == other.max_sampling_tries
             && self.lidar == other.lidar
+            && self.replay == other.replay
     }
 }
 
 impl ScenarioFile {
     /// Pedestrian slots of its world: the largest possible crowd.
     pub fn max_pedestrians(&self) -> usize {
-        self.groups.iter().map(|g| g.count.1).sum()
+        self.groups.iter().map(|g| g.count.1).sum::<usize>()
+            + self.replay.as_ref().map_or(0, |r| r.slots)
     }
 
     /// The world's steering model: the first group's (the SFM without groups); groups with

@@ -6,6 +6,9 @@
 //! candidates until one is free or `max_sampling_tries` are spent.
 
 use super::model::{Place, Region, ScenarioFile, Target};
+use crate::sim::recorded::tasks::TaskArea;
+use crate::sim::recorded::{ReplaySpec, ReplayTask, draw_task};
+use crate::sim::resources::WorldParams;
 use crate::sim::rng::ScenarioRng;
 use crate::sim::scenarios::Layout;
 use glam::Vec2;
@@ -164,4 +167,27 @@ pub fn sample_layout(
         peds,
         route_seed,
     })
+}
+
+/// One robot task of a replay scenario (`recorded::tasks`), clear of the file's obstacles.
+pub fn draw_file_task(
+    file: &ScenarioFile,
+    spec: &ReplaySpec,
+    rng: &mut impl ScenarioRng,
+) -> Option<ReplayTask> {
+    let radius = file.robot.radius;
+    let clear = |p: Vec2| goal_is_free(file, p, radius);
+    let area = TaskArea {
+        min: file.arena.min,
+        max: file.arena.max,
+        robot_radius: radius,
+        clear: &clear,
+    };
+    draw_task(
+        spec,
+        &area,
+        WorldParams::default().dt,
+        file.max_sampling_tries,
+        rng,
+    )
 }

@@ -37,6 +37,9 @@ pub struct RawScenario {
     /// Optional extra observation features.
     #[serde(default)]
     pub observation: RawObservation,
+    /// `[crowd]`: a recorded crowd in place of pedestrian groups.
+    #[serde(default)]
+    pub crowd: RawCrowd,
 }
 
 fn default_max_steps() -> u32 {
@@ -137,10 +140,12 @@ pub struct RawRobot {
     /// m (the reference's 0.15 by default).
     #[serde(default = "default_radius")]
     pub radius: f32,
-    /// Start.
-    pub start: RawPlace,
-    /// Goal.
-    pub goal: RawPlace,
+    /// Start (required, except in a replay, whose task rule draws it).
+    #[serde(default)]
+    pub start: Option<RawPlace>,
+    /// Goal (as `start`).
+    #[serde(default)]
+    pub goal: Option<RawPlace>,
     /// Sampled goals lie farther than this from the start, m.
     #[serde(default)]
     pub min_start_goal_distance: f32,
@@ -244,4 +249,40 @@ pub struct RawLidar {
     pub rays: usize,
     /// Reach, m.
     pub range: f32,
+}
+
+/// `[crowd]`: where the pedestrians come from when not from `[[ped_group]]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCrowd {
+    /// `replay = { file, scale, t0, duration, distance }`: a recorded crowd.
+    #[serde(default)]
+    pub replay: Option<RawReplay>,
+}
+
+/// The `replay` table (`expecting`: a type error shows the expected form).
+#[derive(Debug, Deserialize)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a table { file, scale, t0, duration, distance }"
+)]
+pub struct RawReplay {
+    /// The recording, relative to the scenario file's folder (or absolute).
+    pub file: String,
+    /// Scene units per metre (`recorded::DEFAULT_SCALE`, 0.5).
+    #[serde(default = "default_scale")]
+    pub scale: f64,
+    /// Start of the part episodes are drawn from, s since the first frame.
+    #[serde(default)]
+    pub t0: f64,
+    /// Its length, s (to the end of the recording by default).
+    #[serde(default)]
+    pub duration: Option<f64>,
+    /// Robot start–goal distance range `[lo, hi]`, scene units (`recorded::tasks::DEFAULT_DISTANCE`).
+    #[serde(default)]
+    pub distance: Option<[f32; 2]>,
+}
+
+fn default_scale() -> f64 {
+    crate::sim::recorded::DEFAULT_SCALE
 }

@@ -4,14 +4,19 @@
 
 use super::error::ScenarioFileError;
 use super::model::*;
+use super::sampling::draw_file_task;
 use super::sampling::{SamplingFailure, goal_is_free, sample_layout};
 use super::schema::*;
 use crate::sim::obstacles::{Obstacle, ObstacleShape, signed_area2};
 use crate::sim::pedestrian_model::PedestrianModel;
+use crate::sim::recorded::tasks::{DEFAULT_DISTANCE, step_limit};
+use crate::sim::recorded::{ReplaySpec, load_recording};
+use crate::sim::resources::WorldParams;
 use crate::sim::rng::FastRng;
 use glam::Vec2;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
 
 /// Seeds of the load-time trial sampling: a crowd that fails on any of them is rejected.
 pub const TRIAL_SEEDS: u64 = 16;
@@ -143,13 +148,15 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
         spawn_clearance: v.spawn_clearance,
         max_sampling_tries: v.max_sampling_tries,
         lidar,
+        replay: None,
         bodies,
     };
     let free = FreeCheck {
         file: &file,
         listed,
     };
-    let robot = robot(&cx, &raw.robot, &regions, &free)?;
+    let replaying = raw.crowd.replay.is_some();
+    let robot = robot(&cx, &raw.robot, &regions, &free, replaying)?;
     let mut groups = Vec::new();
     for (i, g) in raw.ped_groups.iter().enumerate() {
         groups.push(group(&cx, &format!("ped_group[{i}]"), g, &regions, &free)?);
@@ -163,6 +170,17 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
     }
     file.robot = robot;
     file.groups = groups;
+    if let Some(r) = &raw.crowd.replay {
+        if !file.groups.is_empty() {
+            return cx.err(
+                "ped_group",
+                "a replay scenario's crowd is its recording; remove the [[ped_group]] tables or [crowd] replay",
+            );
+        }
+        file.replay = Some(Arc::new(replay(&cx, r, &file)?));
+        trial_tasks(&cx, &file)?;
+        return Ok(file);
+    }
     trial_sampling(&cx, &file)?;
     Ok(file)
 }
@@ -382,6 +400,7 @@ fn robot(
     r: &RawRobot,
     regions: &BTreeMap<String, Region>,
     free: &FreeCheck,
+    replaying: bool,
 ) -> Res<RobotSpec> {
     let radius = cx.positive("robot.radius", r.radius)?;
     if !(r.min_start_goal_distance.is_finite() && r.min_start_goal_distance >= 0.0) {
@@ -390,9 +409,26 @@ fn robot(
             "must be 0 or a positive number of metres",
         );
     }
-    let start = place(cx, "robot.start", &r.start, regions, free, radius)?;
-    let goal = place(cx, "robot.goal", &r.goal, regions, free, radius)?;
+    let mut places = [Place::Point(Vec2::ZERO), Place::Point(Vec2::ZERO)];
+    for (what, given, out) in [("start", &r.start, 0), ("goal", &r.goal, 1)] {
+        let key = format!("robot.{what}");
+        places[out] = match (given, replaying) {
+            (Some(p), false) => place(cx, &key, p, regions, free, radius)?,
+            (None, false) => {
+                return cx.err(key, "missing; give [x, y] or { region = \"NAME\" }");
+            }
+            (Some(_), true) => {
+                return cx.err(
+                    key,
+                    "a replay scenario draws the robot's start and goal by its task rule ([crowd] replay); remove it",
+                );
+            }
+            (None, true) => Place::Point(Vec2::ZERO),
+        };
+    }
+    let [start, goal] = places;
     if let (Place::Point(s), Place::Point(g)) = (&start, &goal)
+        && !replaying
         && s.distance(*g) <= r.min_start_goal_distance
     {
         return cx.err(
@@ -493,6 +529,97 @@ fn group(
         speed: g.speed,
         radius,
     })
+}
+
+/// `[crowd] replay`: the recording read and checked (its path relative to the scenario file's
+/// folder), the scale, the usable part inside the recording, the distance range.
+fn replay(cx: &Ctx, r: &RawReplay, file: &ScenarioFile) -> Res<ReplaySpec> {
+    let key = "crowd.replay";
+    if !(r.scale.is_finite() && r.scale > 0.0) {
+        return cx.err(
+            format!("{key}.scale"),
+            format!(
+                "must be a positive number of scene units per metre (the paper's is 0.5), got {}",
+                r.scale
+            ),
+        );
+    }
+    let data = cx.path.parent().unwrap_or(Path::new("")).join(&r.file);
+    let recording =
+        load_recording(&data).or_else(|e| cx.err(format!("{key}.file"), e.to_string()))?;
+    let end = recording.duration_s;
+    let duration = r.duration.unwrap_or(end - r.t0);
+    if !(r.t0.is_finite()
+        && duration.is_finite()
+        && r.t0 >= 0.0
+        && duration > 0.0
+        && r.t0 + duration <= end + 1e-9)
+    {
+        return cx.err(
+            key,
+            format!(
+                "the window t0 = {} s, duration = {} s lies outside the recording {} (0–{end:.1} s)",
+                r.t0, duration, recording.name
+            ),
+        );
+    }
+    let (lo, hi) = match r.distance {
+        Some([lo, hi]) => (lo, hi),
+        None => DEFAULT_DISTANCE,
+    };
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+        return cx.err(
+            format!("{key}.distance"),
+            format!("must be [lo, hi] with 0 < lo ≤ hi scene units, got [{lo}, {hi}]"),
+        );
+    }
+    let longest = step_limit(hi) as f64 * WorldParams::default().dt;
+    if longest > duration {
+        return cx.err(
+            key,
+            format!("the longest episode ({longest:.1} s at distance {hi}) does not fit in the window of {duration} s"),
+        );
+    }
+    if file.max_steps < step_limit(hi) {
+        return cx.err(
+            "max_steps",
+            format!(
+                "is {}; a replay's episodes take up to {} steps at distance {hi} (raise max_steps)",
+                file.max_steps,
+                step_limit(hi)
+            ),
+        );
+    }
+    let spec = ReplaySpec::new(Arc::new(recording), r.scale, r.t0, duration, (lo, hi));
+    if spec.slots == 0 {
+        return cx.err(key, "no recorded pedestrian is in the window");
+    }
+    if spec.slots > MAX_FILE_PEDESTRIANS {
+        return cx.err(
+            key,
+            format!("{} pedestrians are in the scene at once; at most {MAX_FILE_PEDESTRIANS} are supported", spec.slots),
+        );
+    }
+    Ok(spec)
+}
+
+/// A replay's task rule tried on [`TRIAL_SEEDS`] seeds, as the layouts of other files are.
+fn trial_tasks(cx: &Ctx, file: &ScenarioFile) -> Res<()> {
+    let Some(spec) = &file.replay else {
+        return Ok(());
+    };
+    for seed in 0..TRIAL_SEEDS {
+        if draw_file_task(file, spec, &mut FastRng::new(seed)).is_none() {
+            return cx.err(
+                "crowd.replay",
+                format!(
+                    "the task rule found no free robot start within max_sampling_tries = {} (trial seed {seed}); shorten distance or enlarge the arena",
+                    file.max_sampling_tries
+                ),
+            );
+        }
+    }
+    Ok(())
 }
 
 fn trial_sampling(cx: &Ctx, file: &ScenarioFile) -> Res<()> {

@@ -19,12 +19,16 @@ pub fn model_of(
     }
 }
 
-/// Run condition of a steering system: some pedestrian may use `model`.
+/// Run condition of a steering system: some pedestrian may use `model` (none in a replay:
+/// a recorded crowd is not steered).
 pub fn model_in_use(
     model: PedestrianModel,
 ) -> impl FnMut(Res<PedestrianModel>, Option<Res<ActiveScenario>>) -> bool + Clone {
-    move |world, scenario| {
-        *world == model || scenario.is_some_and(|s| s.0.groups.iter().any(|g| g.model == model))
+    move |world, scenario| match scenario {
+        Some(s) if s.0.replay.is_some() => false,
+        _ => {
+            *world == model || scenario.is_some_and(|s| s.0.groups.iter().any(|g| g.model == model))
+        }
     }
 }
 
