@@ -74,7 +74,9 @@ fn biwi_files_walk_at_human_speed_on_their_own_clocks_only() {
     }
     let text = std::fs::read_to_string(dir.join("biwi_eth.txt")).unwrap();
     let wrong = Recording::from_text(&text, Path::new("biwi_eth.txt"), 0.4).unwrap();
-    assert!(p90_speed(&wrong) > 2.5, "{}", p90_speed(&wrong));
+    let p90 = p90_speed(&wrong);
+    eprintln!("biwi_eth.txt read at 0.4 s a row: 90th-percentile walker speed {p90:.2} m/s");
+    assert!(p90 > 2.5, "{p90}");
 }
 
 #[test]
