@@ -10,6 +10,9 @@ use throng::eval::statistics::{
 
 mod common;
 
+/// One of the aggregates, by name in the fixture.
+type Aggregate = fn(&Scores) -> f64;
+
 fn fixture() -> serde_json::Value {
     let text = std::fs::read_to_string(common::data_path("rliable_fixture.json"))
         .expect("read the rliable fixture");
@@ -31,7 +34,7 @@ const ENDPOINT_TOLERANCE: f64 = 0.005;
 fn aggregates_and_their_intervals_match_rliable() {
     let f = fixture();
     assert_eq!(f["reps"].as_u64(), Some(BOOTSTRAP_RESAMPLES as u64));
-    let stats: [(&str, fn(&Scores) -> f64); 4] = [
+    let stats: [(&str, Aggregate); 4] = [
         ("mean", mean_of_task_means),
         ("median", median_of_task_means),
         ("iqm", iqm),
