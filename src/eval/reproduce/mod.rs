@@ -4,6 +4,7 @@
 
 pub mod agents;
 pub mod aggregate;
+pub mod claims;
 pub mod csv_out;
 pub mod figures;
 pub mod metric;

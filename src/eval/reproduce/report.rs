@@ -3,6 +3,7 @@
 
 use super::agents::{Agent, Condition, Table};
 use super::aggregate::{Stat, disagrees, ours, papers};
+use super::claims::claims_markdown;
 use super::metric::Metric;
 use super::paper::{PaperRow, paper_rows};
 use super::run::{Row, densities};
@@ -347,6 +348,20 @@ pub fn report_markdown(
             );
         }
     }
+    // NOTE: the first section is throng's models, the next the authors' checkpoints (`--authors`).
+    let sources: Vec<(&str, &[Row])> = sections
+        .iter()
+        .enumerate()
+        .map(|(i, sec)| {
+            let name = if i == 0 {
+                "throng's models"
+            } else {
+                "the authors' checkpoints, throng's eval"
+            };
+            (name, sec.rows)
+        })
+        .collect();
+    s.push_str(&claims_markdown(&sources, seeds));
     s
 }
 

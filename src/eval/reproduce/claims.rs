@@ -1,0 +1,259 @@
+//! The report's "Claims": each comparison the paper draws between PSS_Social and another agent,
+//! tested as the probability of improvement on safe success (rliable's P(X > Y), runs = seeds,
+//! tasks = the densities of a band) with its 95 % stratified-bootstrap interval, in throng's
+//! models, in the authors' checkpoints when evaluated (`--authors`), and in the authors' CSVs.
+//!
+//! A claim *holds* where the whole interval lies above ½, is *reversed* where it lies below,
+//! and is *not resolved* where it contains ½.
+
+use super::agents::{Agent, Condition, Table};
+use super::paper::{PaperRow, paper_rows};
+use super::run::Row;
+use crate::eval::statistics::{
+    BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, Interval, Scores, pair_interval,
+    probability_of_improvement,
+};
+use std::fmt::Write as _;
+use std::ops::RangeInclusive;
+
+/// One comparison of the paper: PSS_Social against `other`, on the rows of `table`.
+#[derive(Clone, Copy, Debug)]
+pub struct Claim {
+    /// What the paper says, in a few words.
+    pub statement: &'static str,
+    /// The report table it rests on.
+    pub table_name: &'static str,
+    /// The agent PSS_Social is compared with.
+    pub other: Agent,
+    /// The authors' CSV that holds both agents' rows.
+    pub table: Table,
+}
+
+/// The comparisons the paper draws for its method.
+pub const CLAIMS: [Claim; 4] = [
+    Claim {
+        statement: "the full reward beats the extrinsic reward alone",
+        table_name: "T8",
+        other: Agent::Baseline,
+        table: Table::RewardAblation,
+    },
+    Claim {
+        statement: "density adaptation and the anneal beat plain PSS shaping",
+        table_name: "T8",
+        other: Agent::PssOnly,
+        table: Table::RewardAblation,
+    },
+    Claim {
+        statement: "PSS_Social is safer than ORCA",
+        table_name: "T1",
+        other: Agent::Orca,
+        table: Table::Main,
+    },
+    Claim {
+        statement: "PSS_Social is safer than the recurrent LSTM_RL",
+        table_name: "T1",
+        other: Agent::LstmRl,
+        table: Table::Main,
+    },
+];
+
+/// The density bands: the training range (11–16) and beyond it (17–23).
+pub const BANDS: [(&str, RangeInclusive<usize>); 2] = [
+    ("N = 11–16 (training)", 11..=16),
+    ("N = 17–23 (beyond)", 17..=23),
+];
+
+/// The verdict of an interval of P(PSS_Social > other).
+pub fn verdict(p: &Interval) -> &'static str {
+    if p.low > 0.5 {
+        "holds"
+    } else if p.high < 0.5 {
+        "reversed"
+    } else if p.low.is_nan() {
+        "not evaluated"
+    } else {
+        "not resolved"
+    }
+}
+
+/// `(density, seed, safe success)` of one agent in the paper's observation condition.
+type Point = (usize, u64, f64);
+
+/// The scores of one agent over `densities`: a task per density, a run per seed.
+fn scores(points: &[Point], densities: &[usize]) -> Scores {
+    Scores {
+        tasks: densities
+            .iter()
+            .map(|&n| {
+                let mut runs: Vec<(u64, f64)> = points
+                    .iter()
+                    .filter(|p| p.0 == n)
+                    .map(|p| (p.1, p.2))
+                    .collect();
+                runs.sort_by_key(|r| r.0);
+                runs.into_iter().map(|r| r.1).collect()
+            })
+            .collect(),
+    }
+}
+
+/// P(PSS_Social > other) over `band` with its interval; NaN where either agent has no rows in
+/// a density of the band that the rows cover.
+pub fn improvement(
+    pss: &[Point],
+    other: &[Point],
+    band: &RangeInclusive<usize>,
+) -> (Interval, Vec<usize>) {
+    let mut densities: Vec<usize> = pss
+        .iter()
+        .chain(other)
+        .map(|p| p.0)
+        .filter(|n| band.contains(n))
+        .collect();
+    densities.sort_unstable();
+    densities.dedup();
+    let (x, y) = (scores(pss, &densities), scores(other, &densities));
+    let p = if densities.is_empty() {
+        Interval {
+            estimate: f64::NAN,
+            low: f64::NAN,
+            high: f64::NAN,
+        }
+    } else {
+        pair_interval(
+            &x,
+            &y,
+            probability_of_improvement,
+            BOOTSTRAP_RESAMPLES,
+            BOOTSTRAP_SEED,
+        )
+    };
+    (p, densities)
+}
+
+fn throng_points(rows: &[Row], agent: Agent) -> Vec<Point> {
+    rows.iter()
+        .filter(|r| r.agent == agent && r.condition == Condition::KcapSort)
+        .map(|r| {
+            (
+                r.cell.density,
+                r.cell.seed,
+                r.cell.metrics.safe_success_rate,
+            )
+        })
+        .collect()
+}
+
+fn paper_points(rows: &[PaperRow], agent: Agent, seeds: &[u64]) -> Vec<Point> {
+    rows.iter()
+        .filter(|r| {
+            r.agent == agent && r.condition == Condition::KcapSort && seeds.contains(&r.seed)
+        })
+        .map(|r| (r.density, r.seed, r.metrics.safe_success_rate))
+        .collect()
+}
+
+fn cell(p: &Interval) -> String {
+    if p.estimate.is_nan() {
+        return "—".into();
+    }
+    format!(
+        "{:.2} [{:.2}, {:.2}] {}",
+        p.estimate,
+        p.low,
+        p.high,
+        verdict(p)
+    )
+}
+
+/// The "Claims" section: one row per claim and band, a column per source of rows (each section
+/// of evaluated models, then the authors' CSVs over the same `seeds`).
+pub fn claims_markdown(sections: &[(&str, &[Row])], seeds: &[u64]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "\n## Claims\n");
+    s.push_str(
+        "Each comparison the paper draws for PSS_Social, as the probability that a PSS_Social run \
+         beats a run of the other agent on safe success, P(X > Y) (rliable's probability of \
+         improvement: runs = seeds, tasks = the band's densities), with its 95 % \
+         stratified-bootstrap interval (50,000 resamples, seeded). A claim **holds** where the \
+         interval lies above 0.5, is **reversed** below it, and is **not resolved** where it \
+         contains 0.5 (docs/evaluation.md defines the statistics).\n\n",
+    );
+    let mut header = String::from("| claim | table | band |");
+    let mut rule = String::from("|---|---|---|");
+    for (name, _) in sections {
+        let _ = write!(header, " {name} |");
+        rule.push_str("---|");
+    }
+    header.push_str(" the authors' CSVs |");
+    rule.push_str("---|");
+    let _ = writeln!(s, "{header}\n{rule}");
+    for c in &CLAIMS {
+        let paper = paper_rows(c.table);
+        for (band_name, band) in &BANDS {
+            let _ = write!(
+                s,
+                "| PSS_Social vs {}: {} | {} | {band_name} |",
+                c.other.paper_name(),
+                c.statement,
+                c.table_name
+            );
+            for (_, rows) in sections {
+                let (p, _) = improvement(
+                    &throng_points(rows, Agent::PssSocial),
+                    &throng_points(rows, c.other),
+                    band,
+                );
+                let _ = write!(s, " {} |", cell(&p));
+            }
+            let (p, _) = improvement(
+                &paper_points(&paper, Agent::PssSocial, seeds),
+                &paper_points(&paper, c.other, seeds),
+                band,
+            );
+            let _ = writeln!(s, " {} |", cell(&p));
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_claim_holds_only_when_its_interval_clears_one_half() {
+        let iv = |low, high| Interval {
+            estimate: 0.5 * (low + high),
+            low,
+            high,
+        };
+        assert_eq!(verdict(&iv(0.55, 0.9)), "holds");
+        assert_eq!(verdict(&iv(0.1, 0.45)), "reversed");
+        assert_eq!(verdict(&iv(0.4, 0.8)), "not resolved");
+        assert_eq!(verdict(&iv(0.5, 0.8)), "not resolved");
+    }
+
+    #[test]
+    fn bands_pick_their_densities_and_runs_are_seeds() {
+        // PSS_Social beats the other in every seed at N = 17, 19 and loses at N = 11.
+        let pss: Vec<Point> = [(11, 1, 0.1), (11, 2, 0.2), (17, 1, 0.9), (19, 1, 0.8)].into();
+        let oth: Vec<Point> = [(11, 1, 0.5), (11, 2, 0.6), (17, 1, 0.1), (19, 1, 0.2)].into();
+        let (low_band, d) = improvement(&pss, &oth, &BANDS[0].1);
+        assert_eq!(d, [11]);
+        assert_eq!((low_band.estimate, low_band.high), (0.0, 0.0));
+        let (high_band, d) = improvement(&pss, &oth, &BANDS[1].1);
+        assert_eq!(d, [17, 19]);
+        assert_eq!(verdict(&high_band), "holds");
+        // the authors' CSVs: PSS_Social vs Baseline beyond the training band has a number
+        let paper = paper_rows(Table::RewardAblation);
+        let seeds = [9, 10, 42, 123, 456];
+        let (p, d) = improvement(
+            &paper_points(&paper, Agent::PssSocial, &seeds),
+            &paper_points(&paper, Agent::Baseline, &seeds),
+            &BANDS[1].1,
+        );
+        assert_eq!(d, [17, 19, 21, 23]);
+        assert!(p.low <= p.estimate && p.estimate <= p.high, "{p:?}");
+    }
+}
