@@ -6,9 +6,10 @@ use super::flag_list::parse_list;
 use super::model_sets::{Found, ModelSet};
 use super::output_dir::prepare_output;
 use super::policies::resolve_policy;
+use super::slurm_plan::{SlurmRequest, submit, write_plan};
 use crate::eval::reproduce::csv_out::{write_summary, write_table};
 use crate::eval::reproduce::figures::{FigureData, figure_list, write_figures};
-use crate::eval::reproduce::plan::plan;
+use crate::eval::reproduce::plan::{Budget, plan};
 use crate::eval::reproduce::report::{Section, outliers, report_markdown};
 use crate::eval::reproduce::run::episode_count;
 use crate::eval::reproduce::{Agent, Entry, Protocol, Row, Table, run_all};
@@ -134,9 +135,26 @@ fn write_text(path: &Path, text: &str) -> Result<(), EvalError> {
 pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     // before anything is written: the report names the tree it was made from
     let commit = commit();
+    if let Some(dir) = &args.submit {
+        return submit(dir);
+    }
     let seeds: Vec<u64> = parse_list("--seeds", &args.seeds)?;
+    let budget = Budget {
+        timesteps: args.timesteps,
+        n_envs: args.n_envs,
+    };
+    if args.slurm {
+        return write_plan(&SlurmRequest {
+            seeds: &seeds,
+            runs: &args.runs,
+            budget,
+            partition: args.partition.as_deref(),
+            time: args.time.as_deref(),
+            cpus: args.cpus,
+        });
+    }
     if args.plan {
-        return print_plan(&seeds, &args.runs);
+        return print_plan(&seeds, &args.runs, &budget);
     }
     let p = Protocol {
         densities: parse_list("--densities", &args.densities)?,
@@ -168,11 +186,14 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
 }
 
 /// `--plan`: one `throng train` command per line for the models behind the tables.
-fn print_plan(seeds: &[u64], runs: &Path) -> anyhow::Result<()> {
+fn print_plan(seeds: &[u64], runs: &Path, budget: &Budget) -> anyhow::Result<()> {
     if seeds.is_empty() {
         bail!("the seed list is empty; pass e.g. --seeds 42");
     }
-    for line in plan(seeds, runs) {
+    if budget.timesteps == Some(0) || budget.n_envs == Some(0) {
+        bail!("--timesteps and --n-envs must be at least 1");
+    }
+    for line in plan(seeds, Path::new("assets/configs"), runs, budget) {
         println!("{line}");
     }
     Ok(())
