@@ -295,6 +295,33 @@ pub struct ReproduceArgs {
     /// With --plan: the folder the runs write to (then `--models <runs>` collects them).
     #[arg(long, default_value = "runs")]
     pub runs: std::path::PathBuf,
+    /// With --plan: each run's transitions (`throng train --timesteps`), e.g. a few updates to
+    /// try the plan out [default: each config's].
+    #[arg(long, requires = "plan")]
+    pub timesteps: Option<u64>,
+    /// With --plan: each run's parallel envs (`throng train --n-envs`, DS-RNN's too)
+    /// [default: each config's].
+    #[arg(long, requires = "plan")]
+    pub n_envs: Option<usize>,
+    /// With --plan: write the job list `<runs>/jobs.txt` and the sbatch script
+    /// `<runs>/train.sbatch` (a SLURM array, one task per run, requeued and resumed when
+    /// preempted) into the new or empty folder --runs, instead of printing the plan.
+    #[arg(long, requires = "plan")]
+    pub slurm: bool,
+    /// With --slurm: the partition (checked with `sinfo` where it runs) [default: the cluster's].
+    #[arg(long, requires = "slurm")]
+    pub partition: Option<String>,
+    /// With --slurm: each task's time limit, [D-]HH:MM:SS, at least 00:10:00 [default: the
+    /// partition's]; a task that reaches it stops, writes periodic/ and is requeued.
+    #[arg(long, requires = "slurm")]
+    pub time: Option<String>,
+    /// With --slurm: CPUs per task (the training's threads).
+    #[arg(long, requires = "slurm", default_value_t = 2)]
+    pub cpus: usize,
+    /// Check the job list of a `--plan --slurm` folder, line by line, and submit its sbatch
+    /// script with one array task per line (`sbatch --array=1-<lines>`).
+    #[arg(long, conflicts_with = "plan")]
+    pub submit: Option<std::path::PathBuf>,
     /// burn device for learned policies: flex or ndarray.
     #[arg(long, default_value = "flex")]
     pub device: String,

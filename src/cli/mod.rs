@@ -17,6 +17,7 @@ pub mod policy_args;
 pub mod record;
 pub mod reproduce;
 pub mod scenario_arg;
+pub mod slurm_plan;
 pub mod sweep_args;
 pub mod train;
 

@@ -11,6 +11,7 @@ pub mod paper;
 pub mod plan;
 pub mod report;
 pub mod run;
+pub mod slurm_script;
 
 pub use agents::{Agent, Condition, Table};
 pub use run::{Entry, Protocol, Row, run_all};
