@@ -21,6 +21,7 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
+trap 'exit 1' INT TERM
 started=$(date +%s)
 fail() {
   echo "tools/slurm/test.sh: $*" >&2
