@@ -8,6 +8,7 @@ use super::output_dir::prepare_output;
 use super::policies::default_policy;
 use super::policy_args::policy_specs;
 use super::scenario_arg::resolve_scenario;
+use crate::eval::paper_comparison::paper_comparison_markdown;
 use crate::eval::plots::write_plots;
 use crate::eval::results_csv::{write_atomic, write_episodes, write_per_seed};
 use crate::eval::tables::summary_markdown;
@@ -109,9 +110,18 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         record_failures(&policies, &specs, &cfg, &cells, &args.triage)?;
     }
 
-    // The headline table on stdout.
+    // The headline table on stdout: throng's run, then the paper's rows beside it (the
+    // summary's title names the paper's table for its metric, not its numbers).
     let table = summary.split("\n## ").nth(1).unwrap_or_default();
+    let table = table.replacen(
+        "— the paper's Table II",
+        "— this run (the paper's Table II metric)",
+        1,
+    );
     println!("## {}", table.trim_end());
+    if let Some(beside) = paper_comparison_markdown(&cells, &cfg) {
+        println!("\n{}", beside.trim_end());
+    }
     println!(
         "\n{} episodes in {secs:.1} s ({:.0} episodes/s); results in {}",
         total,

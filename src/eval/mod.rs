@@ -4,6 +4,7 @@
 pub mod baselines;
 pub mod error;
 pub mod metrics;
+pub mod paper_comparison;
 pub mod plots;
 pub mod policy;
 pub mod reproduce;
