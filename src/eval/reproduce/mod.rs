@@ -7,6 +7,7 @@ pub mod aggregate;
 pub mod claims;
 pub mod csv_out;
 pub mod figures;
+pub mod intervals;
 pub mod metric;
 pub mod paper;
 pub mod plan;

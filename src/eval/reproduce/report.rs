@@ -4,6 +4,7 @@
 use super::agents::{Agent, Condition, Table};
 use super::aggregate::{Stat, disagrees, ours, papers};
 use super::claims::claims_markdown;
+use super::intervals::intervals_markdown;
 use super::metric::Metric;
 use super::paper::{PaperRow, paper_rows};
 use super::run::{Row, densities};
@@ -361,6 +362,9 @@ pub fn report_markdown(
             (name, sec.rows)
         })
         .collect();
+    for (name, rows) in &sources {
+        s.push_str(&intervals_markdown(name, rows));
+    }
     s.push_str(&claims_markdown(&sources, seeds));
     s
 }
