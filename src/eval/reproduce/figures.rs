@@ -12,6 +12,7 @@ use crate::eval::plots::{
     PALETTE, Series, both_formats, draw_outcomes, legend_strip, line_panel, register_font,
 };
 use crate::eval::results_csv::write_atomic;
+use crate::eval::statistics::{BOOTSTRAP_SEED, Interval, Scores, interval};
 use crate::eval::sweep::CellResult;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -217,6 +218,104 @@ fn draw_kcap<DB: DrawingBackend>(
     root.present()
 }
 
+/// Thresholds τ of the performance profile, safe success %.
+const PROFILE_TAUS: std::ops::RangeInclusive<u32> = 0..=50;
+/// Resamples per τ of the profile's bands (fewer than the report's tables: 51 intervals a line).
+const PROFILE_RESAMPLES: usize = 2_000;
+
+/// One agent's performance profile: per τ (%), the fraction of its runs (seed × density, the
+/// paper's observation) whose safe success exceeds τ, with its 95 % stratified-bootstrap band
+/// (rliable's run-score distribution; docs/evaluation.md).
+type Profile = (String, Vec<(f64, Interval)>);
+
+fn profiles(d: &FigureData<'_>) -> Vec<Profile> {
+    let dens = densities(d.rows);
+    Agent::ALL
+        .into_iter()
+        .filter(|a| {
+            d.rows
+                .iter()
+                .any(|r| r.agent == *a && r.condition == Condition::KcapSort)
+        })
+        .map(|a| {
+            let scores = Scores {
+                tasks: dens
+                    .iter()
+                    .map(|&n| {
+                        d.rows
+                            .iter()
+                            .filter(|r| {
+                                r.agent == a
+                                    && r.condition == Condition::KcapSort
+                                    && r.cell.density == n
+                            })
+                            .map(|r| 100.0 * r.cell.metrics.safe_success_rate)
+                            .collect::<Vec<f64>>()
+                    })
+                    .filter(|t| !t.is_empty())
+                    .collect(),
+            };
+            let pts = PROFILE_TAUS
+                .map(|k| {
+                    let tau = 2.0 * f64::from(k);
+                    let above = move |s: &Scores| {
+                        let all: Vec<f64> = s.all().collect();
+                        all.iter().filter(|&&x| x > tau).count() as f64 / all.len() as f64
+                    };
+                    (
+                        tau,
+                        interval(&scores, above, PROFILE_RESAMPLES, BOOTSTRAP_SEED),
+                    )
+                })
+                .collect();
+            (a.paper_name().to_string(), pts)
+        })
+        .collect()
+}
+
+fn draw_profiles<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    d: &FigureData<'_>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let prof = profiles(d);
+    let names: Series = prof.iter().map(|(n, _)| (n.clone(), Vec::new())).collect();
+    let area = legend_strip(
+        &root,
+        &names,
+        "line: fraction of runs (seeds × densities) above τ · band: 95 % bootstrap interval",
+    )?;
+    let mut chart = ChartBuilder::on(&area)
+        .caption(
+            "Performance profiles: safe success over all densities",
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..100.0, 0.0..1.02)?;
+    chart
+        .configure_mesh()
+        .x_desc("τ: safe success %")
+        .y_desc("fraction of runs with score > τ")
+        .label_style(("sans-serif", 15))
+        .draw()?;
+    for (i, (_, pts)) in prof.iter().enumerate() {
+        let c = PALETTE[i % PALETTE.len()];
+        let band: Vec<(f64, f64)> = pts
+            .iter()
+            .map(|(x, iv)| (*x, iv.high))
+            .chain(pts.iter().rev().map(|(x, iv)| (*x, iv.low)))
+            .collect();
+        chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))?;
+        chart.draw_series(LineSeries::new(
+            pts.iter().map(|(x, iv)| (*x, iv.estimate)),
+            c.stroke_width(2),
+        ))?;
+    }
+    root.present()
+}
+
 /// The figure files [`write_figures`] writes, with captions (PNG; an SVG beside each).
 pub fn figure_list(d: &FigureData<'_>) -> Vec<(&'static str, &'static str)> {
     let mut v = vec![
@@ -228,6 +327,10 @@ pub fn figure_list(d: &FigureData<'_>) -> Vec<(&'static str, &'static str)> {
         (
             "figures/outcomes.png",
             "Episode outcomes per agent and density",
+        ),
+        (
+            "figures/performance_profiles.png",
+            "Performance profiles of safe success with 95 % bootstrap bands",
         ),
     ];
     if !kcap_bars(d).is_empty() {
@@ -252,6 +355,7 @@ pub fn write_figures(dir: &Path, d: &FigureData<'_>) -> Result<(), EvalError> {
     })?;
     both_formats!(dir, "safe_success", (1000, 640), draw_safe_success, d);
     both_formats!(dir, "metrics", (1400, 1000), draw_four_panels, d);
+    both_formats!(dir, "performance_profiles", (1000, 640), draw_profiles, d);
     let mut kept: Vec<&Row> = d
         .rows
         .iter()
