@@ -1,7 +1,9 @@
 //! Evaluation metrics: the paper's (docs/reference-mode.md §12.2, pooled as the reference pools them) and the
 //! standard social-navigation ones.
 
+use super::social_metrics::{SocialMetrics, SocialRecorder};
 use crate::env::{Outcome, Step};
+use crate::sim::resources::{CrowdSnapshot, WorldParams};
 use glam::Vec2;
 
 /// Personal-space radius for "time in personal space", m (d_P, docs/reference-mode.md §7.1).
@@ -40,6 +42,8 @@ pub struct EpisodeRecord {
     pub obstacle_collisions: usize,
     /// min_t robot–obstacle surface clearance, m (+inf without obstacles).
     pub min_obstacle_clearance: f32,
+    /// The field's social-navigation metrics (docs/evaluation.md).
+    pub social: SocialMetrics,
 }
 
 impl EpisodeRecord {
@@ -81,6 +85,7 @@ pub struct EpisodeRecorder {
     last_pos: Vec2,
     last_action: Option<[f64; 5]>,
     rec: EpisodeRecord,
+    social: SocialRecorder,
 }
 
 impl EpisodeRecorder {
@@ -89,6 +94,14 @@ impl EpisodeRecorder {
         Self {
             last_pos: start,
             last_action: None,
+            social: SocialRecorder::new(
+                &CrowdSnapshot {
+                    robot_pos: start,
+                    goal,
+                    ..CrowdSnapshot::default()
+                },
+                &WorldParams::default(),
+            ),
             rec: EpisodeRecord {
                 episode,
                 outcome: Outcome::Timeout,
@@ -103,8 +116,21 @@ impl EpisodeRecorder {
                 personal_space_steps: 0,
                 obstacle_collisions: 0,
                 min_obstacle_clearance: f32::INFINITY,
+                social: SocialMetrics::default(),
             },
         }
+    }
+
+    /// Measures the social-navigation metrics on the crowd of `initial` (the post-reset
+    /// snapshot) in a world of `params`; without it they see no pedestrians.
+    pub fn with_crowd(mut self, initial: &CrowdSnapshot, params: &WorldParams) -> Self {
+        self.social = SocialRecorder::new(initial, params);
+        self
+    }
+
+    /// Adds a step's post-step snapshot to the social-navigation metrics (after [`Self::record`]).
+    pub fn record_crowd(&mut self, snapshot: &CrowdSnapshot) {
+        self.social.record(snapshot);
     }
 
     /// Adds a step: the action sent and what the env reported, with the robot's new position.
@@ -139,7 +165,11 @@ impl EpisodeRecorder {
     }
 
     /// The finished record.
-    pub fn finish(self) -> EpisodeRecord {
+    pub fn finish(mut self) -> EpisodeRecord {
+        let r = &self.rec;
+        self.rec.social = self
+            .social
+            .finish(r.success(), r.path_length, r.straight_line);
         self.rec
     }
 }
@@ -218,6 +248,7 @@ mod tests {
             personal_space_steps: 3,
             obstacle_collisions: 0,
             min_obstacle_clearance: f32::INFINITY,
+            social: SocialMetrics::default(),
         }
     }
 

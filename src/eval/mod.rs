@@ -8,6 +8,7 @@ pub mod plots;
 pub mod policy;
 pub mod reproduce;
 pub mod results_csv;
+pub mod social_metrics;
 pub mod statistics;
 pub mod sweep;
 pub mod tables;

@@ -7,6 +7,7 @@ use super::metrics::{CellMetrics, EpisodeRecord, EpisodeRecorder};
 use super::policy::{Policy, PolicySpec};
 use crate::env::{CrowdEnv, EnvConfig, Step};
 use crate::obs::ObsConfig;
+use crate::sim::resources::WorldParams;
 use crate::sim::scenario_file::ScenarioFile;
 use crate::sim::scenarios::Scenario;
 use rayon::prelude::*;
@@ -182,7 +183,12 @@ pub fn run_episodes(
             w.on_reset(env);
         }
         let s = env.snapshot();
-        let mut rec = EpisodeRecorder::new(e, s.robot_pos, s.goal);
+        let params = env
+            .world()
+            .get_resource::<WorldParams>()
+            .cloned()
+            .unwrap_or_default();
+        let mut rec = EpisodeRecorder::new(e, s.robot_pos, s.goal).with_crowd(s, &params);
         loop {
             let action = policy.act(env, &obs);
             if let Some(w) = watch.as_mut() {
@@ -191,6 +197,7 @@ pub fn run_episodes(
             let step = env.step(&action);
             let robot = env.snapshot().robot_pos;
             rec.record(&action, &step, robot);
+            rec.record_crowd(env.snapshot());
             if let Some(w) = watch.as_mut() {
                 w.on_step(env, &action, &step);
             }
