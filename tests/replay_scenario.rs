@@ -70,6 +70,60 @@ fn the_robot_never_moves_a_recorded_pedestrian() {
     eprintln!("contacts met by the two robots: {met}");
 }
 
+/// Counts, after each step, the active pedestrians within the local-density radius of the
+/// robot, independently of the recorder; at the end, what the recorder made of the episode.
+struct NearCount(
+    std::sync::Arc<std::sync::Mutex<Vec<(u64, u64, f64)>>>,
+    u64,
+    u64,
+);
+
+impl throng::eval::sweep::StepObserver for NearCount {
+    fn on_step(&mut self, env: &CrowdEnv, _: &[f32; 5], _: &throng::env::Step) {
+        let s = env.snapshot();
+        let r = throng::eval::metrics::LOCAL_DENSITY_RADIUS;
+        self.1 += (0..s.ped_pos.len())
+            .filter(|&i| s.ped_active[i] && (s.ped_pos[i] - s.robot_pos).length() <= r)
+            .count() as u64;
+        self.2 += 1;
+    }
+    fn on_end(&mut self, _: &CrowdEnv, record: &throng::eval::EpisodeRecord) {
+        self.0
+            .lock()
+            .unwrap()
+            .push((self.1, self.2, record.local_density));
+    }
+}
+
+#[test]
+fn local_density_is_the_mean_count_near_the_robot_per_square_metre() {
+    use throng::eval::{Baseline, BaselineSpec};
+    let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let mut e = env("students003", 9);
+    let records = throng::eval::sweep::run_episodes(
+        &BaselineSpec::new(Baseline::Orca),
+        &mut e,
+        4,
+        |_| Some(Box::new(NearCount(seen.clone(), 0, 0))),
+        &|| {},
+    );
+    let seen = seen.lock().unwrap();
+    assert_eq!(seen.len(), 4);
+    let area =
+        std::f64::consts::PI * f64::from(throng::eval::metrics::LOCAL_DENSITY_RADIUS).powi(2);
+    for ((near, steps, local), rec) in seen.iter().zip(&records) {
+        assert_eq!(*steps, u64::from(rec.steps));
+        assert_eq!(*local, rec.local_density);
+        let want = *near as f64 / *steps as f64 / area;
+        assert!(
+            (rec.local_density - want).abs() < 1e-12,
+            "{rec:?} vs {want}"
+        );
+    }
+    // students003 is dense: the robot meets people in every episode of these four
+    assert!(records.iter().all(|r| r.local_density > 0.0), "{records:?}");
+}
+
 #[test]
 fn pedestrians_enter_and_leave_as_in_the_recording() {
     let mut e = env("zara01", 3);
@@ -230,6 +284,22 @@ fn eval_record_and_inspect_run_on_a_replay() {
     common::cli::assert_ok(&out);
     let episodes = std::fs::read_to_string(d.join("eval/episodes.csv")).unwrap();
     assert_eq!(episodes.lines().count(), 6, "{episodes}");
+    // the local density is the last column, and a replay's robot meets people
+    let header = episodes.lines().next().unwrap();
+    assert!(
+        header.ends_with(",min_obstacle_clearance,local_density"),
+        "{header}"
+    );
+    let densities: Vec<f64> = episodes
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        densities.iter().all(|d| d.is_finite() && *d >= 0.0),
+        "{episodes}"
+    );
+    assert!(densities.iter().any(|d| *d > 0.0), "{episodes}");
     let out = throng(&[
         "record",
         "--policy",

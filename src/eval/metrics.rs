@@ -2,6 +2,7 @@
 //! standard social-navigation ones.
 
 use crate::env::{Outcome, Step};
+use crate::sim::resources::CrowdSnapshot;
 use glam::Vec2;
 
 /// Personal-space radius for "time in personal space", m (d_P, docs/reference-mode.md §7.1).
@@ -10,6 +11,9 @@ pub const PERSONAL_SPACE: f32 = 0.5;
 pub const CONTACT_DISTANCE: f32 = 0.3;
 /// Simulation steps per second (dt = 0.1 s); times are `steps / 10` so they print exactly.
 pub const STEPS_PER_SECOND: f64 = 10.0;
+/// Radius of the disc around the robot's centre in which [`EpisodeRecord::local_density`]
+/// counts pedestrians, m (scene units: 2 m of a recorded scene at its default scale 0.5).
+pub const LOCAL_DENSITY_RADIUS: f32 = 1.0;
 
 /// Everything measured over one episode.
 #[derive(Clone, Debug, PartialEq)]
@@ -40,6 +44,11 @@ pub struct EpisodeRecord {
     pub obstacle_collisions: usize,
     /// min_t robot–obstacle surface clearance, m (+inf without obstacles).
     pub min_obstacle_clearance: f32,
+    /// Local density the robot met, pedestrians per m² (scene units): over the episode's steps
+    /// (the state after each step, not the reset state), the mean number of active pedestrians
+    /// whose centre lies within [`LOCAL_DENSITY_RADIUS`] of the robot's centre, divided by
+    /// π·[`LOCAL_DENSITY_RADIUS`]²; 0 for an episode of no steps.
+    pub local_density: f64,
 }
 
 impl EpisodeRecord {
@@ -81,6 +90,10 @@ pub struct EpisodeRecorder {
     last_pos: Vec2,
     last_action: Option<[f64; 5]>,
     rec: EpisodeRecord,
+    /// Σ over observed steps of the pedestrians within [`LOCAL_DENSITY_RADIUS`].
+    near_sum: u64,
+    /// Steps observed by [`EpisodeRecorder::observe_crowd`].
+    near_steps: u64,
 }
 
 impl EpisodeRecorder {
@@ -103,8 +116,25 @@ impl EpisodeRecorder {
                 personal_space_steps: 0,
                 obstacle_collisions: 0,
                 min_obstacle_clearance: f32::INFINITY,
+                local_density: 0.0,
             },
+            near_sum: 0,
+            near_steps: 0,
         }
+    }
+
+    /// Adds a step's crowd (the state after the step) to the local density: counts the active
+    /// pedestrians within [`LOCAL_DENSITY_RADIUS`] of the robot. Reads only; call once per step.
+    pub fn observe_crowd(&mut self, crowd: &CrowdSnapshot) {
+        let r2 = LOCAL_DENSITY_RADIUS * LOCAL_DENSITY_RADIUS;
+        let near = crowd
+            .ped_pos
+            .iter()
+            .zip(&crowd.ped_active)
+            .filter(|(p, a)| **a && p.distance_squared(crowd.robot_pos) <= r2)
+            .count();
+        self.near_sum += near as u64;
+        self.near_steps += 1;
     }
 
     /// Adds a step: the action sent and what the env reported, with the robot's new position.
@@ -139,7 +169,11 @@ impl EpisodeRecorder {
     }
 
     /// The finished record.
-    pub fn finish(self) -> EpisodeRecord {
+    pub fn finish(mut self) -> EpisodeRecord {
+        if self.near_steps > 0 {
+            let area = std::f64::consts::PI * f64::from(LOCAL_DENSITY_RADIUS).powi(2);
+            self.rec.local_density = self.near_sum as f64 / self.near_steps as f64 / area;
+        }
         self.rec
     }
 }
@@ -218,7 +252,48 @@ mod tests {
             personal_space_steps: 3,
             obstacle_collisions: 0,
             min_obstacle_clearance: f32::INFINITY,
+            local_density: 0.0,
         }
+    }
+
+    #[test]
+    fn local_density_counts_active_pedestrians_inside_the_radius_per_step() {
+        let mut rec = EpisodeRecorder::new(0, Vec2::ZERO, Vec2::new(2.0, 0.0));
+        let crowd = |robot: Vec2, peds: &[(f32, f32, bool)]| CrowdSnapshot {
+            robot_pos: robot,
+            robot_vel: Vec2::ZERO,
+            goal: Vec2::new(2.0, 0.0),
+            ped_pos: peds.iter().map(|p| Vec2::new(p.0, p.1)).collect(),
+            ped_vel: vec![Vec2::ZERO; peds.len()],
+            ped_active: peds.iter().map(|p| p.2).collect(),
+        };
+        // step 1: two inside (one on the boundary), one outside, one inside but parked
+        let r = LOCAL_DENSITY_RADIUS;
+        rec.observe_crowd(&crowd(
+            Vec2::ZERO,
+            &[
+                (0.5, 0.0, true),
+                (0.0, r, true),
+                (r + 0.01, 0.0, true),
+                (0.1, 0.1, false),
+            ],
+        ));
+        // step 2: the robot moved; distances are from its new centre
+        rec.observe_crowd(&crowd(
+            Vec2::new(1.0, 0.0),
+            &[
+                (0.5, 0.0, true),
+                (0.0, r, true),
+                (r + 0.01, 0.0, true),
+                (0.1, 0.1, false),
+            ],
+        ));
+        let got = rec.finish().local_density;
+        let area = std::f64::consts::PI * f64::from(r * r);
+        // (2 + 2) / 2 steps: step 2 sees (0.5, 0) and (1.01, 0) but not (0, 1): √2 > 1
+        assert!((got - 2.0 / area).abs() < 1e-12, "{got}");
+        let empty = EpisodeRecorder::new(0, Vec2::ZERO, Vec2::X).finish();
+        assert_eq!(empty.local_density, 0.0);
     }
 
     #[test]

@@ -126,6 +126,7 @@ pub fn write_episodes(path: &Path, cells: &[CellResult]) -> Result<(), EvalError
             "avg_speed",
             "obstacle_collisions",
             "min_obstacle_clearance",
+            "local_density",
         ])
         .map_err(csv_err(path))?;
         for c in cells {
@@ -148,6 +149,7 @@ pub fn write_episodes(path: &Path, cells: &[CellResult]) -> Result<(), EvalError
                     py_float(e.avg_speed()),
                     e.obstacle_collisions.to_string(),
                     py_float(e.min_obstacle_clearance as f64),
+                    py_float(e.local_density),
                 ])
                 .map_err(csv_err(path))?;
             }

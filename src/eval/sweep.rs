@@ -191,6 +191,7 @@ pub fn run_episodes(
             let step = env.step(&action);
             let robot = env.snapshot().robot_pos;
             rec.record(&action, &step, robot);
+            rec.observe_crowd(env.snapshot());
             if let Some(w) = watch.as_mut() {
                 w.on_step(env, &action, &step);
             }

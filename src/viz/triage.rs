@@ -400,6 +400,7 @@ mod tests {
             personal_space_steps: 0,
             obstacle_collisions: 0,
             min_obstacle_clearance: f32::INFINITY,
+            local_density: 0.0,
         }
     }
 
