@@ -370,3 +370,88 @@ pub fn write_plots(dir: &Path, cells: &[CellResult]) -> Result<(), EvalError> {
     );
     Ok(())
 }
+
+/// One line of a [`BinnedFigure`]: its name and `(bin index, mean, std)` for the bins it has.
+pub type BinnedLine = (String, Vec<(usize, f64, f64)>);
+
+/// A figure of a rate over ordered bins (x: the bins, by index), one line per name.
+#[derive(Clone, Debug, Default)]
+pub struct BinnedFigure {
+    /// Caption.
+    pub title: String,
+    /// X-axis description.
+    pub x_desc: String,
+    /// Y-axis description.
+    pub y_desc: String,
+    /// Bin labels, in x order.
+    pub bins: Vec<String>,
+    /// The lines.
+    pub lines: Vec<BinnedLine>,
+}
+
+fn draw_binned<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    fig: &BinnedFigure,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let data: Series = fig
+        .lines
+        .iter()
+        .map(|(n, p)| {
+            (
+                n.clone(),
+                p.iter().map(|q| (q.0 as f64, q.1, q.2)).collect(),
+            )
+        })
+        .collect();
+    let area = legend_strip(&root, &data, "(±std over training seeds)")?;
+    let n = fig.bins.len().max(1) as f64;
+    let mut chart = ChartBuilder::on(&area)
+        .caption(&fig.title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.5..n - 0.5, 0.0..105.0)?;
+    let bins = fig.bins.clone();
+    chart
+        .configure_mesh()
+        .x_desc(fig.x_desc.as_str())
+        .y_desc(fig.y_desc.as_str())
+        .x_labels(bins.len().max(1))
+        .x_label_formatter(&move |x| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 {
+                bins.get(i as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
+        .y_label_formatter(&|y| tick_label(*y))
+        .label_style(("sans-serif", 15))
+        .draw()?;
+    for (i, (_, pts)) in data.iter().enumerate() {
+        let c = PALETTE[i % PALETTE.len()];
+        for p in pts {
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(p.0, (p.1 - p.2).max(0.0)), (p.0, (p.1 + p.2).min(105.0))],
+                c.mix(0.35).stroke_width(2),
+            )))?;
+        }
+        chart.draw_series(LineSeries::new(
+            pts.iter().map(|p| (p.0, p.1)),
+            c.stroke_width(2),
+        ))?;
+        chart.draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 4, c.filled())))?;
+    }
+    root.present()
+}
+
+/// Writes `dir/stem.{png,svg}`: `fig`'s lines over its bins, y in 0–105 (a percentage).
+///
+/// # Errors
+/// A file cannot be written or drawn.
+pub fn write_binned_figure(dir: &Path, stem: &str, fig: &BinnedFigure) -> Result<(), EvalError> {
+    register_font();
+    both_formats!(dir, stem, (1150, 620), draw_binned, fig);
+    Ok(())
+}

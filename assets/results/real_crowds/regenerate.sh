@@ -3,8 +3,10 @@
 # Baseline, PSS_Only_V0, SARL, DS_RNN, LSTM_RL: each of its training seeds, named <Agent>_s<seed>)
 # on the six UCY replay scenarios (assets/scenarios/real_crowds/: recorded crowds, non-reactive,
 # scale 0.5), layout seeds 9,10,42,123,456 x EPISODES episodes each (default 20), then
-# results.csv and summary.md (summarise.py: per agent the mean and sample std over its training
-# seeds of the per-seed rates).
+# results.csv, summary.md and density_bins.csv (summarise.py: per agent the mean and sample std
+# over its training seeds of the per-seed rates; safe success per local-density bin from the
+# episodes' local_density), then safe_success_by_density.{png,svg} (examples/density_figure.rs),
+# and paper_local_density.csv: the local density ORCA meets in the paper's random scenario per N.
 #   sh assets/results/real_crowds/regenerate.sh            (from the repository root)
 # THRONG selects the binary (default: cargo run --release).
 set -eu
@@ -23,7 +25,25 @@ for s in $SCENES; do
   done
   $THRONG eval "$@" --scenario assets/scenarios/real_crowds/$s.toml \
     --seeds 9,10,42,123,456 --episodes "$EPISODES" --out "$OUT/$s"
-  # the per-episode rows are regenerated above; per_seed.csv, summary.md and safe_success.png are shipped
-  rm -f "$OUT/$s"/episodes.csv "$OUT/$s"/*.svg "$OUT/$s"/outcomes.png "$OUT/$s"/collisions_freezing.png
+  # per_seed.csv, summary.md and safe_success.png are shipped; episodes.csv only until summarised
+  rm -f "$OUT/$s"/*.svg "$OUT/$s"/outcomes.png "$OUT/$s"/collisions_freezing.png
 done
 python3 "$OUT/summarise.py" "$OUT" $SCENES
+# for scale: the local density ORCA meets in the paper's own random scenario at its N
+$THRONG eval --policy orca --densities 11,13,15,17,19,21,23 --seeds 9,10,42,123,456 \
+  --episodes "$EPISODES" --out "$OUT/paper_orca" >/dev/null
+python3 - "$OUT" <<'PY'
+import csv, statistics, sys
+from collections import defaultdict
+out = sys.argv[1]
+d = defaultdict(list)
+for r in csv.DictReader(open(f"{out}/paper_orca/episodes.csv")):
+    d[int(r["density"])].append(float(r["local_density"]))
+with open(f"{out}/paper_local_density.csv", "w") as f:
+    f.write("density,episodes,local_density_mean,local_density_median\n")
+    for n in sorted(d):
+        f.write(f"{n},{len(d[n])},{statistics.mean(d[n]):.3f},{statistics.median(d[n]):.3f}\n")
+PY
+rm -rf "$OUT/paper_orca"
+for s in $SCENES; do rm -f "$OUT/$s"/episodes.csv; done
+${FIGURE:-cargo run --release --quiet --example density_figure --} "$OUT"
