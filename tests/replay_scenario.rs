@@ -341,3 +341,75 @@ fn eval_record_and_inspect_run_on_a_replay() {
         .count();
     assert!(rrds > 0, "SFM failed nowhere in 5 zara02 episodes?");
 }
+
+#[test]
+fn bench_replay_times_the_replay_and_an_sfm_crowd_of_its_size_in_one_run() {
+    let sc = shipped_scenario("real_crowds/zara01.toml");
+    let out = common::cli::throng_ok(&[
+        "bench",
+        "replay",
+        "--scenario",
+        &sc,
+        "--seconds",
+        "0.2",
+        "--json",
+    ]);
+    let v: serde_json::Value =
+        serde_json::from_str(out.trim()).unwrap_or_else(|e| panic!("{e}: {out}"));
+    // zara01's slot count, as its eval rows give it
+    assert_eq!(v["pedestrians"], 20, "{v}");
+    assert_eq!(v["against"], "the paper's random scenario", "{v}");
+    let (r, s) = (
+        v["env_steps_per_s"]["replay"].as_f64().unwrap(),
+        v["env_steps_per_s"]["sfm"].as_f64().unwrap(),
+    );
+    assert!(r > 0.0 && s > 0.0, "{v}");
+    assert!(
+        (v["replay_over_sfm"].as_f64().unwrap() - r / s).abs() < 1e-9 * (r / s),
+        "{v}"
+    );
+    // bad uses: one line each, no panic
+    let big = shipped_scenario("real_crowds/students001.toml");
+    for (args, needle) in [
+        (vec!["bench", "replay"], "needs --scenario"),
+        (
+            vec!["bench", "replay", "--scenario", "random"],
+            "built-in scenario",
+        ),
+        (
+            vec!["bench", "replay", "--scenario", &big],
+            "give --against",
+        ),
+        (
+            vec!["bench", "replay", "--scenario", &sc, "--against", &big],
+            "is a replay",
+        ),
+        (
+            vec!["bench", "replay", "--scenario", &sc, "--seconds", "0"],
+            "--seconds",
+        ),
+    ] {
+        assert_one_line(&throng(&args), &[needle]);
+    }
+    let plaza = shipped_scenario("plaza_64.toml");
+    let out = common::cli::throng_ok(&[
+        "bench",
+        "replay",
+        "--scenario",
+        &big,
+        "--against",
+        &plaza,
+        "--seconds",
+        "0.1",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["pedestrians"], 75, "{v}");
+    assert!(
+        v["against"]
+            .as_str()
+            .unwrap()
+            .ends_with("plaza_64.toml resized to 75"),
+        "{v}"
+    );
+}

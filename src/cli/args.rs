@@ -260,6 +260,10 @@ pub struct BenchArgs {
     /// the paper's random scenario).
     #[arg(long)]
     pub scenario: Option<String>,
+    /// `bench replay`: the SFM crowd to compare with, a scenario file resized to the replay's N
+    /// (default: the paper's random scenario, N ≤ 24).
+    #[arg(long)]
+    pub against: Option<String>,
 }
 
 /// `throng reproduce`.
@@ -339,4 +343,7 @@ pub enum BenchTarget {
     /// Recording one 100-step ORCA episode at N = 21 against simulating it, its file size, and
     /// ORCA's paper sweep with its failures recorded (`inspect`) against the sweep alone.
     Record,
+    /// A recorded crowd (`--scenario`, a `[crowd] replay` file) replayed against an SFM crowd of
+    /// the same N (`--against`, default the paper's random scenario), one thread, in one run.
+    Replay,
 }

@@ -10,10 +10,10 @@ use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 /// Deterministic pseudo-random policy actions in [−1, 1]⁵ (an LCG: cheap and reproducible).
-struct ActionStream(u64);
+pub(super) struct ActionStream(pub(super) u64);
 
 impl ActionStream {
-    fn next(&mut self) -> [f32; 5] {
+    pub(super) fn next(&mut self) -> [f32; 5] {
         std::array::from_fn(|_| {
             self.0 = self
                 .0
@@ -24,7 +24,7 @@ impl ActionStream {
     }
 }
 
-fn measure(seconds: f64, mut step_batch: impl FnMut() -> u64) -> f64 {
+pub(super) fn measure(seconds: f64, mut step_batch: impl FnMut() -> u64) -> f64 {
     let warm = Instant::now();
     while warm.elapsed() < Duration::from_secs_f64((seconds * 0.1).min(0.5)) {
         step_batch();
