@@ -132,6 +132,7 @@ fn bad_text_is_one_line_naming_the_file_and_the_problem() {
     );
     one_line_error("0\t1\tNaN\t0.0\n", &["bad.txt:1:", "x is NaN", "finite"]);
     one_line_error("0\t1\t0.0\tinf\n", &["bad.txt:1:", "y is inf"]);
+    one_line_error("0\t1\t1e308\t0.0\n", &["bad.txt:1:", "lies beyond"]);
     one_line_error("0\t1\t0.0\n", &["bad.txt:1:", "expected 4 numbers"]);
     one_line_error("0\t1\tfoo\t0.0\n", &["x 'foo' is not a number"]);
     one_line_error("0.5\t1\t0.0\t0.0\n", &["whole numbers"]);

@@ -5,6 +5,10 @@ use super::error::RecordingError;
 use std::collections::HashSet;
 use std::path::Path;
 
+/// Largest coordinate magnitude accepted, m: the scenes are tens of metres across, and a
+/// finite but absurd position (1e308) would overflow speeds and the simulator's f32.
+pub const MAX_COORDINATE_M: f64 = 1e5;
+
 /// One row of a recording file.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Row {
@@ -20,7 +24,7 @@ pub struct Row {
 
 /// Parses a recording's text; `path` names it in messages. Frames must be non-decreasing, no
 /// pedestrian may appear twice in one frame, every value must be finite, frames and ids whole
-/// numbers.
+/// numbers, coordinates within ±[`MAX_COORDINATE_M`].
 ///
 /// # Errors
 /// The first broken rule, with its line.
@@ -62,6 +66,12 @@ pub fn parse_rows(text: &str, path: &Path) -> Result<Vec<Row>, RecordingError> {
             v[k] = x;
         }
         let [frame, ped, x, y] = v;
+        if x.abs().max(y.abs()) > MAX_COORDINATE_M {
+            return Err(bad(
+                n,
+                format!("position ({x}, {y}) m lies beyond ±{MAX_COORDINATE_M} m"),
+            ));
+        }
         if frame < 0.0 || frame.fract() != 0.0 || ped.fract() != 0.0 {
             return Err(bad(
                 n,
