@@ -144,6 +144,7 @@ pub fn write_episodes(path: &Path, cells: &[CellResult]) -> Result<(), EvalError
             "jerk_max",
             "path_irregularity",
             "heading_change",
+            "local_density",
         ])
         .map_err(csv_err(path))?;
         for c in cells {
@@ -184,6 +185,7 @@ pub fn write_episodes(path: &Path, cells: &[CellResult]) -> Result<(), EvalError
                     opt(e.social.jerk.max()),
                     opt(e.social.path_irregularity),
                     py_float(e.social.heading_change),
+                    py_float(e.local_density),
                 ])
                 .map_err(csv_err(path))?;
             }

@@ -198,6 +198,7 @@ pub fn run_episodes(
             let robot = env.snapshot().robot_pos;
             rec.record(&action, &step, robot);
             rec.record_crowd(env.snapshot());
+            rec.observe_crowd(env.snapshot());
             if let Some(w) = watch.as_mut() {
                 w.on_step(env, &action, &step);
             }

@@ -401,6 +401,7 @@ mod tests {
             obstacle_collisions: 0,
             min_obstacle_clearance: f32::INFINITY,
             social: Default::default(),
+            local_density: 0.0,
         }
     }
 
