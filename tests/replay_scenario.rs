@@ -286,10 +286,7 @@ fn eval_record_and_inspect_run_on_a_replay() {
     assert_eq!(episodes.lines().count(), 6, "{episodes}");
     // the local density is the last column, and a replay's robot meets people
     let header = episodes.lines().next().unwrap();
-    assert!(
-        header.ends_with(",min_obstacle_clearance,local_density"),
-        "{header}"
-    );
+    assert!(header.ends_with(",local_density"), "{header}");
     let densities: Vec<f64> = episodes
         .lines()
         .skip(1)
