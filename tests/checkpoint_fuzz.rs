@@ -12,6 +12,8 @@
 
 mod common;
 
+use common::fuzz_rng::Rng;
+
 use std::io::{Cursor, Read, Write};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -22,22 +24,6 @@ use throng::rl::checkpoint::sb3::read::{
 };
 use throng::rl::networks::state_dict::StateDict;
 use throng::rl::{ActorCritic, Checkpoint, DeviceKind, Network};
-
-/// SplitMix64: seeded, so a failing case can be replayed from its number.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
 
 /// 1–3 random mutations of `data`, half of them within its first `focus` bytes (0: anywhere).
 fn mutate(data: &[u8], rng: &mut Rng, focus: usize) -> Vec<u8> {

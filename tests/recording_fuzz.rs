@@ -4,27 +4,15 @@
 //! rows swapped, repeated or dropped, numbers replaced by NaN, inf, huge or negative ones), and
 //! the replay table's values replaced by the same kinds of numbers.
 
+mod common;
+
+use common::fuzz_rng::Rng;
+
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use throng::sim::recorded::Recording;
 use throng::sim::recorded::clock::UCY_ROW_PERIOD_S;
 use throng::sim::scenario_file::load_scenario_file;
-
-/// SplitMix64: seeded, so a failing case can be replayed from its number.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
 
 const NUMBERS: [&str; 12] = [
     "NaN",

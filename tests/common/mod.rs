@@ -2,6 +2,7 @@
 #![allow(dead_code)] // each test file uses a different subset
 
 pub mod cli;
+pub mod fuzz_rng;
 pub mod metrics;
 pub mod rrd;
 pub mod train;
