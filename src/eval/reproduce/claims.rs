@@ -77,10 +77,10 @@ pub fn verdict(p: &Interval) -> &'static str {
 }
 
 /// `(density, seed, safe success)` of one agent in the paper's observation condition.
-type Point = (usize, u64, f64);
+pub(super) type Point = (usize, u64, f64);
 
 /// The scores of one agent over `densities`: a task per density, a run per seed.
-fn scores(points: &[Point], densities: &[usize]) -> Scores {
+pub(super) fn scores(points: &[Point], densities: &[usize]) -> Scores {
     Scores {
         tasks: densities
             .iter()
@@ -131,7 +131,8 @@ pub fn improvement(
     (p, densities)
 }
 
-fn throng_points(rows: &[Row], agent: Agent) -> Vec<Point> {
+/// `agent`'s points in throng's rows (the paper's observation).
+pub(super) fn throng_points(rows: &[Row], agent: Agent) -> Vec<Point> {
     rows.iter()
         .filter(|r| r.agent == agent && r.condition == Condition::KcapSort)
         .map(|r| {

@@ -4,36 +4,13 @@
 //! (rliable's aggregates: runs = seeds, tasks = densities; docs/evaluation.md).
 
 use super::agents::{Agent, Condition};
-use super::claims::BANDS;
+use super::claims::{BANDS, scores, throng_points};
 use super::run::Row;
 use crate::eval::statistics::{
     BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, Interval, Scores, interval, iqm, mean_of_task_means,
     optimality_gap,
 };
 use std::fmt::Write as _;
-
-/// Safe success of `agent` (paper's observation) per density of `densities`: a task per
-/// density, a run per seed (in seed order).
-fn safe_success(rows: &[Row], agent: Agent, densities: &[usize]) -> Scores {
-    Scores {
-        tasks: densities
-            .iter()
-            .map(|&n| {
-                let mut runs: Vec<(u64, f64)> = rows
-                    .iter()
-                    .filter(|r| {
-                        r.agent == agent
-                            && r.condition == Condition::KcapSort
-                            && r.cell.density == n
-                    })
-                    .map(|r| (r.cell.seed, r.cell.metrics.safe_success_rate))
-                    .collect();
-                runs.sort_by_key(|r| r.0);
-                runs.into_iter().map(|r| r.1).collect()
-            })
-            .collect(),
-    }
-}
 
 fn pct(iv: &Interval) -> String {
     if iv.estimate.is_nan() {
@@ -90,13 +67,14 @@ pub fn intervals_markdown(title: &str, rows: &[Row]) -> String {
     }
     let _ = writeln!(s, "{head}\n{rule}");
     for a in agents {
+        let points = throng_points(rows, a);
         for (name, stat) in [
             ("mean", mean_of_task_means as fn(&Scores) -> f64),
             ("IQM", iqm),
         ] {
             let _ = write!(s, "| {} | {name} |", a.paper_name());
             for &n in &densities {
-                let _ = write!(s, " {} |", pct(&ci(&safe_success(rows, a, &[n]), stat)));
+                let _ = write!(s, " {} |", pct(&ci(&scores(&points, &[n]), stat)));
             }
             for (_, band) in &BANDS {
                 if name == "mean" {
@@ -108,7 +86,7 @@ pub fn intervals_markdown(title: &str, rows: &[Row]) -> String {
                     let cell = if in_band.is_empty() {
                         "—".into()
                     } else {
-                        pct(&ci(&safe_success(rows, a, &in_band), gap))
+                        pct(&ci(&scores(&points, &in_band), gap))
                     };
                     let _ = write!(s, " {cell} |");
                 } else {
