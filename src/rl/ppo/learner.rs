@@ -2,10 +2,13 @@
 //! ([`Learner`]), and which loss gradient runs each minibatch shard ([`learner_for`]): a fused
 //! hand-written pass, or burn's autodiff.
 
+use crate::rl::config::ppo::Learner as LearnerKind;
 use crate::rl::loss::shard::ShardGrad;
 use crate::rl::networks::architecture::Architecture;
+use crate::rl::networks::mlp::fused::MlpShape;
 use crate::rl::networks::network::Network;
 use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::{ds_rnn, mlp, sarl};
 use crate::rl::ops::adam::Adam;
 use crate::rl::ppo::burn_learner::BurnGrad;
 use burn::tensor::Device;
@@ -27,21 +30,15 @@ pub(crate) trait Learner {
 /// autodiff with `"burn"`.
 pub fn learner_for(
     layout: &Arc<ParamLayout>,
-    learner: crate::rl::config::ppo::Learner,
+    learner: LearnerKind,
     device: &Device,
 ) -> Box<dyn ShardGrad> {
     match (layout.architecture(), learner) {
-        (Architecture::Mlp, crate::rl::config::ppo::Learner::Fused) => {
-            Box::new(crate::rl::networks::mlp::fused::learner(
-                crate::rl::networks::mlp::fused::MlpShape::new(layout.obs_dim()),
-            ))
+        (Architecture::Mlp, LearnerKind::Fused) => {
+            Box::new(mlp::fused::learner(MlpShape::new(layout.obs_dim())))
         }
-        (Architecture::Sarl, crate::rl::config::ppo::Learner::Fused) => {
-            Box::new(crate::rl::networks::sarl::fused::learner(layout))
-        }
-        (Architecture::DsRnn, crate::rl::config::ppo::Learner::Fused) => {
-            Box::new(crate::rl::networks::ds_rnn::fused::learner(layout))
-        }
+        (Architecture::Sarl, LearnerKind::Fused) => Box::new(sarl::fused::learner(layout)),
+        (Architecture::DsRnn, LearnerKind::Fused) => Box::new(ds_rnn::fused::learner(layout)),
         _ => Box::new(BurnGrad::new(layout.clone(), device)),
     }
 }
