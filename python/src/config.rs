@@ -47,6 +47,9 @@ pub struct EnvArgs {
     pub pedestrians: Option<String>,
     /// `None`: the scenario's own base (a file's `[robot] kinematics`, else holonomic).
     pub kinematics: Option<String>,
+    /// A crowd parameter set (`throng.crowd/1` file) for a built-in scenario; `None`: the
+    /// paper's constants.
+    pub crowd: Option<String>,
 }
 
 /// The defaults of a built-in scenario (the paper's evaluation env at its largest density).
@@ -61,6 +64,7 @@ impl EnvArgs {
             ("density", self.density.is_some()),
             ("max_steps", self.max_steps.is_some()),
             ("pedestrians", self.pedestrians.is_some()),
+            ("crowd", self.crowd.is_some()),
         ]
         .into_iter()
         .filter_map(|(name, given)| given.then_some(name))
@@ -127,6 +131,17 @@ pub fn env_config(args: &EnvArgs, scenario: &MixScenario) -> PyResult<EnvConfig>
                 .transpose()
                 .map_err(value_error)?
                 .unwrap_or_default();
+            if let Some(path) = &args.crowd {
+                let params = throng::sim::crowd_params::load_crowd_params(Path::new(path))
+                    .map(Arc::new)
+                    .map_err(|e| value_error(format!("crowd: {e}")))?;
+                if args.pedestrians.is_some() {
+                    // the caller's model stays: a set of another model is refused below
+                    cfg.crowd = Some(params);
+                } else {
+                    cfg = cfg.with_crowd(Some(params));
+                }
+            }
             cfg
         }
         MixScenario::File(f) => EnvConfig::from_file(Arc::clone(f)),

@@ -21,10 +21,13 @@ kinematics   the robot's base: None (the scenario's own: a file's [robot] kinema
              "holonomic", the paper's point mass), "holonomic", "unicycle" or "diff_drive"
              with the default limits of docs/kinematics.md; a non-holonomic base appends its
              (cos θ, sin θ, v, ω) after the 115 values (before any lidar rays)
+crowd        None (the paper's SFM constants) or a fitted pedestrian parameter set, a
+             throng.crowd/1 file such as "assets/crowds/ucy_sfm.toml" (docs/realism.md), for a
+             built-in scenario's crowd; its model replaces ``pedestrians`` unless that is given
 seed         layout seed (VecEnv: env i gets seed + 1000·i); None draws one
 
 A scenario file sets its own crowd (each [[ped_group]]'s count), max_steps and pedestrian model,
-as in ``throng eval`` and training mixes: num_npcs, density, max_steps and pedestrians are
+as in ``throng eval`` and training mixes: num_npcs, density, max_steps, pedestrians and crowd are
 refused with a file (in a mix they apply to its built-in scenarios only). Its
 ``[observation] lidar = { rays, range }`` appends ``rays`` ranges in [0, range] after the 115
 values, and its envs' infos add obstacle_collisions, min_obstacle_clearance (m, to the nearest
@@ -120,7 +123,7 @@ def _path_or_str(name: str, value: Any) -> str:
 
 
 def _env_args(num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density, pedestrians,
-              kinematics=None):
+              kinematics=None, crowd=None):
     """Type checks here; range and meaning checks in Rust (one message source: throng's)."""
     if density is not None:
         if not isinstance(density, (tuple, list)) or len(density) != 2:
@@ -139,6 +142,7 @@ def _env_args(num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density, 
         density=density,
         pedestrians=_optional(_check_str, "pedestrians", pedestrians),
         kinematics=_optional(_check_str, "kinematics", kinematics),
+        crowd=None if crowd is None else _path_or_str("crowd", crowd),
     )
 
 
@@ -195,6 +199,7 @@ class CrowdEnv(gym.Env):
         seed: int | None = None,
         render_mode: str | None = None,
         kinematics: str | None = None,
+        crowd: str | os.PathLike | None = None,
     ):
         super().__init__()
         if render_mode is not None:
@@ -203,7 +208,7 @@ class CrowdEnv(gym.Env):
                 "`throng record` (Rerun) instead"
             )
         args = _env_args(num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density,
-                         pedestrians, kinematics)
+                         pedestrians, kinematics, crowd)
         seed = _random_seed(args["rng"]) if seed is None else _check_seed(seed, args["rng"])
         self._rng = args["rng"]
         self._native = _native.CrowdEnv(args, seed)
@@ -317,10 +322,11 @@ class VecEnv:
         seed: int | None = None,
         threads: int | None = None,
         kinematics: str | None = None,
+        crowd: str | os.PathLike | None = None,
     ):
         n_envs = _check_int("n_envs", n_envs, low=1)
         args = _env_args(num_npcs, scenario, rng, k_cap, sort, reward, max_steps, density,
-                         pedestrians, kinematics)
+                         pedestrians, kinematics, crowd)
         if threads is not None:
             threads = _check_int("threads", threads, low=1)
         self._rng = args["rng"]
@@ -346,12 +352,14 @@ class VecEnv:
 
     @classmethod
     def training(cls, n_envs: int = 64, reward: str = "pss_social", seed: int | None = None,
-                 threads: int | None = None, rng: str = "fast") -> VecEnv:
+                 threads: int | None = None, rng: str = "fast",
+                 crowd: str | os.PathLike | None = None) -> VecEnv:
         """The authors' training envs (run_social.py, docs/reference-mode.md §4.4–4.5): 16 slots with
         N ~ U{11..16} active per episode, ``random:0.5,circle:0.5``. ``rng="fast"``: one stream
-        per env, as throng's own trainer (the authors' envs shared numpy's global stream)."""
+        per env, as throng's own trainer (the authors' envs shared numpy's global stream).
+        ``crowd``: a fitted pedestrian parameter set, as ``[train] crowd`` (docs/training.md)."""
         return cls(n_envs, num_npcs=16, density=(11, 16), scenario="random:0.5,circle:0.5",
-                   reward=reward, seed=seed, threads=threads, rng=rng)
+                   reward=reward, seed=seed, threads=threads, rng=rng, crowd=crowd)
 
     # -- SB3 VecEnv interface ---------------------------------------------------------------
     def reset(self) -> np.ndarray:

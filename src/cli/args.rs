@@ -193,9 +193,30 @@ pub struct EnvArgs {
     /// `[robot] kinematics`, else holonomic).
     #[arg(long, value_parser = crate::sim::robot_base::KinematicsKind::from_name)]
     pub kinematics: Option<crate::sim::robot_base::KinematicsKind>,
+    /// Pedestrian parameter set for a built-in scenario's crowd (`throng.crowd/1`, e.g.
+    /// `assets/crowds/ucy_sfm.toml`, fitted to recorded crowds: docs/realism.md). Default: the
+    /// paper's SFM; a scenario file names its own (`[crowd] params`).
+    #[arg(long)]
+    pub crowd: Option<std::path::PathBuf>,
 }
 
 impl EnvArgs {
+    /// The `--crowd` parameter set, read and checked.
+    ///
+    /// # Errors
+    /// The file is missing, malformed or out of bounds (one line naming it).
+    pub fn crowd(
+        &self,
+    ) -> anyhow::Result<Option<std::sync::Arc<crate::sim::crowd_params::CrowdParams>>> {
+        self.crowd
+            .as_deref()
+            .map(|p| {
+                crate::sim::crowd_params::load_crowd_params(p)
+                    .map(std::sync::Arc::new)
+                    .map_err(|e| anyhow::anyhow!("--crowd: {e}"))
+            })
+            .transpose()
+    }
     /// The `--kinematics` base with its default limits (`None`: the scenario's own).
     pub fn kinematics(&self) -> Option<crate::sim::robot_base::Kinematics> {
         self.kinematics.map(|k| k.with_defaults())

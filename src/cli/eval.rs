@@ -55,6 +55,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         file,
         counterfactual: args.counterfactual,
         kinematics: args.sweep.env.kinematics(),
+        crowd: args.sweep.env.crowd()?,
     };
     cfg.validate()?;
     // before --out exists: a policy that cannot run here leaves nothing behind

@@ -31,6 +31,7 @@ pub fn sweep_config(
         file,
         counterfactual: false,
         kinematics: env.kinematics(),
+        crowd: env.crowd()?,
     };
     // NOTE: the message already names the cause; stringified here so it prints once.
     cfg.validate().map_err(|e| anyhow::anyhow!("{e}"))?;

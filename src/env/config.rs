@@ -4,6 +4,7 @@ use super::error::EnvError;
 use crate::obs::ObsConfig;
 use crate::obs::layout::MAX_SLOTS;
 use crate::reward::RewardConfig;
+use crate::sim::crowd_params::CrowdParams;
 use crate::sim::pedestrian_model::PedestrianModel;
 use crate::sim::rng::RngMode;
 use crate::sim::robot_base::Kinematics;
@@ -34,6 +35,11 @@ pub struct EnvConfig {
     pub file: Option<Arc<ScenarioFile>>,
     /// The robot's base (the reference: holonomic; docs/kinematics.md).
     pub kinematics: Kinematics,
+    /// A pedestrian parameter set for a built-in scenario's crowd (`train.crowd`, `eval
+    /// --crowd`; e.g. the fitted `assets/crowds/ucy_sfm.toml`, docs/realism.md); `None`: the
+    /// paper's constants. Its model must be `pedestrians`; a scenario file names its own
+    /// (`[crowd] params`).
+    pub crowd: Option<Arc<CrowdParams>>,
 }
 
 impl EnvConfig {
@@ -50,6 +56,16 @@ impl EnvConfig {
             pedestrians: PedestrianModel::Sfm,
             file: None,
             kinematics: Kinematics::Holonomic,
+            crowd: None,
+        }
+    }
+
+    /// This env with `params` as its built-in crowd's parameters, their model its pedestrians'.
+    pub fn with_crowd(self, params: Option<Arc<CrowdParams>>) -> Self {
+        Self {
+            pedestrians: params.as_ref().map_or(self.pedestrians, |p| p.model()),
+            crowd: params,
+            ..self
         }
     }
 
@@ -103,6 +119,20 @@ impl EnvConfig {
         self.kinematics
             .check()
             .map_err(|reason| EnvError::BadKinematics { reason })?;
+        if let Some(c) = &self.crowd {
+            if let Some(f) = &self.file {
+                return Err(EnvError::CrowdWithFile {
+                    file: f.name.clone(),
+                });
+            }
+            if c.model() != self.pedestrians {
+                return Err(EnvError::CrowdModel {
+                    params: c.model(),
+                    pedestrians: self.pedestrians,
+                });
+            }
+            c.check().map_err(|reason| EnvError::BadCrowd { reason })?;
+        }
         // NOTE: file scenarios may hold more bodies than slots: the 24 nearest are observed.
         let max = if self.file.is_some() {
             MAX_FILE_PEDESTRIANS

@@ -53,6 +53,30 @@ pub enum EnvError {
         /// What is wrong.
         reason: String,
     },
+    /// A crowd parameter set given for a scenario file, which names its own.
+    #[error(
+        "a crowd parameter set applies to the built-in scenarios, but {file} is a scenario file; name the set in the file as [crowd] params instead"
+    )]
+    CrowdWithFile {
+        /// The file's name.
+        file: String,
+    },
+    /// A crowd parameter set of another model than the env's pedestrians.
+    #[error(
+        "the crowd parameter set is for {params} pedestrians but the env's pedestrians are {pedestrians}; use a set of their model"
+    )]
+    CrowdModel {
+        /// The set's model.
+        params: crate::sim::pedestrian_model::PedestrianModel,
+        /// The env's model.
+        pedestrians: crate::sim::pedestrian_model::PedestrianModel,
+    },
+    /// A crowd parameter out of its bounds.
+    #[error("crowd parameters: {reason}")]
+    BadCrowd {
+        /// Which parameter, with its bounds.
+        reason: String,
+    },
     /// A robot base's limit is not a positive number.
     #[error("robot kinematics: {reason}")]
     BadKinematics {

@@ -109,6 +109,9 @@ impl CrowdEnv {
         world.insert_resource(PssState::default());
         let entities = sim::spawn_crowd(&mut world, config.n_slots);
         sim::robot_base::mount_base(&mut world, entities.robot, config.kinematics);
+        if let Some(crowd) = &config.crowd {
+            sim::apply_builtin_crowd(&mut world, crowd);
+        }
         if let Some(file) = &config.file {
             sim::build_file_world(&mut world, &entities, file);
         }

@@ -9,6 +9,7 @@ use super::policy::PolicySpec;
 pub use super::step_observer::StepObserver;
 use crate::env::{CrowdEnv, EnvConfig};
 use crate::obs::ObsConfig;
+use crate::sim::crowd_params::CrowdParams;
 use crate::sim::resources::WorldParams;
 use crate::sim::robot_base::Kinematics;
 use crate::sim::scenario_file::ScenarioFile;
@@ -43,6 +44,9 @@ pub struct SweepConfig {
     /// The robot's base (`--kinematics`); `None`: the scenario's own (a file's
     /// `[robot] kinematics`, else the paper's holonomic robot).
     pub kinematics: Option<Kinematics>,
+    /// A pedestrian parameter set for a built-in scenario's crowd (`--crowd`); `None`: the
+    /// paper's constants.
+    pub crowd: Option<Arc<CrowdParams>>,
 }
 
 impl Default for SweepConfig {
@@ -56,6 +60,7 @@ impl Default for SweepConfig {
             file: None,
             counterfactual: false,
             kinematics: None,
+            crowd: None,
         }
     }
 }
@@ -94,6 +99,7 @@ impl SweepConfig {
             kinematics: self.kinematics.unwrap_or(base.kinematics),
             ..base
         }
+        .with_crowd(self.crowd.clone())
     }
 
     /// The observation switches of its envs: [`SweepConfig::obs`] with the scenario file's

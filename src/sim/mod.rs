@@ -216,6 +216,22 @@ pub fn snapshot_crowd(
     }
 }
 
+/// Sets a built-in scenario's crowd to `params` (every pedestrian at the paper's v0 before
+/// the set's desired-speed rule); the robot's ORCA and SFM oracles keep their own constants.
+pub fn apply_builtin_crowd(world: &mut World, params: &crowd_params::CrowdParams) {
+    use crowd_params::CrowdParams;
+    match params {
+        CrowdParams::Sfm(s) => {
+            let p = s.apply_uniform(world.resource::<steering::SfmParams>());
+            world.insert_resource(p);
+        }
+        CrowdParams::Orca(o) => {
+            let p = o.apply_uniform(world.resource::<steering::OrcaParams>());
+            world.insert_resource(p);
+        }
+    }
+}
+
 /// Inserts the resources a crowd world needs, with reference defaults.
 pub fn insert_default_resources(world: &mut World) {
     world.insert_resource(resources::WorldParams::default());

@@ -29,3 +29,12 @@ impl std::str::FromStr for PedestrianModel {
         }
     }
 }
+
+impl std::fmt::Display for PedestrianModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Sfm => "sfm",
+            Self::Orca => "orca",
+        })
+    }
+}

@@ -1,51 +1,78 @@
 #!/usr/bin/env bash
 # Regenerates assets/results/nonholonomic/: what the robot base costs each controller. For each
-# base (holonomic, unicycle, diff_drive at the default limits of docs/kinematics.md) the paper's
-# sweep (random scenario, N = 11…21, layout seeds 9, 10, 42, 123, 456, 100 episodes each) of
-# ORCA, SFM, the shipped holonomic PSS_Social (seed 42's checkpoint, as `throng eval`'s default;
-# on a base it is refused, and the refusal line is kept in refused.txt) and, where it is shipped,
-# the unicycle PSS_Social (assets/policies/pss_social_unicycle/seed_42). Then summarise.py writes
-# table.md and the figure from the per-episode rows.
+# base (holonomic, unicycle, diff_drive at the default limits of docs/kinematics.md):
+# - the paper's sweep (random scenario, N = 11…21, 100 episodes each) of ORCA and SFM on layout
+#   seeds 9, 10, 42, 123, 456, and of the learned agents by the paper's protocol, each of the 5
+#   shipped training seeds on its own layout seed: the holonomic PSS_Social
+#   (assets/policies/pss_social/, on a base it is refused, and the refusal line is kept in
+#   refused.txt) and, on the unicycle, PSS_Social_unicycle (assets/policies/pss_social_unicycle/);
+# - the shipped scenario files, and the six UCY replay scenes (assets/scenarios/real_crowds/,
+#   20 episodes per layout seed), with the learned agents' 5 seeds on every layout seed.
+# Then summarise.py writes table.md and the figure from the per-episode and per-seed rows.
 # Usage: bash assets/results/nonholonomic/regenerate.sh   (THRONG=path/to/throng to skip cargo)
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 here="assets/results/nonholonomic"
 throng() { if [ -n "${THRONG:-}" ]; then "$THRONG" "$@"; else cargo run --release --quiet -- "$@"; fi; }
-shipped="assets/policies/pss_social/seed_42"
-unicycle="assets/policies/pss_social_unicycle/seed_42"
+seeds=(9 10 42 123 456)
+# the learned agents a base runs: folder:name
+learned() {
+  case "$1" in
+    holonomic) echo "pss_social:PSS_Social" ;;
+    unicycle) [ -f assets/policies/pss_social_unicycle/seed_42/checkpoint.toml ] &&
+      echo "pss_social_unicycle:PSS_Social_unicycle" ;;
+  esac
+  return 0
+}
+# appends per_seed.csv rows of folder $1 to $2 (the header once)
+append() { if [ -f "$2" ]; then tail -n +2 "$1/per_seed.csv" >> "$2"; else cp "$1/per_seed.csv" "$2"; fi; }
 : > "$here/refused.txt"
 for k in holonomic unicycle diff_drive; do
-  policies=(--policy orca --name ORCA --policy sfm --name SFM)
-  if [ "$k" = holonomic ]; then
-    policies+=(--policy "$shipped" --name PSS_Social)
-  else
+  if [ "$k" != holonomic ]; then
     # the holonomic policy cannot drive a base: keep the one-line refusal
-    if throng eval --policy "$shipped" --kinematics "$k" --episodes 1 --out "results/nonholonomic/refused" 2> "results_refused.txt"; then
+    if throng eval --policy assets/policies/pss_social/seed_42 --kinematics "$k" --episodes 1 \
+        --out "results/nonholonomic/refused" 2> "results_refused.txt"; then
       echo "error: the holonomic PSS_Social ran on $k" >&2; exit 1
     fi
     echo "$k: $(tail -1 results_refused.txt)" >> "$here/refused.txt"
     rm -f results_refused.txt
   fi
-  if [ "$k" = unicycle ] && [ -f "$unicycle/checkpoint.toml" ]; then
-    policies+=(--policy "$unicycle" --name PSS_Social_unicycle)
-  fi
-  throng eval "${policies[@]}" --kinematics "$k" --out "results/nonholonomic/$k" > /dev/null
-  cp "results/nonholonomic/$k/per_seed.csv" "$here/${k}_per_seed.csv"
+  out="results/nonholonomic/$k"
+  throng eval --policy orca --name ORCA --policy sfm --name SFM --kinematics "$k" --out "$out/oracles" > /dev/null
+  rm -f "$here/${k}_per_seed.csv"
+  append "$out/oracles" "$here/${k}_per_seed.csv"
+  episodes=("$out/oracles/episodes.csv")
+  for a in $(learned "$k"); do
+    for s in "${seeds[@]}"; do
+      throng eval --policy "assets/policies/${a%%:*}/seed_$s" --name "${a#*:}" --seeds "$s" \
+        --kinematics "$k" --out "$out/${a%%:*}_$s" > /dev/null
+      append "$out/${a%%:*}_$s" "$here/${k}_per_seed.csv"
+      episodes+=("$out/${a%%:*}_$s/episodes.csv")
+    done
+  done
   # the columns the table reads, compressed (the full rows stay in results/nonholonomic/)
-  python3 "$here/summarise.py" --compact "results/nonholonomic/$k/episodes.csv" "$here/${k}_episodes.csv.gz"
+  python3 "$here/summarise.py" --compact "$here/${k}_episodes.csv.gz" "${episodes[@]}"
 done
-# the shipped scenario files (obstacles, routes, larger crowds): ORCA and SFM per base, and the
-# shipped PSS_Social on the holonomic robot; per_seed rows only
+# the shipped scenario files (obstacles, routes, larger crowds) and the UCY replays: ORCA, SFM and
+# the learned agents' 5 seeds (<name>_s<seed>) per base; per_seed rows only
 for k in holonomic unicycle diff_drive; do
-  out="$here/files_${k}_per_seed.csv"
-  rm -f "$out"
-  for f in bottleneck_40 corridor_pillars crossing_flows doorway plaza_64; do
-    policies=(--policy orca --name ORCA --policy sfm --name SFM)
-    [ "$k" = holonomic ] && policies+=(--policy "$shipped" --name PSS_Social)
-    throng eval "${policies[@]}" --scenario "assets/scenarios/$f.toml" --kinematics "$k" \
-      --out "results/nonholonomic/files/$k/$f" > /dev/null
-    if [ -f "$out" ]; then tail -n +2 "results/nonholonomic/files/$k/$f/per_seed.csv" >> "$out"
-    else cp "results/nonholonomic/files/$k/$f/per_seed.csv" "$out"; fi
+  for set in files replays; do
+    out="$here/${set}_${k}_per_seed.csv"
+    rm -f "$out"
+    if [ "$set" = files ]; then
+      scenes=(bottleneck_40 corridor_pillars crossing_flows doorway plaza_64); dir=assets/scenarios; eps=100
+    else
+      scenes=(zara01 zara02 zara03 students001 students003 uni_examples); dir=assets/scenarios/real_crowds; eps=20
+    fi
+    for f in "${scenes[@]}"; do
+      policies=(--policy orca --name ORCA --policy sfm --name SFM)
+      for a in $(learned "$k"); do
+        for s in "${seeds[@]}"; do policies+=(--policy "assets/policies/${a%%:*}/seed_$s" --name "${a#*:}_s$s"); done
+      done
+      throng eval "${policies[@]}" --scenario "$dir/$f.toml" --kinematics "$k" --episodes "$eps" \
+        --out "results/nonholonomic/$set/$k/$f" > /dev/null
+      append "results/nonholonomic/$set/$k/$f" "$out"
+    done
   done
 done
 python3 "$here/summarise.py" "$here"

@@ -1,15 +1,19 @@
 """Tabulates what the robot base costs each controller, from the per-episode rows that
-regenerate.sh writes ({base}_episodes.csv.gz, the paper's sweep: N = 11..21, layout seeds
-9, 10, 42, 123, 456, 100 episodes each). Per (controller, base): safe success (goal reached
-without a collision, % of episodes), collisions per episode, freezing (% of steps), path length
-and time to goal (mean over the episodes that reached the goal), jerk is in {base}_per_seed.csv.
-Each value is the mean over the five layout seeds ± their standard deviation. Writes table.md
-and safe_success.svg next to the inputs.
+regenerate.sh writes ({base}_episodes.csv.gz, the paper's sweep: N = 11..21, 100 episodes each;
+ORCA and SFM on layout seeds 9, 10, 42, 123, 456, a learned agent's 5 training seeds each on its
+own layout seed). Per (controller, base): safe success (goal reached without a collision, % of
+episodes), collisions per episode, freezing (% of steps), path length and time to goal (mean over
+the episodes that reached the goal), jerk is in {base}_per_seed.csv. Each value is the mean over
+the five seeds ± their standard deviation. Then the scenario files and the UCY replays
+({files,replays}_{base}_per_seed.csv: a learned agent's seeds are <name>_s<seed>, each on every
+layout seed, and its cell is over the training seeds). Writes table.md and safe_success.svg next
+to the inputs.
 Usage: python3 assets/results/nonholonomic/summarise.py assets/results/nonholonomic
-       python3 assets/results/nonholonomic/summarise.py --compact EPISODES.csv OUT.csv.gz
+       python3 assets/results/nonholonomic/summarise.py --compact OUT.csv.gz EPISODES.csv...
 """
 import csv
 import gzip
+import re
 import statistics
 import sys
 from collections import defaultdict
@@ -79,9 +83,10 @@ def main(folder):
                 cell(jerk(d, base, agent), 3),
             ])
     out = ["# What the robot base costs each controller", "",
-           "The paper's sweep (random scenario, N = 11–21, layout seeds 9, 10, 42, 123, 456, 100 "
-           "episodes each) per base at the default limits of docs/kinematics.md; mean ± sd over "
-           "the five layout seeds. Safe success: goal reached with no collision (% of episodes); "
+           "The paper's sweep (random scenario, N = 11–21, 100 episodes each) per base at the "
+           "default limits of docs/kinematics.md: ORCA and SFM on layout seeds 9, 10, 42, 123, "
+           "456, each learned agent by the paper's protocol (its 5 shipped training seeds, each "
+           "on its own layout seed); mean ± sd over the five seeds. Safe success: goal reached with no collision (% of episodes); "
            "freezing: % of steps; path length (m) and time to goal (s): episodes that reached "
            "the goal (a base turning on the spot is below the 0.05 m/s freezing speed, so it counts as "
            "frozen). Regenerate: `bash assets/results/nonholonomic/regenerate.sh`.", "",
@@ -94,27 +99,41 @@ def main(folder):
                 "refuses it with one line:", ""]
         out += [f"- {b}: `{m}`" for b, m in refused.items()]
     out += ["", "![safe success by base](safe_success.svg)", ""]
-    out += files_table(d)
+    out += files_table(d, "files", "## Scenario files", [
+        "The shipped scenario files (`assets/scenarios/*.toml`, each at its own crowd, layout "
+        "seeds 9, 10, 42, 123, 456, 100 episodes each): safe success %, mean ± sd over the "
+        "layout seeds (ORCA, SFM) or over the 5 training seeds, each the mean over the layout "
+        "seeds (learned agents). A base is not pushed by the obstacles' soft force either: "
+        "driving into a wall is an obstacle collision, which ends safe success."])
+    out += files_table(d, "replays", "## Recorded crowds", [
+        "The six UCY replay scenes (`assets/scenarios/real_crowds/*.toml`: recorded pedestrians, "
+        "non-reactive, scale 0.5; layout seeds 9, 10, 42, 123, 456, 20 episodes each): safe "
+        "success %, the same statistic as for the scenario files."])
     (d / "table.md").write_text("\n".join(out))
     write_svg(d / "safe_success.svg", safe)
 
 
-def files_table(d):
-    """Safe success % per shipped scenario file, controller and base (mean ± sd over the five
-    layout seeds), from files_{base}_per_seed.csv."""
+def files_table(d, prefix, title, text):
+    """Safe success % per scenario, controller and base from {prefix}_{base}_per_seed.csv: mean
+    ± sd over the layout seeds, or, for a learned agent's training seeds (<name>_s<seed>), over
+    the training seeds of each one's mean over the layout seeds."""
     by = defaultdict(list)
     for base in BASES:
-        p = d / f"files_{base}_per_seed.csv"
+        p = d / f"{prefix}_{base}_per_seed.csv"
         if not p.exists():
             return []
+        runs = defaultdict(list)
         with open(p, newline="") as f:
             for r in csv.DictReader(f):
-                by[(r["scenario"], r["agent"], base)].append(100.0 * float(r["safe_success_rate"]))
-    out = ["## Scenario files", "",
-           "The shipped scenario files (`assets/scenarios/*.toml`, each at its own crowd, layout "
-           "seeds 9, 10, 42, 123, 456, 100 episodes each): safe success %, mean ± sd over the "
-           "seeds. A base is not pushed by the obstacles' soft force either: driving into a wall "
-           "is an obstacle collision, which ends safe success.", "",
+                m = re.fullmatch(r"(.+)_s(\d+)", r["agent"])
+                v = 100.0 * float(r["safe_success_rate"])
+                if m:
+                    runs[(r["scenario"], m[1], m[2])].append(v)
+                else:
+                    by[(r["scenario"], r["agent"], base)].append(v)
+        for (scenario, agent, _), vs in sorted(runs.items()):
+            by[(scenario, agent, base)].append(statistics.mean(vs))
+    out = [title, "", *text, "",
            "| scenario | controller | holonomic | unicycle | diff_drive |", "|---|---|---|---|---|"]
     for scenario, agent in sorted({(s, a) for s, a, _ in by}):
         out.append(f"| {scenario} | {agent} | " + " | ".join(
@@ -164,13 +183,14 @@ def write_svg(path, safe):
     path.write_text("\n".join(s) + "\n")
 
 
-def compact(src, dst):
+def compact(dst, srcs):
     import io
-    with open(src, newline="") as f:
-        text = io.StringIO(newline="")
-        w = csv.DictWriter(text, COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(csv.DictReader(f))
+    text = io.StringIO(newline="")
+    w = csv.DictWriter(text, COLUMNS, extrasaction="ignore")
+    w.writeheader()
+    for src in srcs:
+        with open(src, newline="") as f:
+            w.writerows(csv.DictReader(f))
     # mtime 0: the same rows give the same bytes
     with open(dst, "wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, filename="") as z:
         z.write(text.getvalue().encode())
@@ -178,6 +198,6 @@ def compact(src, dst):
 
 if __name__ == "__main__":
     if sys.argv[1] == "--compact":
-        compact(sys.argv[2], sys.argv[3])
+        compact(sys.argv[2], sys.argv[3:])
     else:
         main(sys.argv[1])

@@ -117,6 +117,12 @@ pub struct TrainConfig {
     /// `kinematics = { model = "unicycle" }`, docs/kinematics.md); a scenario file's envs
     /// keep the file's `[robot] kinematics`, and a mix needs one base.
     pub kinematics: crate::sim::robot_base::Kinematics,
+    /// A pedestrian parameter set (`throng.crowd/1`, e.g. `assets/crowds/ucy_sfm.toml`, the SFM
+    /// fitted to recorded crowds: docs/realism.md) for the built-in scenarios' crowds, its
+    /// path relative to the working directory as the mix's files are; `None`: the paper's.
+    /// A scenario file's envs keep the file's own `[crowd] params`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crowd: Option<String>,
 }
 
 /// When the best-checkpoint rule of docs/reference-mode.md §10.5 looks at the rolling safe success.
@@ -182,6 +188,7 @@ impl Default for TrainConfig {
             best_check_every: 1000,
             best_check: BestCheck::Interval,
             kinematics: crate::sim::robot_base::Kinematics::Holonomic,
+            crowd: None,
         }
     }
 }

@@ -6,8 +6,10 @@ use crate::obs::{BASE_STATE_DIM, OBS_DIM};
 use crate::rl::config::run::RunConfig;
 use crate::rl::networks::architecture::Architecture;
 use crate::rl::train::error::TrainError;
+use crate::sim::crowd_params::load_crowd_params;
 use crate::sim::rng::RngMode;
 use crate::sim::robot_base::KinematicsKind;
+use std::sync::Arc;
 
 /// The training envs of a run configuration: scenario per env index, density range, slots.
 /// A scenario file's env keeps the file's own crowd counts (drawn per episode from its
@@ -22,6 +24,22 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
     let rng: RngMode = t.rng.parse().map_err(TrainError::Config)?;
     let scenarios =
         training_mix(&t.scenario_mix, cfg.ppo.n_envs).map_err(|cause| TrainError::Env { cause })?;
+    let crowd = match &t.crowd {
+        None => None,
+        Some(path) => {
+            if !scenarios
+                .iter()
+                .any(|s| matches!(s, MixScenario::Builtin(_)))
+            {
+                return Err(TrainError::Config(format!(
+                    "train.crowd = \"{path}\" applies to the built-in scenarios, but train.scenario_mix has only scenario files; name the set in each file as [crowd] params, or remove train.crowd"
+                )));
+            }
+            let params = load_crowd_params(std::path::Path::new(path))
+                .map_err(|e| TrainError::Config(format!("train.crowd: {e}")))?;
+            Some(Arc::new(params))
+        }
+    };
     let configs: Vec<EnvConfig> = scenarios
         .into_iter()
         .map(|sc| match sc {
@@ -33,7 +51,8 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
                 rng,
                 kinematics: t.kinematics,
                 ..EnvConfig::training(sc)
-            },
+            }
+            .with_crowd(crowd.clone()),
             MixScenario::File(f) => EnvConfig {
                 reward: cfg.reward.clone(),
                 rng,

@@ -33,6 +33,16 @@ impl SfmCrowd {
             ..base.clone()
         }
     }
+
+    /// `base` with these parameters for a crowd whose pedestrians all walk at `base`'s v0
+    /// (the built-in scenarios): the rule gives everyone's desired speed, an `observed`
+    /// factor multiplying v0.
+    pub fn apply_uniform(&self, base: &SfmParams) -> SfmParams {
+        SfmParams {
+            desired_speed: self.desired_speed.speed(base.desired_speed),
+            ..self.apply(base)
+        }
+    }
 }
 
 impl OrcaCrowd {
@@ -61,6 +71,15 @@ impl OrcaCrowd {
                 SpeedRule::Observed(_) => base.ped_pref_speed,
             },
             ..base.clone()
+        }
+    }
+
+    /// `base` with these parameters for a crowd whose pedestrians all prefer `base`'s speed
+    /// (the built-in scenarios): the rule gives everyone's preferred speed.
+    pub fn apply_uniform(&self, base: &OrcaParams) -> OrcaParams {
+        OrcaParams {
+            ped_pref_speed: self.desired_speed.speed(base.ped_pref_speed as f64) as f32,
+            ..self.apply(base)
         }
     }
 }
