@@ -294,6 +294,25 @@ fn checkpoints_record_their_base_and_are_refused_on_another_with_one_line() {
     assert!(e.contains("diff_drive"), "{e}");
     let on_unicycle = sweep(Some(KinematicsKind::Unicycle.with_defaults()));
     on_unicycle.check_policy(&spec).unwrap();
+    // the same base but a lidar it was not trained with: the message counts the base's values
+    let lidar = throng::sim::scenario_file::load_scenario_file(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/scenarios/lidar/doorway.toml"
+    )))
+    .unwrap();
+    let rays = lidar.lidar.unwrap().rays;
+    let e = SweepConfig {
+        file: Some(std::sync::Arc::new(lidar)),
+        ..on_unicycle.clone()
+    }
+    .check_policy(&spec)
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("reads 119 observation values (115 + 4 base-state values, no lidar)")
+            && e.contains(&format!("(115 + 4 base-state values + {rays} lidar rays)")),
+        "{e}"
+    );
     let cells = run_sweep(
         &[Box::new(spec) as Box<dyn PolicySpec>],
         &on_unicycle,

@@ -45,9 +45,9 @@ pub enum EvalError {
     /// A learned policy reads observations of another length than the env gives (a lidar).
     #[error(
         "policy {agent} reads {policy_dim} observation values {} but scenario {scenario} gives {env_dim} {}; {}",
-        lidar_note(*.policy_dim),
-        lidar_note(*.env_dim),
-        obs_dim_fix(*.policy_dim)
+        lidar_note(*.policy_dim, *.base),
+        lidar_note(*.env_dim, *.base),
+        obs_dim_fix(*.policy_dim, *.base)
     )]
     ObsDim {
         /// Agent name.
@@ -56,6 +56,9 @@ pub enum EvalError {
         policy_dim: usize,
         /// What the env gives.
         env_dim: usize,
+        /// Base-state values after the 115 in both (a non-holonomic robot's 4; the bases
+        /// match, or [`EvalError::Kinematics`] would have refused it).
+        base: usize,
         /// The scenario's name.
         scenario: String,
     },
@@ -102,17 +105,24 @@ pub enum EvalError {
     },
 }
 
-/// What an observation of `dim` values holds: `(no lidar)` or `(115 + 32 lidar rays)`.
-fn lidar_note(dim: usize) -> String {
-    match dim.checked_sub(crate::obs::OBS_DIM) {
-        Some(0) | None => "(no lidar)".into(),
-        Some(rays) => format!("(115 + {rays} lidar rays)"),
+/// What an observation of `dim` values holds, `base` of them a robot base's state:
+/// `(no lidar)`, `(115 + 32 lidar rays)` or `(115 + 4 base-state values + 32 lidar rays)`.
+fn lidar_note(dim: usize, base: usize) -> String {
+    let head = if base == 0 {
+        "115".to_string()
+    } else {
+        format!("115 + {base} base-state values")
+    };
+    match dim.checked_sub(crate::obs::OBS_DIM + base) {
+        Some(0) | None if base == 0 => "(no lidar)".into(),
+        Some(0) | None => format!("({head}, no lidar)"),
+        Some(rays) => format!("({head} + {rays} lidar rays)"),
     }
 }
 
 /// What to do when a policy of `policy_dim` values meets another width.
-fn obs_dim_fix(policy_dim: usize) -> String {
-    match policy_dim.checked_sub(crate::obs::OBS_DIM) {
+fn obs_dim_fix(policy_dim: usize, base: usize) -> String {
+    match policy_dim.checked_sub(crate::obs::OBS_DIM + base) {
         Some(0) | None => {
             "evaluate a policy trained with the same [observation] lidar, or this one on a scenario without it".into()
         }

@@ -138,6 +138,7 @@ impl SweepConfig {
                     agent: spec.name().to_string(),
                     policy_dim,
                     env_dim,
+                    base: env_dim - obs.obs_dim(),
                     scenario: self.scenario_name().to_string(),
                 });
             }
