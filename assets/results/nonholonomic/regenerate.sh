@@ -8,6 +8,8 @@
 #   refused.txt) and, on the unicycle, PSS_Social_unicycle (assets/policies/pss_social_unicycle/);
 # - the shipped scenario files, and the six UCY replay scenes (assets/scenarios/real_crowds/,
 #   20 episodes per layout seed), with the learned agents' 5 seeds on every layout seed.
+# - on the two bases, what the freezing metric counts: frozen steps turning in place or standing
+#   (examples/base_freezing.rs, freezing_<base>.csv).
 # Then summarise.py writes table.md and the figure from the per-episode and per-seed rows.
 # Usage: bash assets/results/nonholonomic/regenerate.sh   (THRONG=path/to/throng to skip cargo)
 set -euo pipefail
@@ -74,5 +76,15 @@ for k in holonomic unicycle diff_drive; do
       append "results/nonholonomic/$set/$k/$f" "$out"
     done
   done
+done
+# what the freezing metric counts on each base: frozen steps turning in place vs standing
+# (examples/base_freezing.rs; FREEZING=path/to/base_freezing skips cargo)
+freezing() { if [ -n "${FREEZING:-}" ]; then "$FREEZING" "$@"; else cargo run --release --quiet --example base_freezing -- "$@"; fi; }
+for k in unicycle diff_drive; do
+  entries=("ORCA=orca@9,10,42,123,456" "SFM=sfm@9,10,42,123,456")
+  for a in $(learned "$k"); do
+    for s in "${seeds[@]}"; do entries+=("${a#*:}_s$s=assets/policies/${a%%:*}/seed_$s@$s"); done
+  done
+  freezing "$k" "${entries[@]}" > "$here/freezing_$k.csv"
 done
 python3 "$here/summarise.py" "$here"

@@ -99,6 +99,7 @@ def main(folder):
                 "refuses it with one line:", ""]
         out += [f"- {b}: `{m}`" for b, m in refused.items()]
     out += ["", "![safe success by base](safe_success.svg)", ""]
+    out += freezing_table(d)
     out += files_table(d, "files", "## Scenario files", [
         "The shipped scenario files (`assets/scenarios/*.toml`, each at its own crowd, layout "
         "seeds 9, 10, 42, 123, 456, 100 episodes each): safe success %, mean ± sd over the "
@@ -111,6 +112,37 @@ def main(folder):
         "success %, the same statistic as for the scenario files."])
     (d / "table.md").write_text("\n".join(out))
     write_svg(d / "safe_success.svg", safe)
+
+
+def freezing_table(d):
+    """What the freezing metric counts on a base, from freezing_{base}.csv (examples/base_freezing.rs):
+    frozen steps as % of all steps, and the shares of them turning in place (|ω| ≥ 0.5 rad/s) and
+    standing; a learned agent's cells are mean ± sd over its training seeds (<name>_s<seed>)."""
+    out = ["## What freezing counts on a base", "",
+           "On the paper's sweep as above: the frozen steps (speed < 0.05 m/s, goal not reached) "
+           "as % of all steps, and how many of them turn in place (|ω| ≥ 0.5 rad/s) or stand "
+           "still (`examples/base_freezing.rs`; its frozen steps equal `throng eval`'s).", "",
+           "| controller | base | frozen % of steps | of them turning in place % | standing % |",
+           "|---|---|---|---|---|"]
+    rows = 0
+    for base in BASES:
+        p = d / f"freezing_{base}.csv"
+        if not p.exists():
+            continue
+        by = defaultdict(list)
+        with open(p, newline="") as f:
+            for r in csv.DictReader(f):
+                m = re.fullmatch(r"(.+)_s(\d+)", r["agent"])
+                steps, frozen, turning = (int(r[k]) for k in ("steps", "frozen_steps", "frozen_turning"))
+                by[m[1] if m else r["agent"]].append(
+                    (100.0 * frozen / steps, 100.0 * turning / max(frozen, 1),
+                     100.0 * (frozen - turning) / max(frozen, 1)))
+        for agent, vs in by.items():
+            cols = [[v[i] for v in vs] for i in range(3)]
+            out.append(f"| {agent} | {base} | " + " | ".join(
+                cell(c, 1) if len(c) > 1 else f"{c[0]:.1f}" for c in cols) + " |")
+            rows += 1
+    return out + [""] if rows else []
 
 
 def files_table(d, prefix, title, text):
