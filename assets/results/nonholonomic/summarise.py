@@ -120,8 +120,11 @@ def freezing_table(d):
     standing; a learned agent's cells are mean ± sd over its training seeds (<name>_s<seed>)."""
     out = ["## What freezing counts on a base", "",
            "On the paper's sweep as above: the frozen steps (speed < 0.05 m/s, goal not reached) "
-           "as % of all steps, and how many of them turn in place (|ω| ≥ 0.5 rad/s) or stand "
-           "still (`examples/base_freezing.rs`; its frozen steps equal `throng eval`'s).", "",
+           "as % of all steps, pooled over the episodes (the table above averages each "
+           "episode's share, so its numbers are lower), and how many of them turn in place "
+           "(|ω| ≥ 0.5 rad/s) or stand still (`examples/base_freezing.rs`; its frozen steps "
+           "equal `throng eval`'s). ORCA and SFM: one pool over the 5 layout seeds; a learned "
+           "agent: mean ± sd over its 5 training seeds.", "",
            "| controller | base | frozen % of steps | of them turning in place % | standing % |",
            "|---|---|---|---|---|"]
     rows = 0

@@ -121,6 +121,22 @@ mod tests {
     }
 
     #[test]
+    fn the_calibrated_crowd_config_is_pss_social_among_the_fitted_sfm() {
+        let ucy = asset("pss_social_ucy.toml");
+        let social = asset("pss_social.toml");
+        assert_eq!(ucy.train.crowd.as_deref(), Some("assets/crowds/ucy_sfm.toml"));
+        let as_social = RunConfig {
+            name: social.name.clone(),
+            train: crate::rl::config::ppo::TrainConfig {
+                crowd: None,
+                ..ucy.train.clone()
+            },
+            ..ucy
+        };
+        assert_eq!(as_social, social);
+    }
+
+    #[test]
     fn attention_configs_match_spec() {
         use crate::rl::config::ppo::{BestCheck, Learner};
         use crate::rl::networks::architecture::Architecture;
