@@ -9,7 +9,10 @@
 #   (a') the same sweep among the calibrated crowd (`eval --crowd`);
 #   (b) the six UCY replay scenes (assets/scenarios/real_crowds/, non-reactive) and (b') their
 #       reactive twins (real_crowds/reactive/), layout seeds 9,10,42,123,456 x EPISODES (20).
-# Then summarise.py writes summary.md (mean ± sd over the 5 training seeds).
+# ORCA and SFM run beside them on every setting (layout seeds 9,10,42,123,456), for scale, and
+# contact_distance.py measures how close the recorded people come to each other.
+# Then summarise.py writes summary.md (mean ± sd over the 5 training seeds; ORCA, SFM: over the
+# 5 layout seeds).
 #   sh assets/results/calibrated_crowd/regenerate.sh      (from anywhere; THRONG selects the binary)
 set -eu
 cd "$(dirname "$0")/../../.."
@@ -21,7 +24,7 @@ for a in pss_social pss_social_ucy; do
   [ -f "assets/results/$a/selection.csv" ] || { echo "error: no assets/results/$a/selection.csv; run bash assets/results/regenerate.sh $a first" >&2; exit 2; }
 done
 policies() {
-  set --
+  set -- --policy orca --name ORCA --policy sfm --name SFM
   for a in pss_social:PSS_Social pss_social_ucy:PSS_Social_ucy; do
     for m in 9 10 42 123 456; do
       set -- "$@" --policy "assets/policies/${a%%:*}/seed_$m" --name "${a#*:}_s$m"
@@ -29,6 +32,13 @@ policies() {
   done
   echo "$@"
 }
+# ORCA and SFM on the paper's sweep, among the paper's and the calibrated crowd
+$THRONG eval --policy orca --name ORCA --policy sfm --name SFM \
+  --out results/calibrated_crowd/oracles_paper >/dev/null
+cp results/calibrated_crowd/oracles_paper/per_seed.csv "$OUT/oracles_paper_sweep.csv"
+$THRONG eval --policy orca --name ORCA --policy sfm --name SFM --crowd assets/crowds/ucy_sfm.toml \
+  --out results/calibrated_crowd/oracles_calibrated >/dev/null
+cp results/calibrated_crowd/oracles_calibrated/per_seed.csv "$OUT/oracles_calibrated_sweep.csv"
 # (a') the paper's sweep among the calibrated crowd, each model on its own layout seed
 rm -f "$OUT/calibrated_sweep.csv"
 for a in pss_social:PSS_Social pss_social_ucy:PSS_Social_ucy; do
@@ -53,4 +63,5 @@ for v in plain reactive; do
     else cp "$f" "$OUT/replay_$v.csv"; fi
   done
 done
+python3 "$OUT/contact_distance.py"
 python3 "$OUT/summarise.py" "$OUT"

@@ -15,6 +15,7 @@ from pathlib import Path
 
 SEEDS = [9, 10, 42, 123, 456]
 AGENTS = [("pss_social", "PSS_Social"), ("pss_social_ucy", "PSS_Social_ucy")]
+ORACLES = ["ORCA", "SFM"]
 SCENES = ["zara01", "zara02", "zara03", "students001", "students003", "uni_examples"]
 METRICS = [("safe_success_rate", "safe success %", 100.0, 1),
            ("collision_per_episode", "collisions / episode", 1.0, 2),
@@ -46,6 +47,23 @@ def main(folder):
                                 if int(r["density"]) <= 21) for s in SEEDS]
     sweep = rows(d / "calibrated_sweep.csv")
     replays = {v: rows(d / f"replay_{v}.csv") for v in ("plain", "reactive")}
+    # ORCA and SFM: one number per layout seed
+    oracle_rows = {"paper": rows(d / "oracles_paper_sweep.csv"),
+                   "calibrated": rows(d / "oracles_calibrated_sweep.csv"), **replays}
+    for name in ORACLES:
+        for m, _, scale, _ in METRICS:
+            for k, rs in oracle_rows.items():
+                value[(name, k, m)] = [
+                    statistics.mean(float(r[m]) * scale for r in rs
+                                    if r["agent"] == name and int(r["seed"]) == s)
+                    for s in SEEDS]
+                for sc in SCENES:
+                    if k in replays:
+                        scene[(name, k, sc, m)] = [
+                            statistics.mean(float(r[m]) * scale for r in replays[k]
+                                            if r["agent"] == name and int(r["seed"]) == s
+                                            and r["scenario"] == sc)
+                            for s in SEEDS]
     for _, name in AGENTS:
         for m, _, scale, _ in METRICS:
             value[(name, "calibrated", m)] = [
@@ -71,7 +89,8 @@ def main(folder):
            "N = 11–21, each model on its own layout seed, 100 episodes per N. UCY replays: the "
            "six scenes of `assets/scenarios/real_crowds/` (non-reactive; reactive: the hand-over "
            "of `real_crowds/reactive/`), layout seeds 9, 10, 42, 123, 456 × 20 episodes, "
-           "averaged over scenes. The fitted set was fitted on univ (students001 + 003), zara1 "
+           "averaged over scenes. ORCA and SFM, for scale: mean ± sd over the 5 layout seeds. "
+           "The fitted set was fitted on univ (students001 + 003), zara1 "
            "and zara2, so the replay scenes are the crowd fit's in-sample recordings; they were "
            "never used to train or select a policy.", ""]
     for m, label, _, dec in METRICS:
@@ -95,13 +114,35 @@ def main(folder):
             diff.append(f"{statistics.mean(a) - statistics.mean(b):+.{dec}f} (se {se:.{dec}f})")
         if m == "safe_success_rate":
             diff += ["", ""]
-        out += ["| ucy − shipped | " + " | ".join(diff) + " |", ""]
+        out.append("| ucy − shipped | " + " | ".join(diff) + " |")
+        for name in ORACLES:
+            cells = [cell(value[(name, k, m)], dec) for k, _ in SETTINGS]
+            if m == "safe_success_rate":
+                # not paired: the layout seeds of a sweep and of a replay hold other episodes
+                cells += [f"{statistics.mean(value[(name, 'paper', m)]) - statistics.mean(value[(name, v, m)]):.{dec}f}"
+                          for v in ("plain", "reactive")]
+            out.append(f"| {name} (layout seeds) | " + " | ".join(cells) + " |")
+        out.append("")
     out += ["## Safe success % per replay scene", "",
-            "| scene | variant | PSS_Social | PSS_Social_ucy |", "|---|---|---|---|"]
+            "| scene | variant | PSS_Social | PSS_Social_ucy | ORCA | SFM |",
+            "|---|---|---|---|---|---|"]
     for v in ("plain", "reactive"):
         for sc in SCENES:
             out.append(f"| {sc} | {v} | " + " | ".join(
-                cell(scene[(name, v, sc, 'safe_success_rate')], 1) for _, name in AGENTS) + " |")
+                cell(scene[(name, v, sc, 'safe_success_rate')], 1)
+                for name in [n for _, n in AGENTS] + ORACLES) + " |")
+    near = rows(d / "contact_distance.csv")
+    out += ["", "## How close the recorded people come (`contact_distance.py`)", "",
+            "The share of pedestrian-rows of each UCY recording whose nearest other pedestrian "
+            "is closer than d (m), and the median nearest-neighbour distance. The paper's "
+            "collision test, a centre distance below 0.30 scene units, is 0.6 m at the "
+            "recorded crowds' 0.5 units per metre.", "",
+            "| recording | rows | median nearest m | < 0.3 m | < 0.45 m | < 0.6 m |",
+            "|---|---|---|---|---|---|"]
+    for r in near:
+        out.append(f"| {r['scene']} | {r['pedestrian_rows']} | {r['median_nearest_m']} | " +
+                   " | ".join(f"{100 * float(r[f'share_within_{x}m']):.1f} %"
+                              for x in ("0.3", "0.45", "0.6")) + " |")
     (d / "summary.md").write_text("\n".join(out) + "\n")
 
 

@@ -124,7 +124,10 @@ mod tests {
     fn the_calibrated_crowd_config_is_pss_social_among_the_fitted_sfm() {
         let ucy = asset("pss_social_ucy.toml");
         let social = asset("pss_social.toml");
-        assert_eq!(ucy.train.crowd.as_deref(), Some("assets/crowds/ucy_sfm.toml"));
+        assert_eq!(
+            ucy.train.crowd.as_deref(),
+            Some("assets/crowds/ucy_sfm.toml")
+        );
         let as_social = RunConfig {
             name: social.name.clone(),
             train: crate::rl::config::ppo::TrainConfig {
