@@ -80,7 +80,7 @@ def test_the_native_layer_refuses_what_the_python_layer_would_convert():
     # Called directly, the Rust side still checks dtype and shape instead of reading garbage.
     args = dict(num_npcs=11, scenario="random", rng="reference", k_cap=16, sort=True,
                 reward="pss_social", max_steps=100, density=None, pedestrians="sfm",
-                kinematics=None)
+                kinematics=None, crowd=None)
     native = throng._native.CrowdEnv(args, 0)
     native.reset()
     with pytest.raises(TypeError, match="float32 array of shape"):
