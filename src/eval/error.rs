@@ -19,6 +19,14 @@ pub enum EvalError {
     /// No policy was named.
     #[error("no policy to evaluate; pass --policy orca (or sfm)")]
     NoPolicies,
+    /// `--crowd` with a scenario file, which names its own crowd.
+    #[error(
+        "--crowd applies to the built-in scenarios, but {file} is a scenario file; name the set in the file as [crowd] params instead"
+    )]
+    CrowdWithFile {
+        /// The file's name.
+        file: String,
+    },
     /// An environment could not be built (e.g. a density beyond 24 slots).
     #[error("density {density}: {cause}")]
     Env {

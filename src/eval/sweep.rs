@@ -80,6 +80,11 @@ impl SweepConfig {
         if self.episodes == 0 {
             return Err(EvalError::NoEpisodes);
         }
+        if let (Some(_), Some(f)) = (&self.crowd, &self.file) {
+            return Err(EvalError::CrowdWithFile {
+                file: f.name.clone(),
+            });
+        }
         for &n in &self.densities {
             self.env_config(n)
                 .validate()
