@@ -146,7 +146,7 @@ fn eval_crowd_errors_are_one_line() {
         (vec!["--crowd", bad.to_str().unwrap()], "colour"),
         (
             vec!["--crowd", FITTED, "--scenario", doorway],
-            "[crowd] params",
+            "--crowd applies to the built-in scenarios",
         ),
     ] {
         let mut a = vec!["eval", "--policy", "orca", "--episodes", "1", "--out", out];
