@@ -505,3 +505,53 @@ fn recordings_draw_the_heading_and_the_commanded_and_achieved_velocity() {
     assert!(!paths.iter().any(|p| p.ends_with("metrics/base")) && heading.is_empty());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn turns_in_place_are_counted_apart_and_triage_does_not_call_them_freezing() {
+    use throng::eval::Baseline;
+    use throng::eval::metrics::TURNING_IN_PLACE;
+    use throng::viz::triage::{FailureKind, failure_kinds};
+    let sweep = |k: Kinematics| SweepConfig {
+        densities: vec![11],
+        seeds: vec![9],
+        episodes: 30,
+        kinematics: Some(k),
+        ..SweepConfig::default()
+    };
+    let sfm: Vec<Box<dyn PolicySpec>> = vec![Box::new(BaselineSpec::new(Baseline::Sfm))];
+    // the SFM robot on a unicycle turns on the spot often (docs/kinematics.md §6)
+    let uni = KinematicsKind::Unicycle.with_defaults();
+    let cells = run_sweep(&sfm, &sweep(uni), &|| {}).unwrap();
+    let eps = &cells[0].episodes;
+    assert!(eps.iter().all(|e| e.turning_steps <= e.freezing_steps));
+    let turning: u32 = eps.iter().map(|e| e.turning_steps).sum();
+    assert!(turning > 0, "no turn in place in {} episodes", eps.len());
+    // the count is the frozen steps at |ω| ≥ 0.5, counted by hand on the same first episode
+    let mut e = CrowdEnv::new(sweep(uni).env_config(11), 9).unwrap();
+    let mut policy = sfm[0].build();
+    let mut obs = e.reset(None);
+    let (mut frozen, mut turns) = (0, 0);
+    loop {
+        let step = e.step(&policy.act(&e, &obs));
+        if step.info.freezing {
+            frozen += 1;
+            turns += u32::from(e.robot_base().unwrap().w.abs() >= TURNING_IN_PLACE);
+        }
+        let done = step.done();
+        obs = step.obs;
+        if done {
+            break;
+        }
+    }
+    assert_eq!((frozen, turns), (eps[0].freezing_steps, eps[0].turning_steps));
+    // the holonomic robot has no turn rate: its frozen steps stay frozen
+    let holo = run_sweep(&sfm, &sweep(Kinematics::Holonomic), &|| {}).unwrap();
+    assert!(holo[0].episodes.iter().all(|e| e.turning_steps == 0));
+    assert!(holo[0].episodes.iter().any(|e| e.freezing_steps > 0));
+    // triage: half the steps frozen is freezing unless the base was turning through them
+    let mut rec = eps[0].clone();
+    (rec.steps, rec.freezing_steps, rec.turning_steps, rec.collisions) = (100, 50, 0, 0);
+    assert!(failure_kinds(&rec, 0.2).contains(&FailureKind::Freezing));
+    rec.turning_steps = 45;
+    assert!(!failure_kinds(&rec, 0.2).contains(&FailureKind::Freezing));
+}

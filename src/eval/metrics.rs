@@ -3,6 +3,7 @@
 
 use super::social_metrics::{SocialMetrics, SocialRecorder};
 use crate::env::{Outcome, Step};
+use crate::sim::components::BaseState;
 use crate::sim::resources::{CrowdSnapshot, WorldParams};
 use glam::Vec2;
 
@@ -15,6 +16,10 @@ pub const STEPS_PER_SECOND: f64 = 10.0;
 /// Radius of the disc around the robot's centre in which [`EpisodeRecord::local_density`]
 /// counts pedestrians, m (scene units: 2 m of a recorded scene at its default scale 0.5).
 pub const LOCAL_DENSITY_RADIUS: f32 = 1.0;
+
+/// Turn rate above which a frozen step of a non-holonomic base is turning in place, rad/s
+/// (docs/kinematics.md §6).
+pub const TURNING_IN_PLACE: f32 = 0.5;
 
 /// Everything measured over one episode.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,6 +40,10 @@ pub struct EpisodeRecord {
     pub min_dist: f32,
     /// Steps frozen (speed < 0.05 away from the goal).
     pub freezing_steps: u32,
+    /// Of the frozen steps, those a non-holonomic base spent turning in place
+    /// (|ω| ≥ [`TURNING_IN_PLACE`]); 0 for the holonomic robot. Failure triage does not count
+    /// them as frozen; the paper's freezing rate does.
+    pub turning_steps: u32,
     /// Robot path length, m.
     pub path_length: f64,
     /// Straight-line start–goal distance, m.
@@ -123,6 +132,7 @@ impl EpisodeRecorder {
                 jerk_pairs: 0,
                 min_dist: f32::INFINITY,
                 freezing_steps: 0,
+                turning_steps: 0,
                 path_length: 0.0,
                 straight_line: (goal - start).as_dvec2().length(),
                 personal_space_steps: 0,
@@ -141,6 +151,14 @@ impl EpisodeRecorder {
     pub fn with_crowd(mut self, initial: &CrowdSnapshot, params: &WorldParams) -> Self {
         self.social = SocialRecorder::new(initial, params);
         self
+    }
+
+    /// Adds a step's robot base (`None`: the holonomic robot) after [`Self::record`]: a frozen
+    /// step turning at |ω| ≥ [`TURNING_IN_PLACE`] counts in [`EpisodeRecord::turning_steps`].
+    pub fn record_base(&mut self, step: &Step, base: Option<BaseState>) {
+        if step.info.freezing && base.is_some_and(|b| b.w.abs() >= TURNING_IN_PLACE) {
+            self.rec.turning_steps += 1;
+        }
     }
 
     /// Adds a step's post-step snapshot to the social-navigation metrics (after [`Self::record`]).
@@ -276,6 +294,7 @@ mod tests {
             jerk_pairs: steps as usize - 1,
             min_dist: 0.4,
             freezing_steps: frozen,
+            turning_steps: 0,
             path_length: 2.0,
             straight_line: 1.0,
             personal_space_steps: 3,

@@ -257,6 +257,7 @@ mod tests {
             jerk_pairs: 0,
             min_dist: 0.4,
             freezing_steps: 0,
+            turning_steps: 0,
             path_length: 2.0,
             straight_line: 1.0,
             personal_space_steps: 0,

@@ -219,6 +219,7 @@ pub fn run_episodes(
             let step = env.step(&action);
             let robot = env.snapshot().robot_pos;
             rec.record(&action, &step, robot);
+            rec.record_base(&step, env.robot_base());
             rec.record_crowd(env.snapshot());
             rec.observe_crowd(env.snapshot());
             if let Some(w) = watch.as_mut() {

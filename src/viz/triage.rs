@@ -78,8 +78,9 @@ pub fn failure_kinds(rec: &EpisodeRecord, freezing_threshold: f64) -> Vec<Failur
     kinds
 }
 
+/// The share of an episode's steps frozen, not counting a base's turns in place.
 fn freezing_rate(rec: &EpisodeRecord) -> f64 {
-    rec.freezing_steps as f64 / f64::from(rec.steps.max(1))
+    f64::from(rec.freezing_steps - rec.turning_steps) / f64::from(rec.steps.max(1))
 }
 
 /// One failure episode of a sweep.
@@ -314,7 +315,8 @@ pub fn write_index(report: &TriageReport) -> Result<(), RecordingError> {
 pub fn index_markdown(report: &TriageReport) -> String {
     let mut md = format!(
         "# Failure recordings: {} (`--policy {}`)\n\n\
-         {} failures found (collision, timeout, or freezing above {:.0} % of the steps); \
+         {} failures found (collision, timeout, or freezing above {:.0} % of the steps, a \
+         robot base's turns in place not counted); \
          {} recorded, at most {} per density. Open one with `rerun <file>`.\n\n\
          | N | seed | episode | failure | outcome | steps | Σ C_t | frozen | min dist | file | replay |\n\
          |---|---|---|---|---|---|---|---|---|---|---|\n",
@@ -396,6 +398,7 @@ mod tests {
             jerk_pairs: 0,
             min_dist: 0.4,
             freezing_steps: frozen,
+            turning_steps: 0,
             path_length: 1.0,
             straight_line: 1.0,
             personal_space_steps: 0,

@@ -68,6 +68,7 @@ fn episode(e: usize, s: &mut ActionStream) -> EpisodeRecord {
         jerk_pairs: 99,
         min_dist: 0.3 + x as f32,
         freezing_steps: 0,
+        turning_steps: 0,
         path_length: 10.0 + x,
         straight_line: 10.0,
         personal_space_steps: 5,
