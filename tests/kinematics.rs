@@ -543,14 +543,22 @@ fn turns_in_place_are_counted_apart_and_triage_does_not_call_them_freezing() {
             break;
         }
     }
-    assert_eq!((frozen, turns), (eps[0].freezing_steps, eps[0].turning_steps));
+    assert_eq!(
+        (frozen, turns),
+        (eps[0].freezing_steps, eps[0].turning_steps)
+    );
     // the holonomic robot has no turn rate: its frozen steps stay frozen
     let holo = run_sweep(&sfm, &sweep(Kinematics::Holonomic), &|| {}).unwrap();
     assert!(holo[0].episodes.iter().all(|e| e.turning_steps == 0));
     assert!(holo[0].episodes.iter().any(|e| e.freezing_steps > 0));
     // triage: half the steps frozen is freezing unless the base was turning through them
     let mut rec = eps[0].clone();
-    (rec.steps, rec.freezing_steps, rec.turning_steps, rec.collisions) = (100, 50, 0, 0);
+    (
+        rec.steps,
+        rec.freezing_steps,
+        rec.turning_steps,
+        rec.collisions,
+    ) = (100, 50, 0, 0);
     assert!(failure_kinds(&rec, 0.2).contains(&FailureKind::Freezing));
     rec.turning_steps = 45;
     assert!(!failure_kinds(&rec, 0.2).contains(&FailureKind::Freezing));
