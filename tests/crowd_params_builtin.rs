@@ -187,3 +187,37 @@ fn eval_on_the_fitted_crowd_differs_from_the_papers() {
     };
     assert_ne!(run("paper", None), run("fitted", Some(FITTED)));
 }
+
+#[test]
+fn inspect_replay_commands_name_the_crowd() {
+    let dir = fresh_dir("crowd-params", "inspect");
+    let o = throng(&[
+        "inspect",
+        "--policy",
+        "orca",
+        "--crowd",
+        FITTED,
+        "--densities",
+        "11",
+        "--seeds",
+        "9",
+        "--episodes",
+        "5",
+        "--recordings",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let index = std::fs::read_to_string(dir.join("orca/index.md")).unwrap();
+    // ORCA fails most episodes among the fitted crowd: every replay command carries the set
+    let commands: Vec<&str> = index
+        .lines()
+        .filter(|l| l.contains("`throng record"))
+        .collect();
+    assert!(!commands.is_empty(), "{index}");
+    assert!(
+        commands
+            .iter()
+            .all(|l| l.contains(&format!("--crowd {FITTED}`"))),
+        "{index}"
+    );
+}

@@ -461,17 +461,7 @@ fn recordings_draw_the_heading_and_the_commanded_and_achieved_velocity() {
             ..SweepConfig::default()
         };
         let spec = BaselineSpec::new(Baseline::Orca);
-        let meta = EpisodeMeta {
-            policy: "orca".into(),
-            agent: spec.name.clone(),
-            scenario: cfg.scenario,
-            scenario_file: None,
-            obs: cfg.obs,
-            density: 6,
-            seed: 3,
-            episode: 0,
-            kinematics: k,
-        };
+        let meta = EpisodeMeta::of_sweep("orca", &spec.name, &cfg, 6, 3, 0);
         let path = dir.join(format!("{k:?}.rrd"));
         let (_, written) = record_cell(&spec, &cfg, 6, 3, &[RecordRequest { meta, path }]).unwrap();
         let rrd = common::rrd::read(&written[0].path);

@@ -210,6 +210,7 @@ fn recordings_draw_one_segment_per_ray() {
         seed: 2,
         episode: 0,
         kinematics: None,
+        crowd: None,
     };
     let dir = std::env::temp_dir().join(format!("throng-lidar-rrd-{}", std::process::id()));
     let out = dir.join(meta.file_name());

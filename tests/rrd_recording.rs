@@ -75,17 +75,7 @@ fn record(dir: &std::path::Path) -> (Rrd, Truth, throng::eval::EpisodeRecord) {
         episodes: EPISODE + 1,
         ..SweepConfig::default()
     };
-    let meta = EpisodeMeta {
-        policy: "orca".into(),
-        agent: spec.name.clone(),
-        scenario: cfg.scenario,
-        scenario_file: None,
-        obs: cfg.obs,
-        density: DENSITY,
-        seed: SEED,
-        episode: EPISODE,
-        kinematics: None,
-    };
+    let meta = EpisodeMeta::of_sweep("orca", &spec.name, &cfg, DENSITY, SEED, EPISODE);
     let path = dir.join(meta.file_name());
     let (records, written) =
         record_cell(&spec, &cfg, DENSITY, SEED, &[RecordRequest { meta, path }]).unwrap();

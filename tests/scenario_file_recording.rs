@@ -23,17 +23,8 @@ fn doorway_recording_draws_its_obstacles() {
         ..SweepConfig::default()
     };
     let spec = BaselineSpec::new(Baseline::Sfm);
-    let meta = EpisodeMeta {
-        policy: "sfm".into(),
-        agent: spec.name.clone(),
-        scenario: cfg.scenario,
-        scenario_file: Some(path.clone()),
-        obs: cfg.obs,
-        density: n,
-        seed: 9,
-        episode: 0,
-        kinematics: None,
-    };
+    let meta = EpisodeMeta::of_sweep("sfm", &spec.name, &cfg, n, 9, 0);
+    assert_eq!(meta.scenario_file.as_deref(), Some(path.as_path()));
     assert!(meta.replay_command().contains("--scenario "));
     let dir = std::env::temp_dir().join(format!("throng-scen-rrd-{}", std::process::id()));
     let out = dir.join(meta.file_name());

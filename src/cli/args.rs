@@ -205,14 +205,11 @@ impl EnvArgs {
     ///
     /// # Errors
     /// The file is missing, malformed or out of bounds (one line naming it).
-    pub fn crowd(
-        &self,
-    ) -> anyhow::Result<Option<std::sync::Arc<crate::sim::crowd_params::CrowdParams>>> {
+    pub fn crowd(&self) -> anyhow::Result<Option<crate::sim::crowd_params::CrowdFile>> {
         self.crowd
             .as_deref()
             .map(|p| {
-                crate::sim::crowd_params::load_crowd_params(p)
-                    .map(std::sync::Arc::new)
+                crate::sim::crowd_params::load_crowd_file(p)
                     .map_err(|e| anyhow::anyhow!("--crowd: {e}"))
             })
             .transpose()

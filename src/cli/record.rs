@@ -86,17 +86,7 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
     let requests: Vec<RecordRequest> = episodes
         .iter()
         .map(|&episode| {
-            let meta = EpisodeMeta {
-                policy: key.to_string(),
-                agent: spec.name().to_string(),
-                scenario: cfg.scenario,
-                scenario_file: cfg.file.as_ref().map(|f| f.path.clone()),
-                obs: cfg.obs,
-                density,
-                seed: args.seed,
-                episode,
-                kinematics: cfg.kinematics.map(|k| k.kind()),
-            };
+            let meta = EpisodeMeta::of_sweep(&key, spec.name(), &cfg, density, args.seed, episode);
             let path = match &target {
                 Target::File(p) => p.clone(),
                 Target::Folder(d) => d.join(meta.file_name()),

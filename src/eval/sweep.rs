@@ -9,7 +9,7 @@ use super::policy::PolicySpec;
 pub use super::step_observer::StepObserver;
 use crate::env::{CrowdEnv, EnvConfig};
 use crate::obs::ObsConfig;
-use crate::sim::crowd_params::CrowdParams;
+use crate::sim::crowd_params::CrowdFile;
 use crate::sim::resources::WorldParams;
 use crate::sim::robot_base::Kinematics;
 use crate::sim::scenario_file::ScenarioFile;
@@ -46,7 +46,7 @@ pub struct SweepConfig {
     pub kinematics: Option<Kinematics>,
     /// A pedestrian parameter set for a built-in scenario's crowd (`--crowd`); `None`: the
     /// paper's constants.
-    pub crowd: Option<Arc<CrowdParams>>,
+    pub crowd: Option<CrowdFile>,
 }
 
 impl Default for SweepConfig {
@@ -104,7 +104,7 @@ impl SweepConfig {
             kinematics: self.kinematics.unwrap_or(base.kinematics),
             ..base
         }
-        .with_crowd(self.crowd.clone())
+        .with_crowd(self.crowd.as_ref().map(|c| Arc::clone(&c.params)))
     }
 
     /// The observation switches of its envs: [`SweepConfig::obs`] with the scenario file's

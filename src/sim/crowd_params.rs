@@ -253,6 +253,27 @@ pub fn load_crowd_params(path: &Path) -> Result<CrowdParams, CrowdFileError> {
     parse_crowd_params(&text, path)
 }
 
+/// A crowd parameter set read from its file, as `--crowd` names it: the path (for the
+/// commands that make a run again) and the set.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CrowdFile {
+    /// The file, as given.
+    pub path: PathBuf,
+    /// Its parameters.
+    pub params: std::sync::Arc<CrowdParams>,
+}
+
+/// Reads a crowd parameter file, keeping its path.
+///
+/// # Errors
+/// As [`load_crowd_params`].
+pub fn load_crowd_file(path: &Path) -> Result<CrowdFile, CrowdFileError> {
+    Ok(CrowdFile {
+        path: path.to_path_buf(),
+        params: std::sync::Arc::new(load_crowd_params(path)?),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

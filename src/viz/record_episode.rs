@@ -72,9 +72,36 @@ pub struct EpisodeMeta {
     pub episode: usize,
     /// The sweep's `--kinematics` (`None`: the scenario's own robot base).
     pub kinematics: Option<KinematicsKind>,
+    /// The sweep's `--crowd` file (`None`: the paper's constants).
+    pub crowd: Option<PathBuf>,
 }
 
 impl EpisodeMeta {
+    /// Episode `episode` of the (`density`, `seed`) cell of `sweep`, run by the `--policy`
+    /// value `policy` named `agent`: the sweep's scenario (file), observation switches, base
+    /// and crowd, so that [`Self::replay_command`] makes it again.
+    pub fn of_sweep(
+        policy: &str,
+        agent: &str,
+        sweep: &SweepConfig,
+        density: usize,
+        seed: u64,
+        episode: usize,
+    ) -> Self {
+        Self {
+            policy: policy.to_string(),
+            agent: agent.to_string(),
+            scenario: sweep.scenario,
+            scenario_file: sweep.file.as_ref().map(|f| f.path.clone()),
+            obs: sweep.obs,
+            density,
+            seed,
+            episode,
+            kinematics: sweep.kinematics.map(|k| k.kind()),
+            crowd: sweep.crowd.as_ref().map(|c| c.path.clone()),
+        }
+    }
+
     /// `{policy}_n{N}_s{seed}_e{ep}.rrd`.
     pub fn file_name(&self) -> String {
         paths::episode_file_name(&self.policy, self.density, self.seed, self.episode)
@@ -100,6 +127,9 @@ impl EpisodeMeta {
         }
         if let Some(k) = self.kinematics {
             cmd.push_str(&format!(" --kinematics {k}"));
+        }
+        if let Some(c) = &self.crowd {
+            cmd.push_str(&format!(" --crowd {}", c.display()));
         }
         cmd
     }
@@ -681,6 +711,7 @@ mod tests {
             seed: 42,
             episode: 7,
             kinematics: None,
+            crowd: None,
         };
         assert_eq!(
             meta.replay_command(),
@@ -698,6 +729,12 @@ mod tests {
                 .ends_with("--k-cap 24 --kinematics unicycle")
         );
         meta.kinematics = None;
+        meta.crowd = Some("assets/crowds/ucy_sfm.toml".into());
+        assert!(
+            meta.replay_command()
+                .ends_with("--k-cap 24 --crowd assets/crowds/ucy_sfm.toml")
+        );
+        meta.crowd = None;
         assert_eq!(meta.file_name(), "orca_n21_s42_e7.rrd");
         meta.scenario_file = Some("assets/scenarios/doorway.toml".into());
         assert!(

@@ -80,7 +80,7 @@ pub fn failure_kinds(rec: &EpisodeRecord, freezing_threshold: f64) -> Vec<Failur
 
 /// The share of an episode's steps frozen, not counting a base's turns in place.
 fn freezing_rate(rec: &EpisodeRecord) -> f64 {
-    f64::from(rec.freezing_steps - rec.turning_steps) / f64::from(rec.steps.max(1))
+    f64::from(rec.freezing_steps.saturating_sub(rec.turning_steps)) / f64::from(rec.steps.max(1))
 }
 
 /// One failure episode of a sweep.
@@ -184,17 +184,14 @@ pub fn record_failures(
             let requests: Vec<RecordRequest> = list
                 .iter()
                 .map(|f| {
-                    let meta = EpisodeMeta {
-                        policy: policy.to_string(),
-                        agent: spec.name().to_string(),
-                        scenario: sweep.scenario,
-                        scenario_file: sweep.file.as_ref().map(|f| f.path.clone()),
-                        obs: sweep.obs,
-                        density: *density,
-                        seed: *seed,
-                        episode: f.record.episode,
-                        kinematics: sweep.kinematics.map(|k| k.kind()),
-                    };
+                    let meta = EpisodeMeta::of_sweep(
+                        policy,
+                        spec.name(),
+                        sweep,
+                        *density,
+                        *seed,
+                        f.record.episode,
+                    );
                     let name = format!(
                         "{}_{}.rrd",
                         meta.file_name().trim_end_matches(".rrd"),

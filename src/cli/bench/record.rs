@@ -129,17 +129,14 @@ fn time_episode(
             })
         })
         .context("no seed below 1000 gives a 100-step ORCA episode at N = 21")?;
-    let meta = EpisodeMeta {
-        policy: Baseline::Orca.key().to_string(),
-        agent: spec.name.clone(),
-        scenario: sweep.scenario,
-        scenario_file: None,
-        obs: sweep.obs,
-        density: RECORD_DENSITY,
+    let meta = EpisodeMeta::of_sweep(
+        Baseline::Orca.key(),
+        &spec.name,
+        sweep,
+        RECORD_DENSITY,
         seed,
-        episode: 0,
-        kinematics: None,
-    };
+        0,
+    );
     let path = std::env::temp_dir().join(format!(
         "throng-bench-{}-{}",
         std::process::id(),
