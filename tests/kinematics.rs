@@ -383,19 +383,8 @@ fn oracles_drive_every_base_to_its_goal() {
 }
 
 fn tiny_unicycle_config() -> RunConfig {
-    let mut cfg: RunConfig = toml::from_str(
-        "name = \"tiny_unicycle\"\n[train]\nkinematics = { model = \"unicycle\" }\n",
-    )
-    .unwrap();
-    cfg.ppo.n_envs = 4;
-    cfg.ppo.n_steps = 48;
-    cfg.ppo.batch_size = 64;
-    cfg.ppo.n_epochs = 2;
-    cfg.train.total_timesteps = 4 * 48 * 4;
-    cfg.train.checkpoint_every = 4 * 48 * 2;
-    cfg.train.n_slots = 4;
-    cfg.train.min_active = 2;
-    cfg.train.max_active = 4;
+    let mut cfg = common::train::tiny_resume_config("tiny_unicycle");
+    cfg.train.kinematics = KinematicsKind::Unicycle.with_defaults();
     cfg
 }
 

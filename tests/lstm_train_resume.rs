@@ -17,17 +17,8 @@ use throng::rl::{Architecture, DeviceKind};
 use throng::sim::scenarios::Scenario;
 
 fn tiny_config() -> RunConfig {
-    let mut cfg: RunConfig = toml::from_str("name = \"tiny_lstm\"").unwrap();
+    let mut cfg = common::train::tiny_resume_config("tiny_lstm");
     cfg.ppo.network = Architecture::Lstm;
-    cfg.ppo.n_envs = 4;
-    cfg.ppo.n_steps = 48; // episodes span update boundaries
-    cfg.ppo.batch_size = 64;
-    cfg.ppo.n_epochs = 2;
-    cfg.train.total_timesteps = 4 * 48 * 4;
-    cfg.train.checkpoint_every = 4 * 48 * 2;
-    cfg.train.n_slots = 4;
-    cfg.train.min_active = 2;
-    cfg.train.max_active = 4;
     cfg.train.scenario_mix = "random:0.5,circle:0.5".into();
     cfg.train.best_check = BestCheck::Progress;
     cfg.train.best_min_episodes = 1;

@@ -66,3 +66,20 @@ pub fn small_file_mix_config(name: &str, mix: String) -> RunConfig {
     cfg.train.scenario_mix = mix;
     cfg
 }
+
+/// A 4-update run of 4 envs × 48 steps (episodes span update boundaries), a periodic
+/// checkpoint every 2 updates, 2–4 of 4 pedestrian slots active: what the LSTM and unicycle
+/// `--resume` tests cut after 2 updates.
+pub fn tiny_resume_config(name: &str) -> RunConfig {
+    let mut cfg: RunConfig = toml::from_str(&format!("name = \"{name}\"")).unwrap();
+    cfg.ppo.n_envs = 4;
+    cfg.ppo.n_steps = 48;
+    cfg.ppo.batch_size = 64;
+    cfg.ppo.n_epochs = 2;
+    cfg.train.total_timesteps = 4 * 48 * 4;
+    cfg.train.checkpoint_every = 4 * 48 * 2;
+    cfg.train.n_slots = 4;
+    cfg.train.min_active = 2;
+    cfg.train.max_active = 4;
+    cfg
+}
