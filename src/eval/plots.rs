@@ -85,10 +85,43 @@ fn tick_label(y: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
+/// The charts here: f64 by f64.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A chart in the house style of every figure here: caption, margins, label areas, and a mesh
+/// whose y ticks read without float noise; `x_labels` (`None`: plotters' default count) and
+/// `x_fmt` set the x ticks, `desc` the axes' (x, y) descriptions.
+fn styled_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    (x, y): (std::ops::Range<f64>, std::ops::Range<f64>),
+    desc: (&str, &str),
+    x_labels: Option<usize>,
+    x_fmt: &dyn Fn(&f64) -> String,
+) -> Result<Chart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x, y)?;
+    let y_fmt = |y: &f64| tick_label(*y);
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(desc.0).y_desc(desc.1);
+    if let Some(n) = x_labels {
+        mesh.x_labels(n);
+    }
+    mesh.x_label_formatter(x_fmt)
+        .y_label_formatter(&y_fmt)
+        .label_style(("sans-serif", 15))
+        .draw()?;
+    Ok(chart)
+}
+
 /// Draws a line of `(x, mean, std)` points in colour `c` over its ±std band (clipped to
 /// [0, top], filled at opacity `alpha`; none at 0).
 fn band_and_line<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    chart: &mut Chart<'_, DB>,
     pts: &[(f64, f64, f64)],
     c: RGBColor,
     top: f64,
@@ -127,20 +160,14 @@ pub(crate) fn line_panel<DB: DrawingBackend>(
             .max(1e-3)
             * 1.15
     });
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, 0.0..top)?;
-    chart
-        .configure_mesh()
-        .x_desc("pedestrians N")
-        .y_desc(y_label)
-        .x_label_formatter(&|x| format!("{x:.0}"))
-        .y_label_formatter(&|y| tick_label(*y))
-        .label_style(("sans-serif", 15))
-        .draw()?;
+    let mut chart = styled_chart(
+        area,
+        title,
+        (x0..x1, 0.0..top),
+        ("pedestrians N", y_label),
+        None,
+        &|x| format!("{x:.0}"),
+    )?;
     let (t0, t1) = TRAINING_RANGE;
     chart.draw_series(std::iter::once(Rectangle::new(
         [(t0.max(x0), 0.0), (t1.min(x1), top)],
@@ -422,29 +449,22 @@ fn draw_binned<DB: DrawingBackend>(
         .collect();
     let area = legend_strip(&root, &data, "(±std over training seeds)")?;
     let n = fig.bins.len().max(1) as f64;
-    let mut chart = ChartBuilder::on(&area)
-        .caption(&fig.title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(-0.5..n - 0.5, 0.0..105.0)?;
-    let bins = fig.bins.clone();
-    chart
-        .configure_mesh()
-        .x_desc(fig.x_desc.as_str())
-        .y_desc(fig.y_desc.as_str())
-        .x_labels(bins.len().max(1))
-        .x_label_formatter(&move |x| {
+    let bins = &fig.bins;
+    let mut chart = styled_chart(
+        &area,
+        &fig.title,
+        (-0.5..n - 0.5, 0.0..105.0),
+        (&fig.x_desc, &fig.y_desc),
+        Some(bins.len().max(1)),
+        &|x| {
             let i = x.round();
             if (x - i).abs() < 1e-6 && i >= 0.0 {
                 bins.get(i as usize).cloned().unwrap_or_default()
             } else {
                 String::new()
             }
-        })
-        .y_label_formatter(&|y| tick_label(*y))
-        .label_style(("sans-serif", 15))
-        .draw()?;
+        },
+    )?;
     for (i, (_, pts)) in data.iter().enumerate() {
         let c = PALETTE[i % PALETTE.len()];
         for p in pts {
@@ -503,20 +523,14 @@ fn draw_xy<DB: DrawingBackend>(
         (x0, x1) = (0.0, 1.0);
     }
     let top = top * 1.1;
-    let mut chart = ChartBuilder::on(&area)
-        .caption(&fig.title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, 0.0..top)?;
-    chart
-        .configure_mesh()
-        .x_desc(fig.x_desc.as_str())
-        .y_desc(fig.y_desc.as_str())
-        .x_label_formatter(&|x| tick_label(*x))
-        .y_label_formatter(&|y| tick_label(*y))
-        .label_style(("sans-serif", 15))
-        .draw()?;
+    let mut chart = styled_chart(
+        &area,
+        &fig.title,
+        (x0..x1, 0.0..top),
+        (&fig.x_desc, &fig.y_desc),
+        None,
+        &|x| tick_label(*x),
+    )?;
     for (i, (_, pts)) in data.iter().enumerate() {
         let c = PALETTE[i % PALETTE.len()];
         let alpha = if pts.iter().any(|p| p.2 > 0.0) {
