@@ -12,11 +12,11 @@
 //! CSV row per argument on stdout, summed over its seeds and densities.
 
 use anyhow::{Context, anyhow};
-use throng::cli::policies::resolve_policy;
+use throng::agents::resolve_policy;
 use throng::env::CrowdEnv;
 use throng::eval::SweepConfig;
 use throng::rl::DeviceKind;
-use throng::sim::robot_base::KinematicsKind;
+use throng::sim::kinematics::KinematicsKind;
 
 /// Turn rate above which a frozen step counts as turning in place, rad/s.
 const TURNING: f32 = 0.5;

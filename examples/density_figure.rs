@@ -6,7 +6,7 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use throng::eval::plots::{BinnedFigure, BinnedLine, write_binned_figure};
+use throng::eval::charts::{BinnedFigure, BinnedLine, write_binned_figure};
 
 fn main() -> anyhow::Result<()> {
     let dir = std::env::args()

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use throng::env::{CrowdEnv, EnvConfig};
 use throng::reward::beta3;
 use throng::rl::config::RunConfig;
-use throng::sim::scenario_file::load_scenario_file;
+use throng::sim::scenario_files::load_scenario_file;
 
 fn main() -> anyhow::Result<()> {
     let mut input = String::new();

@@ -6,7 +6,7 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use throng::cli::policies::CheckpointSpec;
+use throng::agents::CheckpointSpec;
 use throng::eval::{PolicySpec, SweepConfig, run_sweep};
 use throng::rl::checkpoint::sb3::read::read_sb3_zip;
 use throng::rl::networks::state_dict::StateDictError;

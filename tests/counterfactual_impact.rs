@@ -9,7 +9,7 @@ use throng::eval::metrics::EpisodeRecorder;
 use throng::eval::step_observer::StepObserver;
 use throng::eval::{Baseline, BaselineSpec, PolicySpec, SweepConfig, run_sweep};
 use throng::sim::WorldState;
-use throng::sim::scenarios::Scenario;
+use throng::sim::builtin_scenarios::Scenario;
 
 /// One pedestrian from (−1, 0) to (1, 0); the robot at rest at (0, 0.05), just off its line,
 /// its goal far away.

@@ -14,9 +14,9 @@ use std::sync::Arc;
 use throng::env::{CrowdEnv, EnvConfig, EnvError};
 use throng::rl::config::RunConfig;
 use throng::rl::train::training_env_configs;
+use throng::sim::builtin_scenarios::Scenario;
 use throng::sim::crowd_params::{CrowdParams, OrcaCrowd, SfmCrowd, SpeedRule, load_crowd_params};
 use throng::sim::pedestrian_model::PedestrianModel;
-use throng::sim::scenarios::Scenario;
 use throng::sim::steering::SfmParams;
 
 const FITTED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/crowds/ucy_sfm.toml");

@@ -1,8 +1,8 @@
 //! Same seed and config → identical results, whatever the thread count.
 
 use throng::env::{EnvConfig, VecEnv, scenario_mix};
+use throng::sim::builtin_scenarios::Scenario;
 use throng::sim::rng::RngMode;
-use throng::sim::scenarios::Scenario;
 
 fn run(threads: usize, rng: RngMode) -> Vec<u64> {
     let pool = rayon::ThreadPoolBuilder::new()

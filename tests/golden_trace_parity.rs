@@ -7,8 +7,8 @@ use glam::Vec2;
 use serde_json::Value;
 use throng::env::{CrowdEnv, EnvConfig};
 use throng::sim::WorldState;
+use throng::sim::builtin_scenarios::Scenario;
 use throng::sim::rng::{NumpyLegacyRng, ScenarioRng};
-use throng::sim::scenarios::Scenario;
 
 /// Position and velocity tolerance over whole episodes, m and m/s (measured: 0, bit-exact).
 const STATE_TOL: f32 = 1e-6;

@@ -10,7 +10,7 @@ mod common;
 use common::fuzz_rng::Rng;
 use common::metrics::metrics_without_timings;
 use glam::{DVec2, Vec2};
-use throng::cli::policies::CheckpointSpec;
+use throng::agents::CheckpointSpec;
 use throng::env::{CrowdEnv, EnvConfig};
 use throng::eval::{BaselineSpec, PolicySpec, SweepConfig, run_sweep};
 use throng::obs::ObsNormalizer;
@@ -18,10 +18,10 @@ use throng::rl::checkpoint::{FORMAT_VERSION, obs_layout_with};
 use throng::rl::config::RunConfig;
 use throng::rl::{Architecture, Checkpoint, CheckpointMeta, DeviceKind, Network};
 use throng::sim::WorldState;
-use throng::sim::robot_base::{
+use throng::sim::builtin_scenarios::Scenario;
+use throng::sim::kinematics::{
     DiffDriveLimits, Kinematics, KinematicsKind, UnicycleLimits, arc_step,
 };
-use throng::sim::scenarios::Scenario;
 
 fn env(kinematics: Kinematics, n: usize, seed: u64) -> CrowdEnv {
     let cfg = EnvConfig {
@@ -128,7 +128,7 @@ fn limits_are_never_exceeded_over_random_actions() {
                     reversed |= b1.v < 0.0;
                 }
                 Kinematics::DiffDrive(d) => {
-                    let wheels = |b: throng::sim::robot_base::BaseState| {
+                    let wheels = |b: throng::sim::kinematics::BaseState| {
                         let h = 0.5 * d.wheel_base;
                         (b.v as f64 - b.w as f64 * h, b.v as f64 + b.w as f64 * h)
                     };
@@ -295,7 +295,7 @@ fn checkpoints_record_their_base_and_are_refused_on_another_with_one_line() {
     let on_unicycle = sweep(Some(KinematicsKind::Unicycle.with_defaults()));
     on_unicycle.check_policy(&spec).unwrap();
     // the same base but a lidar it was not trained with: the message counts the base's values
-    let lidar = throng::sim::scenario_file::load_scenario_file(std::path::Path::new(concat!(
+    let lidar = throng::sim::scenario_files::load_scenario_file(std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/assets/scenarios/lidar/doorway.toml"
     )))

@@ -5,18 +5,21 @@
 //! 2. the folder map inside `src/rl` (its `mod.rs` lists it): `ops` → `loss` → `networks` →
 //!    `config`, `checkpoint` → `ppo` → `train`, each folder using only those before it;
 //! 3. no import circle anywhere: neither between files nor between the rooms of any folder
-//!    (its files and subfolders, a subfolder counted as one room).
+//!    (its files and subfolders, a subfolder counted as one room);
+//!
+//! 4. every `mod.rs` is a face: the folder's doc, its module list and re-exports, no
+//!    definitions; and no file imports a face of a folder it lies in (its own `mod.rs` or an
+//!    ancestor's): it names the file that defines what it uses, so no arrow runs back up.
 //!
 //! A file imports another when it names a path `crate::…`, `super::…` or `self::…` (in a `use`
-//! or inline) that resolves to the other file's module or to an item inside it; importing an
-//! ancestor folder's face (`mod.rs`) ties nothing. Comments, strings and test code (`#[cfg(test)]`
-//! modules, inline or in their own file) are left out.
+//! or inline) that resolves to the other file's module or to an item inside it. Comments,
+//! strings and test code (`#[cfg(test)]` modules, inline or in their own file) are left out.
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
 
 fn layer_rank() -> HashMap<&'static str, usize> {
-    // sim → obs, reward → env → rl, eval, viz → cli
+    // sim → obs, reward → env → rl, eval, viz → agents → cli
     HashMap::from([
         ("sim", 0),
         ("obs", 1),
@@ -25,7 +28,8 @@ fn layer_rank() -> HashMap<&'static str, usize> {
         ("rl", 3),
         ("eval", 3),
         ("viz", 3),
-        ("cli", 4),
+        ("agents", 4),
+        ("cli", 5),
     ])
 }
 
@@ -189,8 +193,10 @@ impl Crate {
                     let Some(target) = self.module_file(&full) else {
                         continue;
                     };
-                    // An ancestor folder's face (or the file itself) ties nothing.
-                    if target.is_empty() || m.starts_with(&target) {
+                    // The crate root and the file itself tie nothing; a folder's own face
+                    // (an ancestor `mod.rs`) is an arrow up, reported by
+                    // `no_file_imports_its_own_folders_face`.
+                    if target.is_empty() || &target == m {
                         continue;
                     }
                     out.insert(target);
@@ -520,4 +526,114 @@ fn the_circle_check_sees_a_circle() {
     // And the real crate has imports to check.
     let imports = Crate::read().imports();
     assert!(imports.values().map(BTreeSet::len).sum::<usize>() > 100);
+}
+
+/// Whether `target` is the face of a folder that `m` lies in (a proper ancestor module).
+fn is_own_face(m: &Module, target: &Module) -> bool {
+    !target.is_empty() && target.len() < m.len() && m.starts_with(target)
+}
+
+#[test]
+fn no_file_imports_its_own_folders_face() {
+    let krate = Crate::read();
+    let mut found = Vec::new();
+    for (m, targets) in krate.imports() {
+        for t in targets.iter().filter(|t| is_own_face(&m, t)) {
+            found.push(format!(
+                "{} imports {}/mod.rs, the face of a folder it lies in: name the file that defines the item",
+                show(&m),
+                show(t)
+            ));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "arrows that run back up:\n{}",
+        found.join("\n")
+    );
+}
+
+/// The definitions a file holds outside its test code: lines at brace depth 0 that open an
+/// item other than `mod` and `use`.
+fn definitions(src: &str) -> Vec<String> {
+    const ITEMS: [&str; 10] = [
+        "fn ",
+        "struct ",
+        "enum ",
+        "trait ",
+        "impl",
+        "const ",
+        "static ",
+        "type ",
+        "union ",
+        "macro_rules!",
+    ];
+    let text = without_test_block(&strip(src));
+    let mut depth = 0usize;
+    let mut found = Vec::new();
+    for line in text.lines() {
+        if depth == 0 {
+            let mut l = line.trim_start();
+            while let Some(rest) = l.strip_prefix("#[") {
+                l = rest.split_once(']').map_or("", |(_, r)| r).trim_start();
+            }
+            for vis in ["pub(crate) ", "pub(super) ", "pub "] {
+                if let Some(rest) = l.strip_prefix(vis) {
+                    l = rest;
+                }
+            }
+            for q in ["unsafe ", "async ", "extern "] {
+                if let Some(rest) = l.strip_prefix(q) {
+                    l = rest;
+                }
+            }
+            if ITEMS.iter().any(|k| l.starts_with(k)) {
+                found.push(line.trim().to_string());
+            }
+        }
+        for c in line.chars() {
+            match c {
+                '{' => depth += 1,
+                '}' => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn every_mod_rs_is_a_face() {
+    let krate = Crate::read();
+    let mut found = Vec::new();
+    for p in krate.files.values() {
+        if !p.ends_with("mod.rs") && !p.ends_with("lib.rs") {
+            continue;
+        }
+        for d in definitions(&std::fs::read_to_string(p).unwrap()) {
+            found.push(format!(
+                "{}: `{d}`: move the definition into a named file of the folder",
+                p.strip_prefix(src_dir()).unwrap_or(p).display()
+            ));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "mod.rs files that hold definitions:\n{}",
+        found.join("\n")
+    );
+}
+
+#[test]
+fn the_face_checks_see_a_definition_and_an_arrow_up() {
+    let face =
+        "//! doc\npub mod a;\npub use a::{X, y};\n#[cfg(test)]\nmod tests {\n    fn t() {}\n}\n";
+    assert!(definitions(face).is_empty(), "{:?}", definitions(face));
+    let room = "pub mod a;\n#[derive(Clone)]\npub struct Config {\n    fn_like: u8,\n}\nimpl Config {}\npub(crate) fn run() {}\n";
+    assert_eq!(definitions(room).len(), 3, "{:?}", definitions(room));
+    let m: Module = vec!["sim".into(), "rng".into(), "fast".into()];
+    assert!(is_own_face(&m, &vec!["sim".into(), "rng".into()]));
+    assert!(is_own_face(&m, &vec!["sim".into()]));
+    assert!(!is_own_face(&m, &vec!["sim".into(), "math".into()]));
+    assert!(!is_own_face(&m, &Vec::new()));
 }

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::sync::Arc;
 use throng::env::{CrowdEnv, EnvConfig, VecEnv};
 use throng::eval::{Baseline, BaselineSpec, EvalError, Policy, PolicySpec, SweepConfig};
-use throng::sim::scenario_file::{ScenarioFile, parse_scenario};
+use throng::sim::scenario_files::{ScenarioFile, parse_scenario};
 use throng::viz::{EpisodeMeta, RecordRequest, record_cell};
 
 /// `tests/data/lidar_box.toml` (a box whose near face is x = 0.75 in front of the robot at the

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use throng::obs::{OBS_DIM, ObsNormalizer};
 use throng::rl::checkpoint::{FORMAT_VERSION, OBS_LAYOUT};
 use throng::rl::{ActorCritic, Architecture, Checkpoint, CheckpointMeta, DeviceKind};
-use throng::sim::scenario_file::load_scenario_file;
+use throng::sim::scenario_files::load_scenario_file;
 
 fn dir(name: &str) -> PathBuf {
     common::cli::fresh_dir("lidar-range", name)

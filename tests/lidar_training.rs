@@ -13,7 +13,7 @@ use common::cli::{
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use throng::cli::policies::CheckpointSpec;
+use throng::agents::CheckpointSpec;
 use throng::env::{CrowdEnv, EnvConfig};
 use throng::eval::PolicySpec;
 use throng::obs::ObsNormalizer;
@@ -21,7 +21,7 @@ use throng::rl::checkpoint::{FORMAT_VERSION, obs_layout};
 use throng::rl::config::RunConfig;
 use throng::rl::train::training_env_configs;
 use throng::rl::{Architecture, Checkpoint, CheckpointMeta, DeviceKind, Network};
-use throng::sim::scenario_file::{LidarConfig, load_scenario_file};
+use throng::sim::scenario_files::{LidarConfig, load_scenario_file};
 
 fn dir(name: &str) -> PathBuf {
     common::cli::fresh_dir("lidar-train", name)

@@ -9,7 +9,7 @@ use throng::obs::ACTION_DIM;
 use throng::obs::OBS_DIM;
 use throng::rl::ActorCritic;
 use throng::rl::config::PpoConfig;
-use throng::rl::networks::lstm::{self, Layout, LstmDims, LstmState, LstmWorkspace};
+use throng::rl::networks::lstm::{self, LstmDims, LstmOffsets, LstmState, LstmWorkspace};
 use throng::rl::networks::mlp::fused::{self as fused_mlp, Workspace};
 use throng::rl::ops::gaussian;
 use throng::rl::ppo::RecurrentPpo;
@@ -22,7 +22,7 @@ const ENVS: usize = 16;
 const STEPS: usize = 32;
 const UPDATES: usize = 60;
 
-const NET: Layout = Layout::new(LstmDims {
+const NET: LstmOffsets = LstmOffsets::new(LstmDims {
     input: OBS_DIM,
     hidden: 16,
     head: 16,

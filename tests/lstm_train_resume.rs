@@ -7,14 +7,14 @@
 mod common;
 
 use common::metrics::metrics_without_timings;
-use throng::cli::policies::CheckpointSpec;
+use throng::agents::CheckpointSpec;
 use throng::env::{CrowdEnv, EnvConfig};
 use throng::eval::PolicySpec;
 use throng::rl::checkpoint::Checkpoint;
 use throng::rl::config::BestCheck;
 use throng::rl::config::RunConfig;
 use throng::rl::{Architecture, DeviceKind};
-use throng::sim::scenarios::Scenario;
+use throng::sim::builtin_scenarios::Scenario;
 
 fn tiny_config() -> RunConfig {
     let mut cfg = common::train::tiny_resume_config("tiny_lstm");

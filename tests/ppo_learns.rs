@@ -6,7 +6,7 @@ mod common;
 
 use common::metrics::metrics_without_timings;
 use rand::SeedableRng;
-use throng::cli::policies::CheckpointSpec;
+use throng::agents::CheckpointSpec;
 use throng::eval::{PolicySpec, SweepConfig, run_sweep};
 use throng::rl::checkpoint::{Checkpoint, CheckpointMeta};
 use throng::rl::config::RunConfig;

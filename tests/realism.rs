@@ -6,17 +6,15 @@
 use glam::DVec2;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use throng::eval::realism::calibrate::{FitSpec, decode, objective};
+use throng::eval::calibration::fit::{FitSpec, decode, fit, leave_one_out, objective};
 use throng::eval::realism::prediction::{predict_window, scene_windows, score_windows};
 use throng::eval::realism::walker::sfm_free_speed;
 use throng::eval::realism::windows::PresenceIndex;
-use throng::eval::realism::{
-    DataDirs, Predictor, Scene, check_scene, fit, leave_one_out, load_scene, score_scene,
-};
+use throng::eval::realism::{DataDirs, Predictor, Scene, check_scene, load_scene, score_scene};
+use throng::sim::crowd_params::{CrowdParams, SfmCrowd};
 use throng::sim::pedestrian_model::PedestrianModel;
-use throng::sim::recorded::Recording;
+use throng::sim::recorded_crowds::Recording;
 use throng::sim::resources::WorldParams;
-use throng::sim::steering::{CrowdParams, SfmCrowd};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -349,8 +347,8 @@ fn the_cli_writes_the_csv_and_summary() {
 
 #[test]
 fn a_scenario_file_names_a_fitted_crowd() {
-    use throng::sim::scenario_file::{load_scenario_file, parse_scenario};
-    use throng::sim::steering::load_crowd_params;
+    use throng::sim::crowd_params::load_crowd_params;
+    use throng::sim::scenario_files::{load_scenario_file, parse_scenario};
     let base = root().join("assets/scenarios/crossing_flows.toml");
     let plain = load_scenario_file(&base).unwrap();
     let fitted = root().join("assets/crowds/ucy_sfm.toml");

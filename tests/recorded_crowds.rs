@@ -1,10 +1,12 @@
-//! The recorded crowds (`src/sim/recorded`): every file's clock checked from its walkers, the
+//! The recorded crowds (`src/sim/recorded_crowds`): every file's clock checked from its walkers, the
 //! tracks' interpolation, and every bad input refused with one line naming the file.
 
 use glam::DVec2;
 use std::path::{Path, PathBuf};
-use throng::sim::recorded::clock::{BIWI_ETH_ROW_PERIOD_S, KNOWN_RECORDINGS, UCY_ROW_PERIOD_S};
-use throng::sim::recorded::{Recording, load_recording};
+use throng::sim::recorded_crowds::catalogue::{
+    BIWI_ETH_ROW_PERIOD_S, KNOWN_RECORDINGS, UCY_ROW_PERIOD_S,
+};
+use throng::sim::recorded_crowds::{Recording, load_recording};
 
 fn ucy(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

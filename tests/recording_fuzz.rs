@@ -10,9 +10,9 @@ use common::fuzz_rng::Rng;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
-use throng::sim::recorded::Recording;
-use throng::sim::recorded::clock::UCY_ROW_PERIOD_S;
-use throng::sim::scenario_file::load_scenario_file;
+use throng::sim::recorded_crowds::Recording;
+use throng::sim::recorded_crowds::catalogue::UCY_ROW_PERIOD_S;
+use throng::sim::scenario_files::load_scenario_file;
 
 const NUMBERS: [&str; 12] = [
     "NaN",

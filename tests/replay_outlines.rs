@@ -9,7 +9,7 @@ use std::path::Path;
 use std::sync::Arc;
 use throng::env::{CrowdEnv, EnvConfig};
 use throng::sim::obstacles::Obstacle;
-use throng::sim::scenario_file::{ScenarioFile, load_scenario_file};
+use throng::sim::scenario_files::{ScenarioFile, load_scenario_file};
 
 const SCENES: [&str; 5] = ["zara01", "zara02", "zara03", "students001", "students003"];
 

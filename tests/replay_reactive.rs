@@ -9,8 +9,8 @@ use std::path::Path;
 use std::sync::Arc;
 use throng::env::{CrowdEnv, EnvConfig};
 use throng::obs::CurrentObservation;
-use throng::sim::recorded::{ReplayCrowd, SlotMode};
-use throng::sim::scenario_file::load_scenario_file;
+use throng::sim::recorded_crowds::{ReplayCrowd, SlotMode};
+use throng::sim::scenario_files::load_scenario_file;
 
 fn env_of(path: &str, seed: u64) -> CrowdEnv {
     let file = load_scenario_file(Path::new(path)).unwrap_or_else(|e| panic!("{e}"));

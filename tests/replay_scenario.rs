@@ -7,9 +7,9 @@ use common::cli::{assert_one_line, fresh_dir, shipped_scenario, throng};
 use std::path::Path;
 use std::sync::Arc;
 use throng::env::{CrowdEnv, EnvConfig};
-use throng::sim::recorded::ReplayCrowd;
-use throng::sim::recorded::tasks::step_limit;
-use throng::sim::scenario_file::load_scenario_file;
+use throng::sim::recorded_crowds::ReplayCrowd;
+use throng::sim::recorded_crowds::tasks::step_limit;
+use throng::sim::scenario_files::load_scenario_file;
 
 fn env(name: &str, seed: u64) -> CrowdEnv {
     let file = load_scenario_file(Path::new(&shipped_scenario(&format!(

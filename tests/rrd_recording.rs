@@ -13,8 +13,8 @@ use throng::eval::sweep::SweepConfig;
 use throng::eval::{Baseline, BaselineSpec, PolicySpec};
 use throng::obs::layout::slot;
 use throng::reward::PssParams;
-use throng::viz::entity_paths as paths;
-use throng::viz::social_field::proxemic_cost;
+use throng::viz::rerun_recording::entity_paths as paths;
+use throng::viz::rerun_recording::social_field::proxemic_cost;
 use throng::viz::{EpisodeMeta, RecordRequest, record_cell};
 
 // An episode with contacts (Σ C_t = 11) and more pedestrians than the K-cap.

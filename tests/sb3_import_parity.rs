@@ -5,7 +5,7 @@
 mod common;
 
 use std::path::PathBuf;
-use throng::cli::policies::CheckpointSpec;
+use throng::agents::CheckpointSpec;
 use throng::eval::{PolicySpec, SweepConfig, run_sweep};
 use throng::rl::checkpoint::sb3::read::{read_sb3_zip, read_vecnormalize};
 use throng::rl::{ActorCritic, Checkpoint, DeviceKind, import_sb3};

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use throng::sim::obstacles::{ObstacleShape, signed_area2};
-use throng::sim::scenario_file::{ScenarioFileError, load_scenario_file, parse_scenario};
+use throng::sim::scenario_files::{ScenarioFileError, load_scenario_file, parse_scenario};
 
 const BASE: &str = r#"
 schema = "throng.scenario/1"
@@ -39,7 +39,7 @@ spawn = { region = "left" }
 goal = { region = "right" }
 "#;
 
-fn parse(text: &str) -> Result<throng::sim::scenario_file::ScenarioFile, ScenarioFileError> {
+fn parse(text: &str) -> Result<throng::sim::scenario_files::ScenarioFile, ScenarioFileError> {
     parse_scenario(text, Path::new("test.toml"))
 }
 
@@ -194,7 +194,7 @@ fn unreadable_file_is_one_line() {
 
 #[test]
 fn robot_kinematics_are_read_and_bad_limits_named() {
-    use throng::sim::robot_base::{Kinematics, UnicycleLimits};
+    use throng::sim::kinematics::{Kinematics, UnicycleLimits};
     let with = |k: &str| {
         BASE.replace(
             "goal = [1.5, 1.5]\n",

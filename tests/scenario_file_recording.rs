@@ -7,7 +7,7 @@ use common::rrd;
 use std::path::PathBuf;
 use std::sync::Arc;
 use throng::eval::{Baseline, BaselineSpec, SweepConfig};
-use throng::sim::scenario_file::load_scenario_file;
+use throng::sim::scenario_files::load_scenario_file;
 use throng::viz::{EpisodeMeta, RecordRequest, record_cell};
 
 #[test]

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use throng::env::{CrowdEnv, EnvConfig};
-use throng::sim::scenario_file::{ScenarioFile, load_scenario_file, parse_scenario};
+use throng::sim::scenario_files::{ScenarioFile, load_scenario_file, parse_scenario};
 
 fn shipped(name: &str) -> Arc<ScenarioFile> {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

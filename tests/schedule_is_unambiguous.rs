@@ -2,7 +2,7 @@
 //! conflicting access and no declared order would make the first step panic.
 
 use throng::env::{CrowdEnv, EnvConfig};
-use throng::sim::scenarios::Scenario;
+use throng::sim::builtin_scenarios::Scenario;
 
 #[test]
 fn step_schedule_builds_without_ambiguities() {

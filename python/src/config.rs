@@ -9,10 +9,10 @@ use throng::env::{EnvConfig, MixScenario, training_mix};
 use throng::obs::KnnSlots;
 use throng::reward::RewardConfig;
 use throng::rl::config::RunConfig;
+use throng::sim::kinematics::KinematicsKind;
 use throng::sim::pedestrian_model::PedestrianModel;
 use throng::sim::rng::RngMode;
-use throng::sim::robot_base::KinematicsKind;
-use throng::sim::scenario_file::{is_scenario_path, load_scenario_file};
+use throng::sim::scenario_files::{is_scenario_path, load_scenario_file};
 
 /// The shipped experiment configurations (docs/reference-mode.md §7.4), compiled in so a wheel needs no data files.
 const SHIPPED: [(&str, &str); 3] = [

@@ -357,6 +357,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeCrowdEnv>()?;
     m.add_class::<NativeVecEnv>()?;
     m.add("OBS_DIM", OBS_DIM)?;
-    m.add("MAX_NPCS", throng::sim::scenarios::MAX_PEDESTRIANS)?;
+    m.add("MAX_NPCS", throng::sim::builtin_scenarios::MAX_PEDESTRIANS)?;
     Ok(())
 }

@@ -191,8 +191,8 @@ pub struct EnvArgs {
     /// Robot base: holonomic (the paper's point mass), unicycle or diff_drive, with the
     /// default limits of docs/kinematics.md. Default: the scenario's own (a scenario file's
     /// `[robot] kinematics`, else holonomic).
-    #[arg(long, value_parser = crate::sim::robot_base::KinematicsKind::from_name)]
-    pub kinematics: Option<crate::sim::robot_base::KinematicsKind>,
+    #[arg(long, value_parser = crate::sim::kinematics::KinematicsKind::from_name)]
+    pub kinematics: Option<crate::sim::kinematics::KinematicsKind>,
     /// Pedestrian parameter set for a built-in scenario's crowd (`throng.crowd/1`, e.g.
     /// `assets/crowds/ucy_sfm.toml`, fitted to recorded crowds: docs/realism.md). Default: the
     /// paper's SFM; a scenario file names its own (`[crowd] params`).
@@ -215,7 +215,7 @@ impl EnvArgs {
             .transpose()
     }
     /// The `--kinematics` base with its default limits (`None`: the scenario's own).
-    pub fn kinematics(&self) -> Option<crate::sim::robot_base::Kinematics> {
+    pub fn kinematics(&self) -> Option<crate::sim::kinematics::Kinematics> {
         self.kinematics.map(|k| k.with_defaults())
     }
 }

@@ -1,20 +1,17 @@
 //! `throng eval`: the paper's evaluation sweep for one or more policies.
 
 use super::args::{DEFAULT_DENSITIES, EvalArgs};
-use super::crowds::Crowds;
+use super::crowd_sizes::Crowds;
 use super::failure_triage::{record_failures, triage_config};
 use super::flag_list::parse_list;
 use super::output_dir::prepare_output;
-use super::policies::default_policy;
 use super::policy_args::policy_specs;
 use super::scenario_arg::resolve_scenario;
+use crate::agents::default_policy;
 use crate::eval::paper_comparison::paper_comparison_markdown;
 use crate::eval::plots::write_plots;
-use crate::eval::results_csv::{write_atomic, write_episodes, write_per_seed};
-use crate::eval::social_summary::write_social;
-use crate::eval::statistics::BOOTSTRAP_RESAMPLES;
-use crate::eval::tables::summary_markdown;
-use crate::eval::{EvalError, SweepConfig, run_sweep};
+use crate::eval::sweep_outputs::{sweep_header, write_sweep_tables};
+use crate::eval::{SweepConfig, run_sweep};
 use crate::obs::{KnnSlots, ObsConfig};
 use crate::rl::DeviceKind;
 use anyhow::Context;
@@ -85,32 +82,8 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
 
-    write_per_seed(&out.join("per_seed.csv"), &cells, cfg.scenario_name())?;
-    write_episodes(&out.join("episodes.csv"), &cells)?;
-    write_social(&out.join("social.csv"), &cells, cfg.scenario_name())?;
-    let header = format!(
-        "Scenario {}, densities {:?}, seeds {:?}, {} episodes each; K-cap {}, {}; reference RNG. \
-         Reproduce: `throng eval {}`",
-        cfg.scenario_name(),
-        cfg.densities,
-        cfg.seeds,
-        cfg.episodes,
-        args.sweep.env.k_cap,
-        if args.sweep.env.no_sort {
-            "index-ordered slots"
-        } else {
-            "distance-sorted slots"
-        },
-        std::env::args().skip(2).collect::<Vec<_>>().join(" "),
-    );
-    let summary = summary_markdown(&cells, &header, BOOTSTRAP_RESAMPLES);
-    let summary_path = out.join("summary.md");
-    write_atomic(&summary_path, |tmp| {
-        std::fs::write(tmp, &summary).map_err(|cause| EvalError::Output {
-            path: summary_path.clone(),
-            cause,
-        })
-    })?;
+    let command = std::env::args().skip(2).collect::<Vec<_>>().join(" ");
+    let summary = write_sweep_tables(&out, &cells, &cfg, &sweep_header(&cfg, &command))?;
     write_plots(&out, &cells).context("writing plots")?;
     if args.record_failures {
         record_failures(&policies, &specs, &cfg, &cells, &args.triage)?;

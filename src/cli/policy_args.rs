@@ -1,7 +1,7 @@
 //! The `--policy` / `--name` values of `eval`, `record` and `inspect`: resolved to specs before
 //! any work, and the key a replay command repeats.
 
-use super::policies::resolve_policy;
+use crate::agents::resolve_policy;
 use crate::eval::{Baseline, PolicySpec};
 use crate::rl::DeviceKind;
 use anyhow::bail;

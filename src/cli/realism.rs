@@ -3,15 +3,13 @@
 
 use super::args::{CalibrateArgs, RealismArgs};
 use super::output_dir::prepare_output;
-use crate::eval::realism::calibrate::{FitSpec, dimensions};
+use crate::eval::calibration::{self, Calibration, FitSpec};
 use crate::eval::realism::{
-    DataDirs, Predictor, RealismError, Scene, SceneResult, check_scene, fit, leave_one_out,
-    load_scene, parse_scene_list, score_scene, write_results,
+    DataDirs, Predictor, RealismError, Scene, SceneResult, check_scene, load_scene,
+    parse_scene_list, score_scene, write_results,
 };
-use crate::eval::results_csv::write_text;
+use crate::sim::crowd_params::{CrowdParams, load_crowd_params};
 use crate::sim::pedestrian_model::PedestrianModel;
-use crate::sim::steering::{CrowdParams, OrcaCrowd, SfmCrowd, load_crowd_params};
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -31,14 +29,6 @@ fn check_positive(name: &str, v: f64) -> Result<(), RealismError> {
         Err(RealismError::Input(format!(
             "{name} must be a positive number, got {v}"
         )))
-    }
-}
-
-/// The paper's settings of a model.
-fn paper(model: PedestrianModel) -> CrowdParams {
-    match model {
-        PedestrianModel::Sfm => CrowdParams::Sfm(SfmCrowd::paper()),
-        PedestrianModel::Orca => CrowdParams::Orca(OrcaCrowd::paper()),
     }
 }
 
@@ -71,7 +61,7 @@ fn predictor(args: &RealismArgs) -> Result<(String, Predictor), RealismError> {
                 .map_or(args.model.clone(), |s| s.to_string_lossy().into_owned());
             (stem, p)
         }
-        None => (args.model.clone(), paper(model)),
+        None => (args.model.clone(), CrowdParams::paper(model)),
     };
     Ok((
         name,
@@ -174,123 +164,23 @@ pub fn calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
         collision_m: args.data.collision_distance,
         ..FitSpec::standard(model, args.seed, args.data.scale)
     };
-    let dims = dimensions(model);
     let scenes: Vec<Scene> = loaded
         .iter()
         .filter(|s| names.contains(&s.name))
         .cloned()
         .collect();
-    let mut fits_csv = format!(
-        "held_out,fitted_on,{},objective,evaluations,seconds\n",
-        dims.map(|d| d.name).join(",")
-    );
-    let mut held_csv = String::from(
-        "held_out,model,windows,ade_m,fde_m,collision_share,recorded_collision_share\n",
-    );
-    let mut table = String::from(
-        "| held out | model | ADE m | FDE m | collisions % | recorded % |\n|---|---|---|---|---|---|\n",
-    );
-    let fits = leave_one_out(&scenes, |training| {
-        let t = Instant::now();
-        let f = fit(training, &spec);
-        (f, t.elapsed().as_secs_f64())
-    });
-    let predictor = |p: &CrowdParams| Predictor::Model {
-        params: p.clone(),
-        scale: args.data.scale,
-    };
-    for (held_out, (f, seconds)) in fits {
-        let f = f?;
-        let values = f.params.named_values();
-        let _ = writeln!(
-            fits_csv,
-            "{held_out},{},{},{:.6},{},{seconds:.1}",
-            f.fitted_on.join("+"),
-            values
-                .iter()
-                .map(|(_, v)| format!("{v:.6}"))
-                .collect::<Vec<_>>()
-                .join(","),
-            f.objective,
-            f.evaluations
-        );
-        let file = args
-            .out
-            .join(format!("{}_without_{held_out}.toml", args.model));
-        write_text(
-            &file,
-            &f.params.to_toml(&format!(
-                "fitted by throng calibrate (seed {}) on {}; held out: {held_out}",
-                args.seed,
-                f.fitted_on.join(", ")
-            )),
-        )?;
-        let scene = scenes
-            .iter()
-            .find(|s| s.name == held_out)
-            .ok_or_else(|| RealismError::Input(format!("scene {held_out} vanished")))?;
-        for (label, p) in [
-            ("cv", Predictor::ConstantVelocity),
-            (args.model.as_str(), predictor(&paper(model))),
-            ("fitted", predictor(&f.params)),
-        ] {
-            let r = score_scene(scene, label, &p, args.data.collision_distance, false).prediction;
-            let _ = writeln!(
-                held_csv,
-                "{held_out},{label},{},{:.6},{:.6},{:.6},{:.6}",
-                r.windows, r.ade, r.fde, r.collision_share, r.recorded_collision_share
-            );
-            let _ = writeln!(
-                table,
-                "| {held_out} | {label} | {:.3} | {:.3} | {:.1} | {:.1} |",
-                r.ade,
-                r.fde,
-                100.0 * r.collision_share,
-                100.0 * r.recorded_collision_share
-            );
-        }
-        eprintln!(
-            "held out {held_out}: fitted in {seconds:.1} s ({} evaluations)",
-            f.evaluations
-        );
-    }
-    if !ship_names.is_empty() {
-        let ship: Vec<&Scene> = loaded
-            .iter()
-            .filter(|s| ship_names.contains(&s.name))
-            .collect();
-        let t = Instant::now();
-        let f = fit(&ship, &spec)?;
-        let stem = args
-            .ship_name
-            .clone()
-            .unwrap_or_else(|| format!("ucy_{}", args.model));
-        write_text(
-            &args.out.join(format!("{stem}.toml")),
-            &f.params.to_toml(&format!(
-                "fitted by throng calibrate (seed {}) on {}",
-                args.seed,
-                f.fitted_on.join(", ")
-            )),
-        )?;
-        let _ = writeln!(
-            fits_csv,
-            "none,{},{},{:.6},{},{:.1}",
-            f.fitted_on.join("+"),
-            f.params
-                .named_values()
-                .iter()
-                .map(|(_, v)| format!("{v:.6}"))
-                .collect::<Vec<_>>()
-                .join(","),
-            f.objective,
-            f.evaluations,
-            t.elapsed().as_secs_f64()
-        );
-    }
-    write_text(&args.out.join("fits.csv"), &fits_csv)?;
-    write_text(&args.out.join("heldout.csv"), &held_csv)?;
-    write_text(&args.out.join("summary.md"), &table)?;
+    let ship: Vec<&Scene> = loaded
+        .iter()
+        .filter(|s| ship_names.contains(&s.name))
+        .collect();
+    let table = calibration::calibrate(&Calibration {
+        model_name: &args.model,
+        spec,
+        scenes: &scenes,
+        ship: &ship,
+        ship_name: args.ship_name.as_deref(),
+        out: &args.out,
+    })?;
     print!("{table}");
     Ok(())
 }

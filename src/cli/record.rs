@@ -2,7 +2,7 @@
 //! Rerun recording (`.rrd`) per episode.
 
 use super::args::RecordArgs;
-use super::crowds::Crowds;
+use super::crowd_sizes::Crowds;
 use super::output_dir::prepare_output;
 use super::policy_args::{policy_key, policy_specs};
 use super::sweep_args::sweep_config;

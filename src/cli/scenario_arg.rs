@@ -1,7 +1,7 @@
 //! The `--scenario` value: a built-in scenario name, or a scenario file (a `.toml` path).
 
-use crate::sim::scenario_file::{ScenarioFile, is_scenario_path, load_scenario_file};
-use crate::sim::scenarios::Scenario;
+use crate::sim::builtin_scenarios::Scenario;
+use crate::sim::scenario_files::{ScenarioFile, is_scenario_path, load_scenario_file};
 use std::sync::Arc;
 
 /// Resolves `--scenario`: `random`, `circle`, `corridor`, `intersection`, or a path to a

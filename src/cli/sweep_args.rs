@@ -2,7 +2,7 @@
 //! one checked [`SweepConfig`].
 
 use super::args::{DEFAULT_DENSITIES, EnvArgs};
-use super::crowds::Crowds;
+use super::crowd_sizes::Crowds;
 use super::flag_list::parse_list;
 use super::scenario_arg::resolve_scenario;
 use crate::eval::SweepConfig;

@@ -4,12 +4,12 @@ use super::error::EnvError;
 use crate::obs::ObsConfig;
 use crate::obs::layout::MAX_SLOTS;
 use crate::reward::RewardConfig;
+use crate::sim::builtin_scenarios::{MAX_PEDESTRIANS, Scenario};
 use crate::sim::crowd_params::CrowdParams;
+use crate::sim::kinematics::Kinematics;
 use crate::sim::pedestrian_model::PedestrianModel;
 use crate::sim::rng::RngMode;
-use crate::sim::robot_base::Kinematics;
-use crate::sim::scenario_file::{MAX_FILE_PEDESTRIANS, ScenarioFile, load_scenario_file};
-use crate::sim::scenarios::{MAX_PEDESTRIANS, Scenario};
+use crate::sim::scenario_files::{MAX_FILE_PEDESTRIANS, ScenarioFile, load_scenario_file};
 use std::sync::Arc;
 
 /// Everything that defines one environment.
@@ -292,7 +292,7 @@ mod tests {
         c.scenario = Scenario::Circle;
         assert!(matches!(c.validate(), Err(EnvError::EmptyCrowd { .. })));
         let mut k = EnvConfig::evaluation(Scenario::Random, 5);
-        k.kinematics = Kinematics::Unicycle(crate::sim::robot_base::UnicycleLimits {
+        k.kinematics = Kinematics::Unicycle(crate::sim::kinematics::UnicycleLimits {
             v_max: 0.0,
             ..Default::default()
         });

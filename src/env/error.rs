@@ -1,6 +1,6 @@
 //! Why an environment could not be built; each message names the problem and the fix.
 
-use crate::sim::scenarios::Scenario;
+use crate::sim::builtin_scenarios::Scenario;
 
 /// A rejected environment configuration.
 #[non_exhaustive]

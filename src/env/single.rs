@@ -5,13 +5,13 @@ use super::episode::{Step, StepInfo};
 use super::error::EnvError;
 use crate::obs::{self, CurrentLidar, CurrentObservation, Observation};
 use crate::reward::{self, PssState, RewardTerms};
+use crate::sim::builtin_scenarios::parking_spot;
 use crate::sim::components::BaseState;
 use crate::sim::physics::action_force;
 use crate::sim::resources::{
     ContactReport, EpisodeParams, EpisodeStatus, ObstacleReport, RobotCommand, WorldParams,
 };
 use crate::sim::rng::{EnvRng, RngPosition, ScenarioRng};
-use crate::sim::scenarios::parking_spot;
 use crate::sim::{self, SimEntities, SimSystems, WorldState};
 use bevy_ecs::prelude::*;
 
@@ -46,7 +46,7 @@ pub struct CrowdEnv {
     active: usize,
     episode_collisions: usize,
     episode_obstacle_collisions: usize,
-    replay_task: Option<sim::recorded::ReplayTask>,
+    replay_task: Option<sim::recorded_crowds::ReplayTask>,
 }
 
 /// Everything that defines a [`CrowdEnv`] mid-episode, for exact checkpoints (`--resume`).
@@ -76,7 +76,7 @@ pub struct EnvSnapshot {
     pub routes: Option<sim::routes::RouteSnapshot>,
     /// Replay scenarios: the episode's task and the recorded crowd's slots (absent otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub replay: Option<sim::recorded::ReplaySnapshot>,
+    pub replay: Option<sim::recorded_crowds::ReplaySnapshot>,
     /// A non-holonomic robot's heading and (v, ω) (absent for the holonomic robot).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base: Option<BaseState>,
@@ -108,7 +108,7 @@ impl CrowdEnv {
         world.insert_resource(RewardTerms::default());
         world.insert_resource(PssState::default());
         let entities = sim::spawn_crowd(&mut world, config.n_slots);
-        sim::robot_base::mount_base(&mut world, entities.robot, config.kinematics);
+        sim::kinematics::mount_base(&mut world, entities.robot, config.kinematics);
         if let Some(crowd) = &config.crowd {
             sim::apply_builtin_crowd(&mut world, crowd);
         }
@@ -202,12 +202,12 @@ impl CrowdEnv {
             if let Some(spec) = file.replay.clone() {
                 return self.reset_replay(&file, &spec);
             }
-            let fl = sim::sample_file_layout(&file, &mut self.rng);
+            let fl = sim::sample_file_placement(&file, &mut self.rng);
             let active = fl.layout.ped_pos.len();
             let parked: Vec<_> = (active..n_slots)
                 .map(|slot| parking_spot(slot, &mut self.rng))
                 .collect();
-            sim::apply_layout(&mut self.world, &self.entities, &fl.layout, &parked);
+            sim::apply_placement(&mut self.world, &self.entities, &fl.layout, &parked);
             let radius = self.world.resource::<WorldParams>().agent_radius;
             sim::routes::apply_routes(&mut self.world, &self.entities, &fl, radius);
             return self.start_episode(active);
@@ -220,44 +220,44 @@ impl CrowdEnv {
             }
             None => n_slots,
         };
-        let layout = self.config.scenario.layout(active, &mut self.rng);
+        let layout = self.config.scenario.placement(active, &mut self.rng);
         let parked: Vec<_> = (active..n_slots)
             .map(|slot| parking_spot(slot, &mut self.rng))
             .collect();
-        sim::apply_layout(&mut self.world, &self.entities, &layout, &parked);
+        sim::apply_placement(&mut self.world, &self.entities, &layout, &parked);
         self.start_episode(active)
     }
 
     /// A replay scenario's episode: the task rule's robot start, goal, step limit and window
-    /// (one draw sequence of the layout stream, `recorded::tasks`), every slot parked (no
+    /// (one draw sequence of the layout stream, `recorded_crowds::tasks`), every slot parked (no
     /// draws), then the recorded crowd as it is at the window's start.
     fn reset_replay(
         &mut self,
-        file: &sim::scenario_file::ScenarioFile,
-        spec: &sim::recorded::ReplaySpec,
+        file: &sim::scenario_files::ScenarioFile,
+        spec: &sim::recorded_crowds::ReplaySpec,
     ) -> Observation {
         let task = sim::sample_replay_task(file, spec, &mut self.rng);
-        let layout = sim::scenarios::Layout {
+        let layout = sim::builtin_scenarios::Placement {
             robot_pos: task.start,
             robot_goal: task.goal,
             ..Default::default()
         };
         let parked: Vec<_> = (0..self.config.n_slots)
-            .map(sim::recorded::replay::parked_spot)
+            .map(sim::recorded_crowds::replay::parked_spot)
             .collect();
-        sim::apply_layout(&mut self.world, &self.entities, &layout, &parked);
+        sim::apply_placement(&mut self.world, &self.entities, &layout, &parked);
         self.world.resource_mut::<EpisodeParams>().max_steps = task.max_steps;
-        sim::recorded::start_replay(&mut self.world, task.start_time, task.max_steps);
+        sim::recorded_crowds::start_replay(&mut self.world, task.start_time, task.max_steps);
         self.replay_task = Some(task);
         let active = self
             .world
-            .get_resource::<sim::recorded::ReplayCrowd>()
+            .get_resource::<sim::recorded_crowds::ReplayCrowd>()
             .map_or(0, |c| c.present_count());
         self.start_episode(active)
     }
 
     /// The robot's task of this episode in a replay scenario (`None` otherwise).
-    pub fn replay_task(&self) -> Option<sim::recorded::ReplayTask> {
+    pub fn replay_task(&self) -> Option<sim::recorded_crowds::ReplayTask> {
         self.replay_task
     }
 
@@ -281,7 +281,7 @@ impl CrowdEnv {
     ) -> Observation {
         let active = active.min(self.config.n_slots);
         let n = self.config.n_slots;
-        let layout = sim::scenarios::Layout {
+        let layout = sim::builtin_scenarios::Placement {
             robot_pos: state.pos[0],
             robot_goal: state.goal[0],
             ped_pos: state.pos[1..=active].to_vec(),
@@ -290,7 +290,7 @@ impl CrowdEnv {
         let parked: Vec<_> = (active..n)
             .map(|s| state.pos.get(s + 1).copied().unwrap_or_default())
             .collect();
-        sim::apply_layout(&mut self.world, &self.entities, &layout, &parked);
+        sim::apply_placement(&mut self.world, &self.entities, &layout, &parked);
         sim::write_state(&mut self.world, &self.entities, state);
         if let Some(base) = base
             && let Some(mut b) = self.world.get_mut::<BaseState>(self.entities.robot)
@@ -379,7 +379,7 @@ impl CrowdEnv {
             replay: self
                 .replay_task
                 .as_ref()
-                .and_then(|task| sim::recorded::save_replay(&self.world, task)),
+                .and_then(|task| sim::recorded_crowds::save_replay(&self.world, task)),
             base: self.robot_base(),
         }
     }
@@ -413,7 +413,7 @@ impl CrowdEnv {
             let task = replay.task();
             self.world.resource_mut::<EpisodeParams>().max_steps = task.max_steps;
             self.replay_task = Some(task);
-            sim::recorded::restore_replay(&mut self.world, replay);
+            sim::recorded_crowds::restore_replay(&mut self.world, replay);
             self.observe_schedule.run(&mut self.world);
         }
         self.world.resource::<CurrentObservation>().0

@@ -3,7 +3,7 @@
 //! CrowdNav's rotation-constrained (unicycle) robot turns, then moves along its new heading.
 
 use crate::env::CrowdEnv;
-use crate::sim::robot_base::{BaseVelocity, Kinematics, native_for_target, wrap_angle};
+use crate::sim::kinematics::{BaseVelocity, Kinematics, native_for_target, wrap_angle};
 use glam::DVec2;
 
 /// The (v, ω) that tracks a desired world velocity from heading θ:

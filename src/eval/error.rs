@@ -44,9 +44,9 @@ pub enum EvalError {
         /// Agent name.
         agent: String,
         /// The base its checkpoint records.
-        policy: crate::sim::robot_base::KinematicsKind,
+        policy: crate::sim::kinematics::KinematicsKind,
         /// The sweep's base.
-        env: crate::sim::robot_base::KinematicsKind,
+        env: crate::sim::kinematics::KinematicsKind,
         /// The scenario's name.
         scenario: String,
     },

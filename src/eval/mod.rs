@@ -3,9 +3,12 @@
 
 pub mod base_tracking;
 pub mod baselines;
+pub mod calibration;
+pub mod charts;
 pub mod counterfactual;
 pub mod error;
 pub mod metrics;
+pub mod output_files;
 pub mod paper_comparison;
 pub mod plots;
 pub mod policy;
@@ -17,6 +20,7 @@ pub mod social_summary;
 pub mod statistics;
 pub mod step_observer;
 pub mod sweep;
+pub mod sweep_outputs;
 pub mod tables;
 
 pub use baselines::{Baseline, BaselineSpec, OrcaPolicy, SfmPolicy};

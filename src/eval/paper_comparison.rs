@@ -4,15 +4,15 @@
 //! mean ± sample std). Only for the paper's protocol: the random scenario, the paper's
 //! observation, no scenario file.
 
-use crate::eval::reproduce::agents::{Agent, Condition, Table};
 use crate::eval::reproduce::paper::paper_rows;
+use crate::eval::reproduce::paper_agents::{Agent, Condition, Table};
 use crate::eval::statistics::{
     BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, Scores, interval, mean_of_task_means,
 };
+use crate::eval::sweep::{CellResult, SweepConfig};
 use crate::eval::tables::mean_std;
-use crate::eval::{CellResult, SweepConfig};
 use crate::obs::ObsConfig;
-use crate::sim::scenarios::Scenario;
+use crate::sim::builtin_scenarios::Scenario;
 use std::fmt::Write as _;
 
 /// The paper's agent a policy name stands for (its CSVs' `agent` column).

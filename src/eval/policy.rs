@@ -37,7 +37,7 @@ pub trait PolicySpec: Send + Sync {
     }
     /// The robot base it drives: a learned policy's training base; `None` for oracle
     /// policies, which drive any base (docs/kinematics.md §4).
-    fn kinematics(&self) -> Option<crate::sim::robot_base::KinematicsKind> {
+    fn kinematics(&self) -> Option<crate::sim::kinematics::KinematicsKind> {
         None
     }
 }

@@ -17,7 +17,7 @@ pub const PERSONAL_SPACE_HUMAN: f64 = 1.2;
 /// Hall's social-space radius for people, m.
 pub const SOCIAL_SPACE_HUMAN: f64 = 3.6;
 /// Body radius of a person the zones are measured for, m: the scale's reference
-/// (`src/sim/recorded/replay.rs` scales recorded humans of radius ≈ 0.3 m the same way).
+/// (`src/sim/recorded_crowds/replay.rs` scales recorded humans of radius ≈ 0.3 m the same way).
 pub const HUMAN_RADIUS: f64 = 0.3;
 /// Shortest robot displacement per step that defines a heading, m (a frozen robot has none).
 pub const MIN_HEADING_STEP: f64 = 1e-4;

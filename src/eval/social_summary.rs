@@ -4,7 +4,7 @@
 
 use super::error::EvalError;
 use super::metrics::EpisodeRecord;
-use super::results_csv::{csv_err, flush_csv, py_float, write_atomic};
+use super::output_files::{csv_err, flush_csv, py_float, write_atomic};
 use super::sweep::CellResult;
 use std::path::Path;
 
@@ -238,7 +238,7 @@ pub fn write_social(path: &Path, cells: &[CellResult], scenario: &str) -> Result
 mod tests {
     use super::*;
     use crate::env::Outcome;
-    use crate::eval::CellMetrics;
+    use crate::eval::metrics::CellMetrics;
     use crate::eval::social_metrics::SocialMetrics;
 
     fn ep(

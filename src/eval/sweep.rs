@@ -9,11 +9,11 @@ use super::policy::PolicySpec;
 pub use super::step_observer::StepObserver;
 use crate::env::{CrowdEnv, EnvConfig};
 use crate::obs::ObsConfig;
+use crate::sim::builtin_scenarios::Scenario;
 use crate::sim::crowd_params::CrowdFile;
+use crate::sim::kinematics::Kinematics;
 use crate::sim::resources::WorldParams;
-use crate::sim::robot_base::Kinematics;
-use crate::sim::scenario_file::ScenarioFile;
-use crate::sim::scenarios::Scenario;
+use crate::sim::scenario_files::ScenarioFile;
 use rayon::prelude::*;
 use std::sync::Arc;
 

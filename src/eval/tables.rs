@@ -237,7 +237,7 @@ pub fn summary_markdown(cells: &[CellResult], header: &str, resamples: usize) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::EpisodeRecord;
+    use crate::eval::metrics::EpisodeRecord;
     use crate::eval::metrics::EpisodeRecorder;
     use crate::eval::reproduce::metric::Metric;
     use glam::Vec2;

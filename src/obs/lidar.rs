@@ -14,11 +14,11 @@
 //!
 //! Absent by default: the reference scenarios and the paper's 115-d observation never see it.
 
-use super::ObsConfig;
+use super::config::ObsConfig;
 use crate::sim::components::{Active, Pedestrian, Position, Radius};
 use crate::sim::obstacles::Obstacle;
 use crate::sim::resources::CrowdSnapshot;
-pub use crate::sim::scenario_file::{LidarConfig, MAX_RAYS};
+pub use crate::sim::scenario_files::{LidarConfig, MAX_RAYS};
 use bevy_ecs::prelude::*;
 use glam::Vec2;
 use parry2d::math::Pose;

@@ -8,7 +8,7 @@ use crate::rl::config::ppo::PpoConfig;
 use crate::rl::loss::coefs::{LossCoefs, ShardStats};
 use crate::rl::loss::shard::{Shard, ShardGrad};
 use crate::rl::networks::architecture::Architecture;
-use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::param_offsets::ParamOffsets;
 use crate::rl::ops::gaussian;
 use crate::rl::ppo::burn_learner::BurnGrad;
 use crate::rl::ppo::sb3_init::initial_sb3_state_dict;
@@ -66,8 +66,8 @@ pub fn nudged_params_and_obs(
     arch: Architecture,
     seed: u64,
     b: usize,
-) -> (Arc<ParamLayout>, Vec<f32>, Vec<f32>) {
-    let layout = Arc::new(ParamLayout::of(arch));
+) -> (Arc<ParamOffsets>, Vec<f32>, Vec<f32>) {
+    let layout = Arc::new(ParamOffsets::of(arch));
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let sd = initial_sb3_state_dict(arch, &PpoConfig::default(), &mut rng);
     let mut p = layout.flat_from_state_dict(&sd).unwrap();
@@ -83,7 +83,7 @@ pub fn nudged_params_and_obs(
 /// Asserts that a fused forward pass's μ and V of `obs` are the burn module's of `p` (to 1e-4,
 /// relative).
 pub fn assert_forward_matches_burn(
-    layout: &ParamLayout,
+    layout: &ParamOffsets,
     p: &[f32],
     obs: &[f32],
     mu: &[f32],
@@ -109,7 +109,7 @@ pub fn assert_forward_matches_burn(
 /// ratios straddle the clip range.
 pub fn gradients_against_burn(
     fused: &mut dyn ShardGrad,
-    layout: &Arc<ParamLayout>,
+    layout: &Arc<ParamOffsets>,
     p: &[f32],
     obs: &[f32],
     mu: &[f32],
@@ -133,7 +133,7 @@ pub fn gradients_against_burn(
 /// Per tensor of `layout`: its name, the largest |fused − burn| and the largest |burn| (its
 /// scale).
 pub fn tensor_errors<'a>(
-    layout: &'a ParamLayout,
+    layout: &'a ParamOffsets,
     fused: &[f32],
     burn: &[f32],
 ) -> Vec<(&'a str, f32, f32)> {

@@ -4,11 +4,11 @@
 use super::components::Radius;
 use super::crowd_params::CrowdParams;
 use super::obstacles::spawn_obstacles;
-use super::recorded::{ReplayCrowd, ReplaySpec, ReplayTask};
+use super::recorded_crowds::{ReplayCrowd, ReplaySpec, ReplayTask};
 use super::resources::{ArenaBounds, WorldParams};
 use super::rng::{FastRng, ScenarioRng};
 use super::routes::ActiveScenario;
-use super::scenario_file::{FileLayout, ScenarioFile, draw_file_task, sample_layout};
+use super::scenario_files::{FilePlacement, ScenarioFile, draw_file_task, sample_placement};
 use super::steering::{ObstacleForceParams, OrcaParams, SfmParams};
 use super::world::SimEntities;
 use bevy_ecs::prelude::*;
@@ -63,9 +63,9 @@ pub fn build_file_world(world: &mut World, ents: &SimEntities, file: &Arc<Scenar
 /// within `max_sampling_tries`), at most `max_sampling_tries` times. The load-time trial
 /// proved the file placeable, so the last resort, the trial's own layout, is reported on
 /// stderr rather than relaxed silently.
-pub fn sample_file_layout(file: &ScenarioFile, rng: &mut impl ScenarioRng) -> FileLayout {
+pub fn sample_file_placement(file: &ScenarioFile, rng: &mut impl ScenarioRng) -> FilePlacement {
     for _ in 0..file.max_sampling_tries {
-        if let Ok(l) = sample_layout(file, rng) {
+        if let Ok(l) = sample_placement(file, rng) {
             return l;
         }
     }
@@ -74,14 +74,14 @@ pub fn sample_file_layout(file: &ScenarioFile, rng: &mut impl ScenarioRng) -> Fi
         file.path.display(),
         file.max_sampling_tries
     );
-    sample_layout(file, &mut FastRng::new(0)).unwrap_or_else(|_| FileLayout {
+    sample_placement(file, &mut FastRng::new(0)).unwrap_or_else(|_| FilePlacement {
         layout: Default::default(),
         peds: Vec::new(),
         route_seed: 0,
     })
 }
 
-/// One episode's robot task in a replay scenario (`recorded::tasks`). The load-time trial
+/// One episode's robot task in a replay scenario (`recorded_crowds::tasks`). The load-time trial
 /// proved the rule finds tasks, so a miss is reported on stderr and the trial's first task used.
 pub fn sample_replay_task(
     file: &ScenarioFile,

@@ -7,8 +7,8 @@ use crate::sim::components::{
     Active, DesiredSpeed, Goal, GoalPoint, Pedestrian, Position, Radius, Robot, Velocity,
 };
 use crate::sim::rng::FastRng;
-use crate::sim::scenario_file::{
-    FileLayout, OnGoal, ScenarioFile, Target, draw_free, goal_is_free, spawn_is_free,
+use crate::sim::scenario_files::{
+    FilePlacement, OnGoal, ScenarioFile, Target, draw_free, goal_is_free, spawn_is_free,
 };
 use crate::sim::world::SimEntities;
 use bevy_ecs::prelude::*;
@@ -107,7 +107,7 @@ pub struct Route {
 pub fn apply_routes(
     world: &mut World,
     ents: &SimEntities,
-    layout: &FileLayout,
+    layout: &FilePlacement,
     default_radius: f32,
 ) {
     let starts: Vec<RoutedPed> = layout

@@ -1,8 +1,8 @@
 //! Spawning the crowd world and moving whole states in and out of it.
 
+use super::builtin_scenarios::Placement;
 use super::components::*;
 use super::resources::{SimClock, WorldParams};
-use super::scenarios::Layout;
 use bevy_ecs::prelude::*;
 use glam::Vec2;
 
@@ -20,7 +20,7 @@ pub struct SimEntities {
 }
 
 /// Spawns the robot, `n_slots` pedestrians and a goal point for each, all at the origin and at
-/// rest; [`apply_layout`] places them.
+/// rest; [`apply_placement`] places them.
 pub fn spawn_crowd(world: &mut World, n_slots: usize) -> SimEntities {
     let radius = world
         .get_resource::<WorldParams>()
@@ -60,7 +60,7 @@ pub fn spawn_crowd(world: &mut World, n_slots: usize) -> SimEntities {
 /// Starts an episode: the layout's agents at rest on their starts (a robot base facing its
 /// goal), slots beyond the layout parked at `parked[slot − active]` with their goal on
 /// themselves, the clock at 0.
-pub fn apply_layout(world: &mut World, ents: &SimEntities, layout: &Layout, parked: &[Vec2]) {
+pub fn apply_placement(world: &mut World, ents: &SimEntities, layout: &Placement, parked: &[Vec2]) {
     let active = layout.ped_pos.len();
     place(
         world,
@@ -69,7 +69,7 @@ pub fn apply_layout(world: &mut World, ents: &SimEntities, layout: &Layout, park
         layout.robot_pos,
         layout.robot_goal,
     );
-    super::robot_base::face_goal(world, ents.robot, layout.robot_goal - layout.robot_pos);
+    super::kinematics::face_goal(world, ents.robot, layout.robot_goal - layout.robot_pos);
     for slot in 0..ents.peds.len() {
         let (p, g) = if slot < active {
             (layout.ped_pos[slot], layout.ped_goal[slot])

@@ -2,26 +2,14 @@
 //! ran it (through the sweep's [`crate::eval::sweep::StepObserver`] hook), and failure triage
 //! over a whole sweep.
 //!
-//! - [`entity_paths`] names every timeline and entity path (the data model);
-//! - [`record_episode`] collects an episode while the sweep runs it and writes the file;
-//! - [`log_episode`] turns its frames into Rerun chunks (static data, columns, events);
-//! - [`social_field`] adds the reward's personal-space cost field and the time-to-collision;
-//! - [`chunk_sink`] encodes the chunks as one `.rrd` stream, with the blueprint;
-//! - [`blueprint`] lays out the viewer;
-//! - [`triage`] picks the failure episodes of a sweep, records them and indexes them;
-//! - [`error`] says why a recording failed ([`RecordingError`]).
+//! - [`rerun_recording`]: one episode as a Rerun recording (its entity paths, the episode's
+//!   frames, their chunks, the cost field, the blueprint, the `.rrd` stream);
+//! - [`triage`] picks the failure episodes of a sweep, records them and indexes them.
 
-pub mod blueprint;
-pub mod chunk_sink;
-pub mod entity_paths;
-pub mod error;
-pub mod log_episode;
-pub mod record_episode;
-pub mod social_field;
+pub mod rerun_recording;
 pub mod triage;
 
-pub use error::RecordingError;
-pub use record_episode::{
-    EpisodeMeta, EpisodeRecording, RecordRequest, RecordingObserver, WrittenRecording, record_cell,
-    write_rrd,
+pub use rerun_recording::{
+    EpisodeMeta, EpisodeRecording, RecordRequest, RecordingError, RecordingObserver,
+    WrittenRecording, record_cell, write_rrd,
 };

@@ -9,9 +9,11 @@
 //!    every replayed record must equal the sweep's, or the run fails.
 //! 3. [`write_index`]: the index of the recordings with their metrics and replay commands.
 
-use super::error::RecordingError;
-use super::record_episode::{EpisodeMeta, RecordRequest, WrittenRecording, record_cell};
-use crate::eval::results_csv::{py_float, write_atomic};
+use super::rerun_recording::error::RecordingError;
+use super::rerun_recording::record_episode::{
+    EpisodeMeta, RecordRequest, WrittenRecording, record_cell,
+};
+use crate::eval::output_files::{py_float, write_atomic};
 use crate::eval::sweep::{CellResult, SweepConfig};
 use crate::eval::{EpisodeRecord, EvalError, PolicySpec};
 use rayon::prelude::*;

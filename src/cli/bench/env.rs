@@ -4,7 +4,7 @@
 use super::thread_pool::pool;
 use crate::cli::args::BenchArgs;
 use crate::env::{CrowdEnv, EnvConfig, VecEnv};
-use crate::sim::scenarios::Scenario;
+use crate::sim::builtin_scenarios::Scenario;
 use anyhow::{Context, bail};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};

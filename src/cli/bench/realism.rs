@@ -4,7 +4,7 @@
 
 use crate::cli::args::BenchArgs;
 use crate::eval::realism::{DataDirs, Predictor, load_scene, score_scene};
-use crate::sim::steering::{CrowdParams, OrcaCrowd, SfmCrowd};
+use crate::sim::crowd_params::{CrowdParams, OrcaCrowd, SfmCrowd};
 use std::path::Path;
 use std::time::Instant;
 

@@ -5,7 +5,7 @@ use crate::cli::args::BenchArgs;
 use crate::env::CrowdEnv;
 use crate::eval::sweep::{StepObserver, SweepConfig, run_episodes};
 use crate::eval::{Baseline, BaselineSpec, PolicySpec, run_sweep};
-use crate::viz::record_episode::{EpisodeMeta, RecordingLog, RecordingObserver};
+use crate::viz::rerun_recording::record_episode::{EpisodeMeta, RecordingLog, RecordingObserver};
 use crate::viz::triage::{TriageConfig, triage};
 use anyhow::{Context, bail};
 use std::time::Instant;

@@ -6,7 +6,7 @@ use super::env::{ActionStream, measure};
 use crate::cli::args::BenchArgs;
 use crate::cli::scenario_arg::resolve_scenario;
 use crate::env::{CrowdEnv, EnvConfig};
-use crate::sim::scenarios::Scenario;
+use crate::sim::builtin_scenarios::Scenario;
 use anyhow::{Context, bail};
 use std::sync::Arc;
 

@@ -7,8 +7,8 @@
 //! measured alike.
 
 use super::walker::{Body, Stepper};
-use crate::sim::recorded::{Recording, Track};
-use crate::sim::steering::CrowdParams;
+use crate::sim::crowd_params::CrowdParams;
+use crate::sim::recorded_crowds::{Recording, Track};
 use glam::{DVec2, Vec2};
 
 /// Distance to its exit at which a simulated pedestrian has arrived, m.

@@ -3,7 +3,7 @@
 //! nearest-neighbour distance, the time-to-collision interaction energy of Karamouzas, Skinner
 //! & Guy (PRL 113, 238701, 2014), and the speed–density relation (fundamental diagram).
 
-use crate::sim::recorded::{RECORDED_BODY_RADIUS_M, Track};
+use crate::sim::recorded_crowds::{RECORDED_BODY_RADIUS_M, Track};
 use glam::DVec2;
 
 /// Truncation time τ0 of the interaction energy, s (Karamouzas et al. 2014 fit τ0 ≈ 3 s).

@@ -1,8 +1,8 @@
 //! Why a realism run could not go on: one line naming the problem and the fix.
 
-use crate::eval::EvalError;
-use crate::sim::recorded::RecordingError;
-use crate::sim::steering::CrowdFileError;
+use crate::eval::error::EvalError;
+use crate::sim::crowd_params::CrowdFileError;
+use crate::sim::recorded_crowds::RecordingError;
 
 /// A refused or failed realism run.
 #[non_exhaustive]

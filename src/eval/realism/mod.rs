@@ -1,5 +1,5 @@
 //! How human is a simulated crowd (docs/realism.md): pedestrian models scored against the
-//! ETH/UCY recordings, and fitted to them.
+//! ETH/UCY recordings (fitting them is [`crate::eval::calibration`]).
 //!
 //! - [`scenes`]: the five test sets and where their files are;
 //! - [`windows`]: the prediction protocol's 8 + 12-row windows and who is around them;
@@ -7,12 +7,8 @@
 //! - [`prediction`]: ADE/FDE and collisions with the replayed neighbours;
 //! - [`crowd`]: the whole recorded crowd re-simulated from its entries toward its exits;
 //! - [`distributions`]: speed, nearest-neighbour distance, interaction energy, W1 and KS;
-//! - [`cma_es`]: the optimiser;
-//! - [`calibrate`]: the fit, leave one scene out;
 //! - [`report`]: CSVs, summary table, plots.
 
-pub mod calibrate;
-pub mod cma_es;
 pub mod crowd;
 pub mod distributions;
 pub mod error;
@@ -22,7 +18,6 @@ pub mod scenes;
 pub mod walker;
 pub mod windows;
 
-pub use calibrate::{Fit, FitSpec, fit, leave_one_out};
 pub use error::RealismError;
 pub use prediction::{PredictionScore, Predictor};
 pub use report::{SceneResult, score_scene, write_results};

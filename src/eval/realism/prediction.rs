@@ -12,9 +12,9 @@
 
 use super::walker::{Body, Stepper};
 use super::windows::{OBSERVED_ROWS, PREDICTED_ROWS, PresenceIndex, Window, track_windows};
-use crate::sim::recorded::track::lerp_sample;
-use crate::sim::recorded::{Recording, Track};
-use crate::sim::steering::CrowdParams;
+use crate::sim::crowd_params::CrowdParams;
+use crate::sim::recorded_crowds::track::lerp_sample;
+use crate::sim::recorded_crowds::{Recording, Track};
 use glam::{DVec2, Vec2};
 use rayon::prelude::*;
 

@@ -9,9 +9,9 @@ use super::distributions::{
 use super::prediction::{PredictionScore, Predictor, scene_windows, score_windows};
 use super::scenes::Scene;
 use super::windows::PREDICTED_ROWS;
-use crate::eval::EvalError;
-use crate::eval::plots::{XyFigure, write_xy_figure};
-use crate::eval::results_csv::write_text;
+use crate::eval::charts::{XyFigure, write_xy_figure};
+use crate::eval::error::EvalError;
+use crate::eval::output_files::write_text;
 use std::fmt::Write as _;
 use std::path::Path;
 

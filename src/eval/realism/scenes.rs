@@ -5,7 +5,7 @@
 //! gives (checked by SHA-256, see `assets/recorded_crowds/README.md`).
 
 use super::error::RealismError;
-use crate::sim::recorded::{Recording, load_recording};
+use crate::sim::recorded_crowds::{Recording, load_recording};
 use std::path::{Path, PathBuf};
 
 /// The test sets, by name, with their files.

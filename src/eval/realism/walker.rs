@@ -5,11 +5,12 @@
 //! between overlapping bodies); there are no arena walls or obstacles in a recorded scene.
 //! Everything is in scene units.
 
+use crate::sim::crowd_params::CrowdParams;
 use crate::sim::physics::{action_force, integrate_step};
 use crate::sim::resources::WorldParams;
 use crate::sim::steering::{
-    CrowdParams, ObstacleForceParams, OrcaAgent, OrcaParams, SfmAgent, SfmParams,
-    force_to_native_action, orca_velocity, pedestrian_force, velocity_to_native_action,
+    ObstacleForceParams, OrcaAgent, OrcaParams, SfmAgent, SfmParams, force_to_native_action,
+    orca_velocity, pedestrian_force, velocity_to_native_action,
 };
 use glam::{DVec2, Vec2};
 

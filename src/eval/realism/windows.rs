@@ -3,7 +3,7 @@
 //! Trajectron++ cut the ETH/UCY files; and the other pedestrians present around a window, who
 //! are replayed.
 
-use crate::sim::recorded::{Recording, Track};
+use crate::sim::recorded_crowds::{Recording, Track};
 
 /// Observed rows of a window.
 pub const OBSERVED_ROWS: usize = 8;

@@ -1,9 +1,9 @@
 //! Seeds pooled into table cells: mean and sample std (ddof = 1) of each metric over the seeds,
 //! for throng's rows and the paper's alike, and the report's disagreement rule.
 
-use super::agents::{Agent, Condition};
 use super::metric::Metric;
 use super::paper::PaperRow;
+use super::paper_agents::{Agent, Condition};
 use super::run::Row;
 use crate::eval::tables::mean_std;
 

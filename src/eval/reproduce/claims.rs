@@ -6,8 +6,8 @@
 //! A claim *holds* where the whole interval lies above ½, is *reversed* where it lies below,
 //! and is *not resolved* where it contains ½.
 
-use super::agents::{Agent, Condition, Table};
 use super::paper::{PaperRow, paper_rows};
+use super::paper_agents::{Agent, Condition, Table};
 use super::run::Row;
 use crate::eval::statistics::{
     BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, Interval, Scores, pair_interval,

@@ -1,13 +1,14 @@
 //! The reproduction's CSVs: the authors' three schemas, column for column (their scripts read
 //! ours), and a tidy `summary.csv` with the paper's cell beside each of throng's.
 
-use super::agents::{Agent, Condition, Table};
 use super::aggregate::{Stat, ours, papers};
 use super::metric::Metric;
 use super::paper::paper_rows;
+use super::paper_agents::{Agent, Condition, Table};
 use super::run::{Row, densities};
-use crate::eval::EvalError;
-use crate::eval::results_csv::{PER_SEED_COLUMNS, csv_err, py_float, write_atomic};
+use crate::eval::error::EvalError;
+use crate::eval::output_files::{csv_err, py_float, write_atomic};
+use crate::eval::results_csv::PER_SEED_COLUMNS;
 use std::path::Path;
 
 /// The analytic agents' seed order in the authors' CSVs (learned agents: sorted as text).

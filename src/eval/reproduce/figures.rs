@@ -2,16 +2,15 @@
 //! the paper dashed), the 4-panel success / collisions / freezing / length figure, stacked
 //! outcomes, and the K-cap ablation bars.
 
-use super::agents::{Agent, Condition, Table};
 use super::aggregate::{ours, papers};
 use super::metric::Metric;
 use super::paper::{PaperRow, paper_rows};
+use super::paper_agents::{Agent, Condition, Table};
 use super::run::{Row, densities};
-use crate::eval::EvalError;
-use crate::eval::plots::{
-    PALETTE, Series, both_formats, draw_outcomes, legend_strip, line_panel, register_font,
-};
-use crate::eval::results_csv::write_atomic;
+use crate::eval::charts::{PALETTE, Series, both_formats, legend_strip, line_panel, register_font};
+use crate::eval::error::EvalError;
+use crate::eval::output_files::write_atomic;
+use crate::eval::plots::draw_outcomes;
 use crate::eval::statistics::{BOOTSTRAP_SEED, Interval, Scores, interval};
 use crate::eval::sweep::CellResult;
 use plotters::coord::Shift;

@@ -3,8 +3,8 @@
 //! stratified-bootstrap interval, and per density band the optimality gap to 100 % safe success
 //! (rliable's aggregates: runs = seeds, tasks = densities; docs/evaluation.md).
 
-use super::agents::{Agent, Condition};
 use super::claims::{BANDS, scores, throng_points};
+use super::paper_agents::{Agent, Condition};
 use super::run::Row;
 use crate::eval::statistics::{
     BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, Interval, Scores, interval, iqm, mean_of_task_means,
@@ -102,8 +102,8 @@ pub fn intervals_markdown(title: &str, rows: &[Row]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::CellResult;
     use crate::eval::reproduce::metric::Metric;
+    use crate::eval::sweep::CellResult;
 
     fn row(agent: Agent, density: usize, seed: u64, safe: f64) -> Row {
         Row {

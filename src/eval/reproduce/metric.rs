@@ -1,7 +1,7 @@
 //! The seven metrics of the authors' CSVs: their column names and order, how each reads off a
 //! row of [`CellMetrics`], and how the report shows it.
 
-use crate::eval::CellMetrics;
+use crate::eval::metrics::CellMetrics;
 
 /// The metrics of the authors' CSVs (docs/reference-mode.md §12.2), by their column names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

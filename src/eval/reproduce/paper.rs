@@ -1,9 +1,9 @@
 //! The authors' per-seed results (docs/reference-mode.md §14): their three CSVs, compiled in from `tests/data/`
 //! so every report can stand the paper's numbers beside throng's.
 
-use super::agents::{Agent, Condition, Table};
 use super::metric::Metric;
-use crate::eval::CellMetrics;
+use super::paper_agents::{Agent, Condition, Table};
+use crate::eval::metrics::CellMetrics;
 
 /// One row of an authors' CSV (one agent × condition × density × seed, 100 episodes).
 #[derive(Clone, Debug, PartialEq)]

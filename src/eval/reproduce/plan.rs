@@ -2,7 +2,7 @@
 //! command per line, so they can run as a SLURM array or under GNU parallel and be collected
 //! with `throng reproduce --models <runs>`.
 
-use super::agents::Agent;
+use super::paper_agents::Agent;
 use std::path::Path;
 
 /// The learned agents, in the order the plan lists them.

@@ -1,12 +1,12 @@
 //! `REPORT.md`: every table of docs/reference-mode.md §14 with each cell as throng beside the paper, Δ, and a mark
 //! where throng and the authors disagree by more than their seed spread.
 
-use super::agents::{Agent, Condition, Table};
 use super::aggregate::{Stat, disagrees, ours, papers};
 use super::claims::claims_markdown;
 use super::intervals::intervals_markdown;
 use super::metric::Metric;
 use super::paper::{PaperRow, paper_rows};
+use super::paper_agents::{Agent, Condition, Table};
 use super::run::{Row, densities};
 use std::fmt::Write;
 
@@ -372,7 +372,7 @@ pub fn report_markdown(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::CellResult;
+    use crate::eval::sweep::CellResult;
 
     /// The paper's own rows as if throng had measured them.
     fn as_rows(paper: &[PaperRow]) -> Vec<Row> {

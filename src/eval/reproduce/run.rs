@@ -1,9 +1,11 @@
 //! Evaluating every agent × seed × condition × density cell of the three tables at once, in
 //! parallel (each cell is independent and seeded, so results do not depend on the thread count).
 
-use super::agents::{Agent, Condition, Table};
+use super::paper_agents::{Agent, Condition, Table};
+use crate::eval::error::EvalError;
+use crate::eval::policy::PolicySpec;
 use crate::eval::sweep::run_cell;
-use crate::eval::{CellResult, EvalError, PolicySpec, SweepConfig};
+use crate::eval::sweep::{CellResult, SweepConfig};
 use rayon::prelude::*;
 
 /// One agent's policy for one model seed (`None`: an analytic agent, run on every seed).
@@ -137,7 +139,7 @@ pub fn episode_count(entries: &[Entry], p: &Protocol) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::{Baseline, BaselineSpec};
+    use crate::eval::baselines::{Baseline, BaselineSpec};
 
     #[test]
     fn cells_cover_each_agents_conditions_and_seeds() {

@@ -13,7 +13,7 @@ use crate::rl::checkpoint::error::{CheckpointError, io_err, one_line};
 use crate::rl::checkpoint::limits::read_limited;
 use crate::rl::networks::architecture::Architecture;
 use crate::rl::networks::network::Network;
-use crate::sim::robot_base::KinematicsKind;
+use crate::sim::kinematics::KinematicsKind;
 use burn::store::BurnpackStore;
 use burn::tensor::{Bytes, Device};
 use serde::{Deserialize, Serialize};

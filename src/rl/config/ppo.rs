@@ -116,7 +116,7 @@ pub struct TrainConfig {
     /// The robot's base in the built-in scenarios (default holonomic, the paper's;
     /// `kinematics = { model = "unicycle" }`, docs/kinematics.md); a scenario file's envs
     /// keep the file's `[robot] kinematics`, and a mix needs one base.
-    pub kinematics: crate::sim::robot_base::Kinematics,
+    pub kinematics: crate::sim::kinematics::Kinematics,
     /// A pedestrian parameter set (`throng.crowd/1`, e.g. `assets/crowds/ucy_sfm.toml`, the SFM
     /// fitted to recorded crowds: docs/realism.md) for the built-in scenarios' crowds, its
     /// path relative to the working directory as the mix's files are; `None`: the paper's.
@@ -187,7 +187,7 @@ impl Default for TrainConfig {
             best_min_episodes: 20,
             best_check_every: 1000,
             best_check: BestCheck::Interval,
-            kinematics: crate::sim::robot_base::Kinematics::Holonomic,
+            kinematics: crate::sim::kinematics::Kinematics::Holonomic,
             crowd: None,
         }
     }

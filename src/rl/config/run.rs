@@ -102,7 +102,7 @@ mod tests {
 
     #[test]
     fn the_unicycle_config_is_pss_social_on_the_default_unicycle() {
-        use crate::sim::robot_base::KinematicsKind;
+        use crate::sim::kinematics::KinematicsKind;
         let uni = asset("pss_social_unicycle.toml");
         let social = asset("pss_social.toml");
         assert_eq!(

@@ -69,7 +69,7 @@ impl Network {
     pub fn obs_dim(&self) -> usize {
         match self {
             Self::Mlp(n) => n.input(),
-            Self::Lstm(n) => n.layout().dims.input,
+            Self::Lstm(n) => n.offsets().dims.input,
             Self::Sarl(_) | Self::DsRnn(_) => OBS_DIM,
         }
     }

@@ -3,7 +3,7 @@
 //! is tested against.
 //!
 //! Per shard: the flat parameters become a network on the autodiff device
-//! ([`ParamLayout::network_from_flat`]), the loss of [`ppo_losses_of`] is differentiated, and
+//! ([`ParamOffsets::network_from_flat`]), the loss of [`ppo_losses_of`] is differentiated, and
 //! a [`ModuleMapper`] turns the network's parameters into their gradients, which leave through
 //! the network's own SB3 state dict and the layout: no per-network code.
 
@@ -13,7 +13,7 @@ use crate::rl::loss::coefs::{LossCoefs, ShardStats};
 use crate::rl::loss::shard::{Shard, ShardGrad};
 use crate::rl::networks::mlp::module::Tanh;
 use crate::rl::networks::network::Network;
-use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::param_offsets::ParamOffsets;
 use burn::module::{ModuleMapper, Param};
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
@@ -21,13 +21,13 @@ use std::sync::Arc;
 
 /// A network's loss gradient on an autodiff device.
 pub struct BurnGrad {
-    layout: Arc<ParamLayout>,
+    layout: Arc<ParamOffsets>,
     device: Device,
 }
 
 impl BurnGrad {
     /// Gradients of `layout`'s network on the autodiff version of `device`.
-    pub fn new(layout: Arc<ParamLayout>, device: &Device) -> Self {
+    pub fn new(layout: Arc<ParamOffsets>, device: &Device) -> Self {
         Self {
             layout,
             device: device.clone().autodiff(),
@@ -143,7 +143,7 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     /// The shard's loss `Σ share·(L_pg + c_v·L_v) − c_H·H` on the plain device.
-    fn loss(layout: &ParamLayout, p: &[f32], s: &Shard<'_>, c: LossCoefs) -> f64 {
+    fn loss(layout: &ParamOffsets, p: &[f32], s: &Shard<'_>, c: LossCoefs) -> f64 {
         let dev = Device::flex();
         let net = layout.network_from_flat(p, &dev);
         let l = network_losses(&net, shard_inputs(s, &dev), f64::from(c.clip_range));
@@ -156,7 +156,7 @@ mod tests {
     /// Along each tensor's own gradient direction d = g_T/‖g_T‖, the central difference of the
     /// loss must equal ‖g_T‖; a wrong or missing term changes either side.
     fn check_against_finite_differences(arch: Architecture) {
-        let layout = Arc::new(ParamLayout::of(arch));
+        let layout = Arc::new(ParamOffsets::of(arch));
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(5);
         let mut p = layout
             .flat_from_state_dict(&initial_sb3_state_dict(

@@ -7,7 +7,7 @@ use crate::rl::loss::shard::ShardGrad;
 use crate::rl::networks::architecture::Architecture;
 use crate::rl::networks::mlp::fused::MlpShape;
 use crate::rl::networks::network::Network;
-use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::param_offsets::ParamOffsets;
 use crate::rl::networks::{ds_rnn, mlp, sarl};
 use crate::rl::ops::adam::Adam;
 use crate::rl::ppo::burn_learner::BurnGrad;
@@ -29,7 +29,7 @@ pub(crate) trait Learner {
 /// The learner of a network: its fused forward/backward pass with `learner = "fused"`, burn's
 /// autodiff with `"burn"`.
 pub fn learner_for(
-    layout: &Arc<ParamLayout>,
+    layout: &Arc<ParamOffsets>,
     learner: LearnerKind,
     device: &Device,
 ) -> Box<dyn ShardGrad> {

@@ -15,9 +15,9 @@
 use crate::rl::config::ppo::PpoConfig;
 use crate::rl::loss::coefs::{LossCoefs, ShardStats};
 use crate::rl::networks::lstm;
-use crate::rl::networks::lstm::layout::Layout;
 use crate::rl::networks::lstm::loss::SeqTargets;
 use crate::rl::networks::lstm::module::LstmNet;
+use crate::rl::networks::lstm::offsets::LstmOffsets;
 use crate::rl::networks::lstm::workspace::{LstmWorkspace, SeqBatch};
 use crate::rl::networks::network::Network;
 use crate::rl::ops::adam::{Adam, clip_global_norm};
@@ -62,7 +62,7 @@ impl SeqWorker {
     /// Gathers `seqs`, packed, and writes their loss gradient to `self.grad`.
     fn run(
         &mut self,
-        lay: &Layout,
+        lay: &LstmOffsets,
         params: &[f32],
         seqs: &[Sequence],
         mb: &MinibatchView<'_>,
@@ -126,12 +126,12 @@ impl SeqWorker {
     }
 }
 
-/// The recurrent learner: flat parameters ([`Layout`]), Adam, one worker per shard.
+/// The recurrent learner: flat parameters ([`LstmOffsets`]), Adam, one worker per shard.
 pub struct RecurrentPpo {
     /// Flat parameters.
     pub params: Vec<f32>,
     /// Where each tensor lives.
-    pub layout: Layout,
+    pub layout: LstmOffsets,
     adam: Adam,
     workers: Vec<SeqWorker>,
     grad: Vec<f32>,
@@ -165,7 +165,7 @@ impl RecurrentPpo {
     ///
     /// # Panics
     /// When `params` is not of `layout` (a caller bug).
-    pub fn new(layout: Layout, params: Vec<f32>, cfg: PpoConfig) -> Self {
+    pub fn new(layout: LstmOffsets, params: Vec<f32>, cfg: PpoConfig) -> Self {
         assert_eq!(
             params.len(),
             layout.n_params,
@@ -284,11 +284,11 @@ impl Learner for RecurrentPpo {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::networks::lstm::layout::LstmDims;
+    use crate::rl::networks::lstm::offsets::LstmDims;
     use crate::rl::ppo::rollout::Rollout;
     use rand::SeedableRng;
 
-    const SMALL: Layout = Layout::new(LstmDims {
+    const SMALL: LstmOffsets = LstmOffsets::new(LstmDims {
         input: 4,
         hidden: 8,
         head: 6,

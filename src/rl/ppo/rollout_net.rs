@@ -10,7 +10,7 @@ use crate::rl::networks::architecture::Architecture;
 use crate::rl::networks::ds_rnn::fused::{self as fused_ds_rnn, DsRnnParams, DsRnnWorkspace};
 use crate::rl::networks::mlp::fused::{self as fused_mlp, Workspace};
 use crate::rl::networks::network::Network;
-use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::param_offsets::ParamOffsets;
 use crate::rl::networks::sarl::fused::{self as fused_sarl, SarlParams, SarlWorkspace};
 use burn::tensor::{Device, Tensor, TensorData};
 
@@ -62,7 +62,7 @@ pub enum RolloutNet {
 
 impl RolloutNet {
     /// The rollout network of `params` in `layout` for `learner`.
-    pub fn new(layout: &ParamLayout, params: &[f32], learner: Learner, device: &Device) -> Self {
+    pub fn new(layout: &ParamOffsets, params: &[f32], learner: Learner, device: &Device) -> Self {
         match (layout.architecture(), learner) {
             (Architecture::Mlp, _) => Self::Fused {
                 obs_dim: layout.obs_dim(),

@@ -12,7 +12,7 @@ use crate::rl::networks::architecture::Architecture;
 use crate::rl::networks::mlp::module::ActorCritic;
 use crate::rl::networks::mlp::module::HIDDEN;
 use crate::rl::networks::network::Network;
-use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::param_offsets::ParamOffsets;
 use crate::rl::networks::state_dict::NamedTensor;
 use crate::rl::networks::state_dict::{StateDict, StateDictError};
 use crate::rl::ops::init::orthogonal;
@@ -41,7 +41,7 @@ pub fn initial_sb3_state_dict(
     if arch == Architecture::Mlp {
         return initial_state_dict(cfg, rng);
     }
-    let layout = ParamLayout::of(arch);
+    let layout = ParamOffsets::of(arch);
     let template = layout.state_dict_from_flat(&vec![0.0; layout.n_params()]);
     let mut flat = vec![0.0f32; layout.n_params()];
     for (name, range) in layout.tensors() {

@@ -15,7 +15,7 @@
 //! Each minibatch's gradient is computed data-parallel over `update_shards` shards
 //! ([`crate::rl::ppo::data_parallel`]); the default learner is the fused MLP ([`crate::rl::networks::mlp::fused`]),
 //! `learner = "burn"` runs the same loss through burn's autodiff, for any network
-//! ([`crate::rl::ppo::burn_learner`]). The parameters are one flat vector ([`crate::rl::networks::param_layout`]).
+//! ([`crate::rl::ppo::burn_learner`]). The parameters are one flat vector ([`crate::rl::networks::param_offsets`]).
 //! The loss itself, details 5–9, is written once in [`crate::rl::loss`]: as burn tensors
 //! (`autodiff`, the oracle) and as its gradient at the network's outputs (`head_grad`, what
 //! the hand-written passes start their backward from).
@@ -25,7 +25,7 @@ use crate::rl::loss::autodiff::{LossInputs, Losses, ppo_losses_of};
 use crate::rl::loss::coefs::{LossCoefs, ShardStats};
 use crate::rl::networks::mlp::module::{ActorCritic, Tanh};
 use crate::rl::networks::network::Network;
-use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::param_offsets::ParamOffsets;
 use crate::rl::ops::adam::{Adam, clip_global_norm};
 use crate::rl::ops::gaussian::{self};
 #[cfg(test)]
@@ -105,9 +105,9 @@ pub fn normalize_advantages(adv: &mut [f32]) {
 
 /// The learner: the network's flat parameters, Adam, and one worker per shard.
 pub struct Ppo {
-    /// Flat parameters ([`ParamLayout`]).
+    /// Flat parameters ([`ParamOffsets`]).
     pub params: Vec<f32>,
-    layout: Arc<ParamLayout>,
+    layout: Arc<ParamOffsets>,
     adam: Adam,
     workers: Vec<Worker>,
     grad: Vec<f32>,
@@ -121,7 +121,7 @@ impl Ppo {
     /// A learner starting from `model`; `device` runs the burn learner and holds the
     /// inference copies [PPO-2].
     pub fn new(model: &Network, cfg: PpoConfig, device: &Device) -> Self {
-        let layout = Arc::new(ParamLayout::of_network(model));
+        let layout = Arc::new(ParamOffsets::of_network(model));
         let params = layout.flat_from_network(model);
         let workers = (0..cfg.update_shards.max(1))
             .map(|_| Worker::new(learner_for(&layout, cfg.learner, device)))
@@ -139,7 +139,7 @@ impl Ppo {
     }
 
     /// The flat layout of the parameters.
-    pub fn layout(&self) -> &ParamLayout {
+    pub fn offsets(&self) -> &ParamOffsets {
         &self.layout
     }
 
@@ -405,7 +405,7 @@ mod tests {
         let mut fused = vec![0.0; shape.n_params()];
         let sf = fused_mlp::loss_grad(&flat, &shard, coefs, &mut ws, &mut fused);
         let mut burn = vec![0.0; shape.n_params()];
-        let sb = BurnGrad::new(Arc::new(ParamLayout::mlp(shape)), &Device::flex())
+        let sb = BurnGrad::new(Arc::new(ParamOffsets::mlp(shape)), &Device::flex())
             .loss_grad(&flat, &shard, coefs, &mut burn);
         assert_stats_agree(&sf, &sb, b);
         // every tensor's gradient, relative to its own scale

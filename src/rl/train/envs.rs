@@ -7,8 +7,8 @@ use crate::rl::config::run::RunConfig;
 use crate::rl::networks::architecture::Architecture;
 use crate::rl::train::error::TrainError;
 use crate::sim::crowd_params::load_crowd_params;
+use crate::sim::kinematics::KinematicsKind;
 use crate::sim::rng::RngMode;
-use crate::sim::robot_base::KinematicsKind;
 use std::sync::Arc;
 
 /// The training envs of a run configuration: scenario per env index, density range, slots.

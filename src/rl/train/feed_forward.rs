@@ -33,7 +33,7 @@ impl Rollouts for FeedForward {
         let p = &cfg.ppo;
         // NOTE: for the MLP the rollout's network is the learner's own fused forward pass
         // (the same function the update differentiates); checkpoints get a burn copy.
-        let (layout, params) = (self.ppo.layout(), &self.ppo.params);
+        let (layout, params) = (self.ppo.offsets(), &self.ppo.params);
         let mut net = RolloutNet::new(layout, params, p.learner, &self.device);
         let mut tv_net = RolloutNet::new(layout, params, p.learner, &self.device);
         self.rollout.clear();

@@ -15,7 +15,7 @@
 //! With a lidar (scenario files with `[observation] lidar`, the MLP only) every row the
 //! normaliser, the rollout and the network see is the 115 values followed by the rays.
 
-mod book;
+mod bookkeeping;
 mod dispatch;
 mod envs;
 mod error;

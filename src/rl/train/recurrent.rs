@@ -17,7 +17,7 @@ use crate::obs::ACTION_DIM;
 use crate::rl::checkpoint::error::CheckpointError;
 use crate::rl::config::run::RunConfig;
 use crate::rl::networks::lstm;
-use crate::rl::networks::lstm::layout::Layout;
+use crate::rl::networks::lstm::offsets::LstmOffsets;
 use crate::rl::networks::lstm::step::LstmState;
 use crate::rl::networks::lstm::workspace::LstmWorkspace;
 use crate::rl::networks::network::Network;
@@ -48,7 +48,7 @@ fn save_states(path: &Path, s: &LstmState) -> Result<(), CheckpointError> {
     })
 }
 
-fn load_states(path: &Path, lay: &Layout, envs: usize) -> Result<LstmState, TrainError> {
+fn load_states(path: &Path, lay: &LstmOffsets, envs: usize) -> Result<LstmState, TrainError> {
     let bytes = std::fs::read(path).map_err(io(path))?;
     let w = 2 * lay.dims.hidden;
     if bytes.len() != 2 * envs * w * 4 {
@@ -79,7 +79,7 @@ fn load_states(path: &Path, lay: &Layout, envs: usize) -> Result<LstmState, Trai
 /// One policy step of every env, the envs cut in two fixed halves that run in parallel (rows
 /// are independent, and the cut does not depend on the thread count); μ and V into `out`.
 fn step_halves(
-    lay: &Layout,
+    lay: &LstmOffsets,
     p: &[f32],
     x: &[f32],
     starts: &[bool],
@@ -132,11 +132,11 @@ pub fn train_recurrent(
     let (core, ppo) = set_up(cfg, opts, |origin, _| {
         let (lay, params) = match origin {
             Origin::Resumed(net) => match *net {
-                Network::Lstm(n) => (*n.layout(), n.flat().to_vec()),
+                Network::Lstm(n) => (*n.offsets(), n.flat().to_vec()),
                 _ => unreachable!("set-up checked the architecture"),
             },
             Origin::Fresh { mut rng, obs_dim } => {
-                let lay = Layout::for_input(obs_dim);
+                let lay = LstmOffsets::for_input(obs_dim);
                 (lay, lay.initial_params(p.log_std_init as f32, &mut rng))
             }
         };

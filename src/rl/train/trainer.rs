@@ -17,7 +17,7 @@ use crate::rl::ops::gaussian;
 use crate::rl::ppo::learner::Learner;
 use crate::rl::ppo::rollout::{Rollout, gae_advantages};
 use crate::rl::ppo::update::UpdateStats;
-use crate::rl::train::book::TrainerBook;
+use crate::rl::train::bookkeeping::TrainerBook;
 use crate::rl::train::envs::{describe_width, network_key, training_env_configs};
 use crate::rl::train::error::TrainError;
 use crate::rl::train::error::io;

@@ -55,7 +55,7 @@ pub fn integrate_step(p: Vec2, v: Vec2, force: DVec2, params: &WorldParams) -> (
 }
 
 /// Integrates every body (all agents are movable; goals have no velocity) but a robot with a
-/// velocity-controlled base, which `robot_base::drive_robot_base` moves.
+/// velocity-controlled base, which `kinematics::drive_robot_base` moves.
 pub fn integrate_motion(
     params: Res<WorldParams>,
     mut bodies: Query<(&mut Position, &mut Velocity, &Force), Without<BaseState>>,

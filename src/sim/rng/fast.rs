@@ -1,6 +1,6 @@
 //! A fast seeded stream for training: same draws as the reference, other numbers.
 
-use super::ScenarioRng;
+use super::stream::ScenarioRng;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{Rng, SeedableRng};
 

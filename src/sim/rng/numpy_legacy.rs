@@ -1,6 +1,6 @@
 //! numpy's legacy `RandomState` (MT19937) for the two calls the reference makes.
 
-use super::ScenarioRng;
+use super::stream::ScenarioRng;
 use rand_mt::Mt;
 
 /// numpy-legacy global RNG: `np.random.seed(s)` is MT19937 `init_genrand(s)`.

@@ -1,25 +1,25 @@
 //! Pedestrian steering models: each turns the pre-step state into native actions.
+//!
+//! - [`sfm`]: the paper's social force model;
+//! - [`orca`]: ORCA with RVO2's semantics (the ORCA robot, and pedestrians as a named option);
+//! - [`model_choice`]: the model in use for each pedestrian (a file's groups may mix them);
+//! - [`crowd_params`]: the paper's settings as crowd parameter sets, and a set applied to
+//!   the models' parameters.
+//!
+//! Which model steers the pedestrians is [`crate::sim::pedestrian_model`]; the parameter sets a
+//! file names (`throng.crowd/1`), and their file format, are in [`crate::sim::crowd_params`].
 
-pub mod crowd_file;
+pub mod crowd_params;
 pub mod model_choice;
 pub mod orca;
-pub mod orca_agent_tree;
-pub mod orca_obstacles;
-pub mod orca_types;
 pub mod sfm;
 
-pub use crate::sim::crowd_params::{
-    CROWD_SCHEMA, CrowdFileError, CrowdParams, OrcaCrowd, SfmCrowd, SpeedRule, load_crowd_params,
-    parse_crowd_params,
-};
+pub use crowd_params::apply_builtin_crowd;
 pub use model_choice::{model_in_use, model_of};
 pub use orca::{
-    orca_velocity, orca_velocity_in, orca_velocity_with_obstacles, steer_pedestrians_orca,
-    velocity_to_native_action,
+    AgentTree, OrcaAgent, OrcaObstacles, OrcaParams, orca_velocity, orca_velocity_in,
+    orca_velocity_with_obstacles, steer_pedestrians_orca, velocity_to_native_action,
 };
-pub use orca_agent_tree::AgentTree;
-pub use orca_obstacles::OrcaObstacles;
-pub use orca_types::{OrcaAgent, OrcaParams};
 pub use sfm::{
     ObstacleForceParams, SfmAgent, SfmParams, clip_force, force_to_native_action, obstacle_force,
     obstacles_force, pedestrian_force, social_force, social_force_unclipped, steer_pedestrians_sfm,

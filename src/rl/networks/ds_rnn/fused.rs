@@ -1,5 +1,5 @@
 //! DS-RNN's forward pass and PPO backward pass written out by hand over the flat parameters of
-//! [`ParamLayout`] (docs/reference-mode.md §11.4): the same network and loss as [`DsRnn`](crate::rl::networks::ds_rnn::module::DsRnn)
+//! [`ParamOffsets`] (docs/reference-mode.md §11.4): the same network and loss as [`DsRnn`](crate::rl::networks::ds_rnn::module::DsRnn)
 //! with [`ppo_losses_of`](crate::rl::loss::autodiff::ppo_losses_of), its gradient test's oracle; every per-slot
 //! layer is one `[B·24, ·]` gemm.
 //!
@@ -22,7 +22,7 @@ use crate::rl::networks::ds_rnn::module::{
 };
 use crate::rl::networks::fused_layers::fusion_heads::{FusionHeads, FusionHeadsBuffers};
 use crate::rl::networks::fused_layers::linear::{Lin, bias, bias_relu, dot, relu_backward};
-use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::param_offsets::ParamOffsets;
 use crate::rl::networks::sb3_layers::EXTRACTOR;
 use crate::rl::ops::kernels::multiversion;
 
@@ -52,7 +52,7 @@ impl DsRnnParams {
     ///
     /// # Panics
     /// `layout` is not DS-RNN's (a bug in the caller).
-    pub fn of(layout: &ParamLayout) -> Self {
+    pub fn of(layout: &ParamOffsets) -> Self {
         assert_eq!(
             layout.architecture(),
             Architecture::DsRnn,
@@ -326,7 +326,7 @@ pub fn loss_grad(
 }
 
 /// The fused DS-RNN as a [`ShardGrad`](crate::rl::loss::shard::ShardGrad).
-pub fn learner(layout: &ParamLayout) -> FusedGrad<DsRnnParams, DsRnnWorkspace> {
+pub fn learner(layout: &ParamOffsets) -> FusedGrad<DsRnnParams, DsRnnWorkspace> {
     FusedGrad::new(DsRnnParams::of(layout), layout.n_params(), loss_grad)
 }
 
@@ -340,7 +340,7 @@ mod tests {
 
     /// A batch where slot positions reach past the active radius, so the mask bites; sample 0
     /// has no active slot at all.
-    fn setup(seed: u64) -> (Arc<ParamLayout>, Vec<f32>, Vec<f32>) {
+    fn setup(seed: u64) -> (Arc<ParamOffsets>, Vec<f32>, Vec<f32>) {
         let b = 29;
         let (layout, p, mut obs) = nudged_params_and_obs(Architecture::DsRnn, seed, b);
         for bi in 0..b {

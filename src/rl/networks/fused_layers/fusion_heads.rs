@@ -10,7 +10,7 @@ use crate::rl::loss::head_grad::head_loss_grad;
 use crate::rl::loss::shard::Shard;
 use crate::rl::networks::fused_layers::linear::{Lin, bias, bias_relu, relu_backward};
 use crate::rl::networks::fused_layers::tanh_head::{TanhHead, TanhHeadBuffers};
-use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::param_offsets::ParamOffsets;
 use crate::rl::networks::sb3_layers::EXTRACTOR;
 
 /// Where the fusion's and the heads' layers are in the flat vector.
@@ -46,7 +46,7 @@ impl<const D: usize> FusionHeads<D> {
     /// (→ `features`), then per head `D` tanh layers `width` wide (`mlp_extractor.policy_net.0`,
     /// `.2`, …, likewise `value_net`) and its output layer (`action_net`, `value_net`).
     pub fn of(
-        layout: &ParamLayout,
+        layout: &ParamOffsets,
         fin: usize,
         hidden: usize,
         features: usize,

@@ -2,7 +2,7 @@
 //! a Linear layer inside the flat parameter vector (PyTorch layout) with its forward and
 //! backward products, and relu with its backward.
 
-use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::param_offsets::ParamOffsets;
 use crate::rl::ops::kernels::{Mat, add_bias, column_sums, matmul, multiversion};
 
 /// A Linear layer inside the flat vector: weight `[o, i]` (PyTorch layout) and bias `[o]`.
@@ -18,7 +18,7 @@ pub struct Lin {
 
 impl Lin {
     /// The layer `<prefix>.weight` `[o, i]` (and `<prefix>.bias`) of `layout`.
-    pub fn of(layout: &ParamLayout, prefix: &str, i: usize, o: usize) -> Self {
+    pub fn of(layout: &ParamOffsets, prefix: &str, i: usize, o: usize) -> Self {
         let w = layout
             .range(&format!("{prefix}.weight"))
             .expect("invariant: the layout holds every layer");

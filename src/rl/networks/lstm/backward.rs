@@ -2,7 +2,7 @@
 //! then step by step (last first) through both LSTMs, then to the weights of every step.
 
 use super::cell::lstm_cell_backward;
-use super::layout::{Layout, LstmDims};
+use super::offsets::{LstmDims, LstmOffsets};
 use super::workspace::{LstmWorkspace, SeqBatch, grow, step_offsets};
 use crate::rl::ops::kernels::{Mat, column_sums, matmul, tanh_backward};
 
@@ -42,7 +42,7 @@ fn head_layer_backward(
 
 /// Back from `ws.dmu`, `ws.dv` through the heads, then through time through both LSTMs.
 pub(super) fn backward(
-    lay: &Layout,
+    lay: &LstmOffsets,
     p: &[f32],
     b: &SeqBatch<'_>,
     ws: &mut LstmWorkspace,
@@ -68,7 +68,13 @@ pub(super) fn backward(
 }
 
 /// The actor and critic heads: ∂ of their weights into `grad`, and ∂h of every row into `ws.dh`.
-fn heads_backward(lay: &Layout, p: &[f32], n: usize, ws: &mut LstmWorkspace, grad: &mut [f32]) {
+fn heads_backward(
+    lay: &LstmOffsets,
+    p: &[f32],
+    n: usize,
+    ws: &mut LstmWorkspace,
+    grad: &mut [f32],
+) {
     let LstmDims {
         hidden: hd,
         head: d,
@@ -144,7 +150,7 @@ fn heads_backward(lay: &Layout, p: &[f32], n: usize, ws: &mut LstmWorkspace, gra
 
 /// W_hh of both LSTMs back in row-major `[4H, H]` (into `ws.whh`), the right operand of
 /// ∂h_prev = ∂G·W_hh.
-fn transpose_w_hh(lay: &Layout, p: &[f32], ws: &mut LstmWorkspace) {
+fn transpose_w_hh(lay: &LstmOffsets, p: &[f32], ws: &mut LstmWorkspace) {
     let hd = lay.dims.hidden;
     // W_hh itself (the flat vector holds W_hhᵀ) for ∂h_prev = ∂G·W_hh, row-major [4H, H]
     grow(&mut ws.whh, 2 * 4 * hd * hd);
@@ -163,7 +169,7 @@ fn transpose_w_hh(lay: &Layout, p: &[f32], ws: &mut LstmWorkspace) {
 
 /// Through time, last step first: each step's gate gradients (into `ws.g`), carrying ∂h_{t−1}
 /// and ∂c_{t−1} of the live rows in `ws.dhn`, `ws.dcn`.
-fn backward_through_time(lay: &Layout, b: &SeqBatch<'_>, ws: &mut LstmWorkspace) {
+fn backward_through_time(lay: &LstmOffsets, b: &SeqBatch<'_>, ws: &mut LstmWorkspace) {
     let hd = lay.dims.hidden;
     let (h2, h8) = (2 * hd, 8 * hd);
     // through time, last step first; dhn/dcn carry ∂h_{t−1}, ∂c_{t−1} of the live rows
@@ -208,7 +214,12 @@ fn backward_through_time(lay: &Layout, b: &SeqBatch<'_>, ws: &mut LstmWorkspace)
 }
 
 /// The LSTMs' weights, every step at once, from the gate gradients in `ws.g`.
-fn lstm_weights_backward(lay: &Layout, b: &SeqBatch<'_>, ws: &mut LstmWorkspace, grad: &mut [f32]) {
+fn lstm_weights_backward(
+    lay: &LstmOffsets,
+    b: &SeqBatch<'_>,
+    ws: &mut LstmWorkspace,
+    grad: &mut [f32],
+) {
     let LstmDims {
         input: inp,
         hidden: hd,

@@ -2,7 +2,7 @@
 //! once, then per step the recurrent gemm and the cell, then the actor and critic heads.
 
 use super::cell::lstm_cell;
-use super::layout::{Layout, LstmDims};
+use super::offsets::{LstmDims, LstmOffsets};
 use super::workspace::{LstmWorkspace, SeqBatch, grow, step_offsets};
 use crate::rl::ops::kernels::{Mat, add_bias, bias_tanh, matmul};
 
@@ -20,7 +20,7 @@ fn masked_rows(dst: &mut [f32], src: &[f32], starts: &[bool], w: usize) {
 
 /// μ `[N, A]`, V `[N]` (into `ws.mu`, `ws.v`) and the final states of a packed batch; `ws.h`,
 /// `ws.c` hold each row's states after its step.
-pub fn forward(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace) {
+pub fn forward(lay: &LstmOffsets, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace) {
     assert_eq!(p.len(), lay.n_params, "not the flat LSTM policy");
     let LstmDims {
         input: inp,
@@ -51,7 +51,7 @@ pub fn forward(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace
 }
 
 /// The input projection of every step at once, `G = x·W_ihᵀ + b_ih + b_hh`, into `ws.g`.
-fn input_projection(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace) {
+fn input_projection(lay: &LstmOffsets, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace) {
     let LstmDims {
         input: inp,
         hidden: hd,
@@ -80,7 +80,7 @@ fn input_projection(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWork
 
 /// Step by step: each step's recurrent product `G_t += h_{t−1}·W_hhᵀ` of its live rows (their
 /// state masked where an episode starts), then the cell; the states into `ws.h`, `ws.c`.
-fn forward_through_time(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace) {
+fn forward_through_time(lay: &LstmOffsets, p: &[f32], b: &SeqBatch<'_>, ws: &mut LstmWorkspace) {
     let hd = lay.dims.hidden;
     let (h2, h8) = (2 * hd, 8 * hd);
     let mut prev: Option<usize> = None;
@@ -132,7 +132,7 @@ fn forward_through_time(lay: &Layout, p: &[f32], b: &SeqBatch<'_>, ws: &mut Lstm
 }
 
 /// The actor and critic heads on the LSTMs' h: μ into `ws.mu`, V into `ws.v`.
-fn heads_forward(lay: &Layout, p: &[f32], n: usize, ws: &mut LstmWorkspace) {
+fn heads_forward(lay: &LstmOffsets, p: &[f32], n: usize, ws: &mut LstmWorkspace) {
     let LstmDims {
         hidden: hd,
         head: d,

@@ -3,7 +3,7 @@
 
 use super::backward::backward;
 use super::forward::forward;
-use super::layout::Layout;
+use super::offsets::LstmOffsets;
 use super::workspace::{LstmWorkspace, SeqBatch, grow};
 use crate::rl::loss::coefs::{LossCoefs, ShardStats};
 use crate::rl::loss::head_grad::{Targets, head_loss_grad};
@@ -16,7 +16,7 @@ pub type SeqTargets<'a> = Targets<'a>;
 /// mask, i.e. over the real samples only) and its gradient with respect to every parameter
 /// (into `grad`, `[n_params]`).
 pub fn loss_grad(
-    lay: &Layout,
+    lay: &LstmOffsets,
     p: &[f32],
     b: &SeqBatch<'_>,
     t: &SeqTargets<'_>,

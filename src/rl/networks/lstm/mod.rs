@@ -25,17 +25,17 @@
 pub mod backward;
 pub mod cell;
 pub mod forward;
-pub mod layout;
 pub mod loss;
 pub mod module;
+pub mod offsets;
 pub mod step;
 #[cfg(test)]
 mod tests;
 pub mod workspace;
 
 pub use forward::forward;
-pub use layout::{ARCH, Layout, LstmDims, PAPER};
 pub use loss::{SeqTargets, loss_grad};
 pub use module::{LstmActor, LstmNet};
+pub use offsets::{ARCH, LstmDims, LstmOffsets, PAPER};
 pub use step::{LstmState, actor_step, step, step_rows};
 pub use workspace::{LstmWorkspace, SeqBatch};

@@ -5,9 +5,9 @@
 //! `lstm_states` and passes `episode_start`.
 
 use crate::obs::ACTION_DIM;
-use crate::rl::networks::lstm;
-use crate::rl::networks::lstm::layout::{ARCH, Layout, PAPER};
-use crate::rl::networks::lstm::step::LstmState;
+use crate::rl::networks::lstm::offsets;
+use crate::rl::networks::lstm::offsets::{ARCH, LstmOffsets, PAPER};
+use crate::rl::networks::lstm::step::{LstmState, actor_step, step};
 use crate::rl::networks::lstm::workspace::LstmWorkspace;
 use crate::rl::networks::sb3_layers::{
     expect_consumed, put_linear, put_param, take_linear, take_param,
@@ -67,7 +67,7 @@ const LINEARS: [&str; 6] = [
 impl LstmTensors {
     fn from_sb3_state_dict(
         sd: &StateDict,
-        lay: &Layout,
+        lay: &LstmOffsets,
         device: &Device,
     ) -> Result<Self, StateDictError> {
         let mut sd = sd.clone();
@@ -162,7 +162,7 @@ pub struct LstmNet {
     tensors: LstmTensors,
     flat: Vec<f32>,
     /// The flat vector's layout: the paper's sizes at the observation's width.
-    layout: Layout,
+    layout: LstmOffsets,
 }
 
 impl LstmNet {
@@ -175,7 +175,7 @@ impl LstmNet {
     /// [`Self::new`] reading `input` observation values (115 + the rays of a lidar): only the
     /// LSTMs' input weights `weight_ih_l0` widen.
     pub fn with_input(input: usize, device: &Device) -> Self {
-        let lay = Layout::for_input(input);
+        let lay = LstmOffsets::for_input(input);
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(0);
         Self::from_flat(lay, lay.initial_params(0.0, &mut rng), device)
     }
@@ -184,7 +184,7 @@ impl LstmNet {
     ///
     /// # Panics
     /// When `flat` has another length (a caller bug).
-    pub fn from_flat(lay: Layout, flat: Vec<f32>, device: &Device) -> Self {
+    pub fn from_flat(lay: LstmOffsets, flat: Vec<f32>, device: &Device) -> Self {
         let sd = lay.state_dict_from_flat(&flat);
         let tensors = LstmTensors::from_sb3_state_dict(&sd, &lay, device)
             .expect("invariant: the flat layout has every tensor");
@@ -196,7 +196,7 @@ impl LstmNet {
     }
 
     /// The flat vector's layout.
-    pub fn layout(&self) -> &Layout {
+    pub fn offsets(&self) -> &LstmOffsets {
         &self.layout
     }
 
@@ -226,7 +226,7 @@ impl LstmNet {
         let sd = self.tensors.to_sb3_state_dict();
         for (name, shape, at, stride) in self.layout.tensors() {
             if let Some(t) = sd.get(&name) {
-                lstm::layout::place(&mut self.flat, &t.values, &shape, at, stride);
+                offsets::place(&mut self.flat, &t.values, &shape, at, stride);
             }
         }
     }
@@ -242,7 +242,7 @@ impl LstmNet {
     /// # Errors
     /// A tensor is missing, has another shape, or the dict holds others.
     pub fn from_sb3_state_dict(sd: &StateDict, device: &Device) -> Result<Self, StateDictError> {
-        let lay = Layout::input_of(sd).map_or(PAPER, Layout::for_input);
+        let lay = LstmOffsets::input_of(sd).map_or(PAPER, LstmOffsets::for_input);
         let flat = lay.flat_from_state_dict(sd)?;
         Ok(Self::from_flat(lay, flat, device))
     }
@@ -255,7 +255,7 @@ impl LstmNet {
         let x: Vec<f32> = obs_n.into_data().try_to_vec::<f32>().unwrap_or_default();
         let mut state = LstmState::zeros(&self.layout, b);
         let mut ws = LstmWorkspace::default();
-        lstm::step(
+        step(
             &self.layout,
             &self.flat,
             &x,
@@ -323,7 +323,7 @@ impl LstmActor {
     /// The deterministic action `clip(μ, −1, 1)` for one normalised observation; the state
     /// advances.
     pub fn act(&mut self, net: &LstmNet, obs_n: &[f32]) -> [f32; ACTION_DIM] {
-        lstm::actor_step(
+        actor_step(
             &net.layout,
             &net.flat,
             obs_n,
@@ -344,7 +344,7 @@ mod tests {
     /// network of the same width: the flat parameters come back.
     fn round_trip_through_the_store(input: usize) -> LstmNet {
         let dev = Device::flex();
-        let lay = Layout::for_input(input);
+        let lay = LstmOffsets::for_input(input);
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
         let net = LstmNet::from_flat(lay, lay.initial_params(-0.5, &mut rng), &dev);
         let dir =
@@ -363,7 +363,7 @@ mod tests {
         assert!(back.flat() != net.flat());
         back.load_from(&mut BurnpackStore::from_file(&path))
             .unwrap();
-        assert_eq!(back.layout(), net.layout());
+        assert_eq!(back.offsets(), net.offsets());
         assert!(back.flat() == net.flat());
         std::fs::remove_dir_all(&dir).ok();
         net
@@ -381,7 +381,7 @@ mod tests {
         let sd = net.to_sb3_state_dict();
         assert_eq!(sd["lstm_actor.weight_ih_l0"].shape, [1024, 147]);
         let again = LstmNet::from_sb3_state_dict(&sd, &Device::flex()).unwrap();
-        assert_eq!(again.layout().dims.input, 147);
+        assert_eq!(again.offsets().dims.input, 147);
         assert!(again.flat() == net.flat());
     }
 

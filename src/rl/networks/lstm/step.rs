@@ -3,7 +3,7 @@
 
 use super::cell::lstm_cell;
 use super::forward::forward;
-use super::layout::{Layout, LstmDims};
+use super::offsets::{LstmDims, LstmOffsets};
 use super::workspace::{LstmWorkspace, SeqBatch, grow};
 use crate::rl::ops::kernels::{Mat, add_bias, bias_tanh, matmul};
 
@@ -19,7 +19,7 @@ pub struct LstmState {
 
 impl LstmState {
     /// Zero states for `envs` envs.
-    pub fn zeros(lay: &Layout, envs: usize) -> Self {
+    pub fn zeros(lay: &LstmOffsets, envs: usize) -> Self {
         let w = 2 * lay.dims.hidden;
         Self {
             h: vec![0.0; envs * w],
@@ -31,7 +31,7 @@ impl LstmState {
 /// One step for a batch of envs (`RecurrentActorCriticPolicy.forward` with sequence length 1):
 /// μ and V into `ws.mu`, `ws.v`; `state` advances (reset first where `starts`).
 pub fn step(
-    lay: &Layout,
+    lay: &LstmOffsets,
     p: &[f32],
     x: &[f32],
     starts: &[bool],
@@ -43,7 +43,7 @@ pub fn step(
 
 /// [`step`] on rows of a state held in slices (`h`, `c`: `[B, 2H]`).
 pub fn step_rows(
-    lay: &Layout,
+    lay: &LstmOffsets,
     p: &[f32],
     x: &[f32],
     starts: &[bool],
@@ -75,7 +75,7 @@ pub fn step_rows(
 /// the actor's columns of the same weights, so μ equals [`step`]'s bit for bit (tested) at
 /// half its cost.
 pub fn actor_step(
-    lay: &Layout,
+    lay: &LstmOffsets,
     p: &[f32],
     x: &[f32],
     h: &mut [f32],

@@ -2,11 +2,11 @@
 //! time, the actor-only step against the full one, backpropagation through time against
 //! finite differences, and the sb3-contrib state dict round trip.
 
-use super::{forward::*, layout::*, loss::*, step::*, workspace::*};
+use super::{forward::*, loss::*, offsets::*, step::*, workspace::*};
 use crate::rl::loss::LossCoefs;
 use rand::{RngExt, SeedableRng};
 
-const TINY: Layout = Layout::new(LstmDims {
+const TINY: LstmOffsets = LstmOffsets::new(LstmDims {
     input: 3,
     hidden: 2,
     head: 3,

@@ -1,5 +1,5 @@
 //! SARL's forward pass and PPO backward pass written out by hand over the flat parameters of
-//! [`ParamLayout`] (docs/reference-mode.md §11.3): the same network and loss as [`Sarl`](crate::rl::networks::sarl::module::Sarl) with
+//! [`ParamOffsets`] (docs/reference-mode.md §11.3): the same network and loss as [`Sarl`](crate::rl::networks::sarl::module::Sarl) with
 //! [`ppo_losses_of`](crate::rl::loss::autodiff::ppo_losses_of), which is the oracle of its gradient test, in
 //! few large products (every per-slot layer one `[B·24, ·]` gemm) and no allocation once the
 //! workspace is sized.
@@ -21,7 +21,7 @@ use crate::rl::loss::shard::Shard;
 use crate::rl::networks::architecture::Architecture;
 use crate::rl::networks::fused_layers::fusion_heads::{FusionHeads, FusionHeadsBuffers};
 use crate::rl::networks::fused_layers::linear::{Lin, bias, bias_relu, dot, relu_backward};
-use crate::rl::networks::param_layout::ParamLayout;
+use crate::rl::networks::param_offsets::ParamOffsets;
 use crate::rl::networks::sarl::module::{
     EMBED as E, FEATURES as F, FUSION_HIDDEN as FH, GATE_HIDDEN as GH, GATE_PENALTY,
     SCALAR_EMBED as SE, UNMASKED_SLOTS,
@@ -52,7 +52,7 @@ impl SarlParams {
     ///
     /// # Panics
     /// `layout` is not SARL's (a bug in the caller).
-    pub fn of(layout: &ParamLayout) -> Self {
+    pub fn of(layout: &ParamOffsets) -> Self {
         assert_eq!(
             layout.architecture(),
             Architecture::Sarl,
@@ -337,7 +337,7 @@ pub fn loss_grad(
 }
 
 /// The fused SARL as a [`ShardGrad`](crate::rl::loss::shard::ShardGrad).
-pub fn learner(layout: &ParamLayout) -> FusedGrad<SarlParams, SarlWorkspace> {
+pub fn learner(layout: &ParamOffsets) -> FusedGrad<SarlParams, SarlWorkspace> {
     FusedGrad::new(SarlParams::of(layout), layout.n_params(), loss_grad)
 }
 

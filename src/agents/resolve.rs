@@ -1,0 +1,65 @@
+//! A `--policy` value resolved to an agent: an oracle (`orca`, `sfm`), a throng checkpoint
+//! folder, or an SB3 `best_model.zip` (its VecNormalize pickle found beside it).
+
+use super::checkpoint_policy::CheckpointSpec;
+use crate::eval::baselines::{Baseline, BaselineSpec};
+use crate::eval::policy::PolicySpec;
+use crate::rl::checkpoint::is_checkpoint_dir;
+use crate::rl::checkpoint::sb3::read::vecnorm_beside;
+use crate::rl::{Checkpoint, DeviceKind, import_sb3};
+use anyhow::{Context, bail};
+use std::path::Path;
+
+/// The shipped policy folder, relative to the working directory.
+pub const DEFAULT_POLICY: &str = "assets/policies/pss_social/seed_42";
+
+/// The default `--policy`: the shipped policy, found in the working directory or, failing that,
+/// in the source tree this binary was built from.
+pub fn default_policy() -> String {
+    let local = Path::new(DEFAULT_POLICY);
+    if is_checkpoint_dir(local) {
+        return DEFAULT_POLICY.to_string();
+    }
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_POLICY);
+    if is_checkpoint_dir(&built) {
+        built.display().to_string()
+    } else {
+        DEFAULT_POLICY.to_string()
+    }
+}
+
+/// Loads what `--policy <value>` names.
+///
+/// # Errors
+/// An unknown name, a path that is neither a checkpoint folder nor an SB3 zip, or an unreadable
+/// or unsupported checkpoint.
+pub fn resolve_policy(
+    value: &str,
+    name: Option<&str>,
+    device: DeviceKind,
+) -> anyhow::Result<Box<dyn PolicySpec>> {
+    if let Some(kind) = Baseline::parse(value) {
+        let mut spec = BaselineSpec::new(kind);
+        if let Some(n) = name {
+            spec.name = n.to_string();
+        }
+        return Ok(Box::new(spec));
+    }
+    let path = Path::new(value);
+    if is_checkpoint_dir(path) {
+        let ckpt =
+            Checkpoint::load(path, &device.device()).with_context(|| format!("loading {value}"))?;
+        return Ok(Box::new(CheckpointSpec::new(ckpt, name, device)));
+    }
+    if path.is_file() && path.extension().is_some_and(|e| e == "zip") {
+        let vecnorm = vecnorm_beside(path).map_err(anyhow::Error::msg)?;
+        let ckpt = import_sb3(path, &vecnorm, None, &device.device())?;
+        return Ok(Box::new(CheckpointSpec::new(ckpt, name, device)));
+    }
+    if path.exists() {
+        bail!(
+            "'{value}' is neither a throng checkpoint folder (no checkpoint.toml) nor an SB3 .zip"
+        );
+    }
+    bail!("unknown policy '{value}'; use orca, sfm, a checkpoint folder or an SB3 best_model.zip");
+}
