@@ -3,7 +3,7 @@
 //! (`<dir>/runs_PSS_fix/<Agent>/seed_<s>/best_model.zip` + `best_vecnorm.pkl`, docs/reference-mode.md §13).
 
 use crate::eval::reproduce::Agent;
-use crate::rl::checkpoint::is_checkpoint_dir;
+use super::seed_set::seed_model;
 use std::path::{Path, PathBuf};
 
 /// A folder of models and how it is laid out.
@@ -56,13 +56,7 @@ impl ModelSet {
     /// `best_model.zip`, falling back to `final_model.zip`.
     pub fn model_in(&self, seed_dir: &Path) -> Option<PathBuf> {
         match self {
-            Self::Throng(_) => [
-                seed_dir.to_path_buf(),
-                seed_dir.join("best"),
-                seed_dir.join("final"),
-            ]
-            .into_iter()
-            .find(|p| is_checkpoint_dir(p)),
+            Self::Throng(_) => seed_model(seed_dir),
             Self::Authors(_) => [
                 seed_dir.join("best_model.zip"),
                 seed_dir.join("final_model.zip"),

@@ -1,13 +1,16 @@
 //! A `--policy` value resolved to an agent: an oracle (`orca`, `sfm`), a throng checkpoint
-//! folder, or an SB3 `best_model.zip` (its VecNormalize pickle found beside it).
+//! folder, a folder of per-seed checkpoints (`seed_<s>/`, each run on its own layout seed), or an
+//! SB3 `best_model.zip` (its VecNormalize pickle found beside it).
 
 use super::checkpoint_policy::CheckpointSpec;
+use super::seed_set::{SeedSetSpec, seed_folders};
 use crate::eval::baselines::{Baseline, BaselineSpec};
 use crate::eval::policy::PolicySpec;
 use crate::rl::checkpoint::is_checkpoint_dir;
 use crate::rl::checkpoint::sb3::read::vecnorm_beside;
 use crate::rl::{Checkpoint, DeviceKind, import_sb3};
 use anyhow::{Context, bail};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The shipped policy folder, relative to the working directory.
@@ -56,10 +59,30 @@ pub fn resolve_policy(
         let ckpt = import_sb3(path, &vecnorm, None, &device.device())?;
         return Ok(Box::new(CheckpointSpec::new(ckpt, name, device)));
     }
+    if path.is_dir() {
+        let seeds = seed_folders(path);
+        if !seeds.is_empty() {
+            let mut models = BTreeMap::new();
+            for (seed, dir) in seeds {
+                let ckpt = Checkpoint::load(&dir, &device.device())
+                    .with_context(|| format!("loading {}", dir.display()))?;
+                models.insert(seed, CheckpointSpec::new(ckpt, name, device));
+            }
+            let set = SeedSetSpec::new(models, name).map_err(|e| anyhow::anyhow!("{value}: {e}"))?;
+            return Ok(Box::new(set));
+        }
+    }
     if path.exists() {
         bail!(
-            "'{value}' is neither a throng checkpoint folder (no checkpoint.toml) nor an SB3 .zip"
+            "'{value}' is neither a throng checkpoint folder (no checkpoint.toml), a folder of seed_<s>/ checkpoints, nor an SB3 .zip"
         );
     }
-    bail!("unknown policy '{value}'; use orca, sfm, a checkpoint folder or an SB3 best_model.zip");
+    if value.contains('/') || value.contains('\\') || value.ends_with(".zip") {
+        bail!(
+            "--policy {value}: no such file or folder; pass an existing checkpoint folder, a folder of seed_<s>/ checkpoints, an SB3 .zip, orca or sfm"
+        );
+    }
+    bail!(
+        "unknown policy '{value}'; use orca, sfm, a checkpoint folder, a folder of seed_<s>/ checkpoints or an SB3 best_model.zip"
+    );
 }

@@ -161,8 +161,8 @@ pub const DEFAULT_DENSITIES: &str = "11,13,15,17,19,21";
 /// The evaluation protocol's flags, shared by `eval` and `inspect`.
 #[derive(Args, Debug)]
 pub struct SweepArgs {
-    /// Pedestrian counts, comma-separated [default: 11,13,15,17,19,21]; a scenario file sets
-    /// its own crowd, so not with one.
+    /// Pedestrian counts, comma-separated, each 0..=24 (0 only in the random scenario)
+    /// [default: 11,13,15,17,19,21]; a scenario file sets its own crowd, so not with one.
     #[arg(long)]
     pub densities: Option<String>,
     /// Layout seeds, comma-separated (the reference RNG seeded per seed, docs/reference-mode.md §12.1).
@@ -179,7 +179,8 @@ pub struct SweepArgs {
 /// The scenario and the observation ablations of an evaluation env (`eval`, `inspect`, `record`).
 #[derive(Args, Debug)]
 pub struct EnvArgs {
-    /// Scenario: random, circle, corridor, intersection.
+    /// Scenario: random, circle, corridor, intersection, or a scenario file (a `.toml` path,
+    /// e.g. assets/scenarios/doorway.toml; docs/scenario-files.md).
     #[arg(long, default_value = "random")]
     pub scenario: String,
     /// Filled observation slots (K-cap ablation: 24 = no cap).
@@ -234,9 +235,14 @@ pub struct EvalArgs {
     /// The sweep: densities, seeds, episodes, scenario, observation ablations.
     #[command(flatten)]
     pub sweep: SweepArgs,
-    /// Output folder (default: results/<policy names>).
+    /// Output folder (default: results/<policy names>[_<scenario>][_<base>][_<crowd>][_k<cap>],
+    /// each part only where the run leaves the paper's protocol).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
+    /// Replace the results of another run in the output folder (without it, a folder another
+    /// command wrote is refused).
+    #[arg(long)]
+    pub force: bool,
     /// burn device for learned policies: flex or ndarray.
     #[arg(long, default_value = "flex")]
     pub device: String,
@@ -274,7 +280,8 @@ pub struct RecordArgs {
     /// Policy: `orca`, `sfm`, a throng checkpoint folder or an SB3 `best_model.zip`.
     #[arg(long)]
     pub policy: String,
-    /// Pedestrians N (1..=24) [default: 21]; a scenario file sets its own crowd, so not with one.
+    /// Pedestrians N (0..=24; 0 only in the random scenario) [default: 21]; a scenario file sets
+    /// its own crowd, so not with one.
     #[arg(long, allow_hyphen_values = true, value_parser = parse_density)]
     pub density: Option<usize>,
     /// Layout seed of the evaluation cell.
@@ -298,7 +305,7 @@ pub struct RecordArgs {
 fn parse_density(s: &str) -> Result<usize, String> {
     s.trim()
         .parse::<usize>()
-        .map_err(|_| format!("'{s}' is not a pedestrian count; pass a whole number from 1 to 24"))
+        .map_err(|_| format!("'{s}' is not a pedestrian count; pass a whole number from 0 to 24"))
 }
 
 fn parse_seed(s: &str) -> Result<u64, String> {

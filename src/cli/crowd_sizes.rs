@@ -41,6 +41,13 @@ impl Crowds {
     /// Sizes given with a scenario file.
     pub fn resolve(self, file: Option<&ScenarioFile>) -> anyhow::Result<Vec<usize>> {
         match (file, self.given) {
+            (Some(f), Some(_)) if f.replay.is_some() => bail!(
+                "{} cannot be combined with scenario file {}: its crowd is a recording (up to {} pedestrians at once); remove {}",
+                self.flag,
+                f.path.display(),
+                f.max_pedestrians(),
+                self.flag
+            ),
             (Some(f), Some(_)) => bail!(
                 "{} cannot be combined with scenario file {}: the file sets its own crowd (up to {} pedestrians); remove {}, or change the file's ped_group counts",
                 self.flag,

@@ -10,11 +10,14 @@ use super::scenario_arg::resolve_scenario;
 use crate::agents::default_policy;
 use crate::eval::paper_comparison::paper_comparison_markdown;
 use crate::eval::plots::write_plots;
+use crate::eval::output_files::{FolderClaim, folder_claim, mark_folder};
+use crate::eval::policy::PolicySpec;
 use crate::eval::sweep_outputs::{sweep_header, write_sweep_tables};
+use crate::eval::tables::OBSTACLE_HEADING;
 use crate::eval::{SweepConfig, run_sweep};
 use crate::obs::{KnnSlots, ObsConfig};
 use crate::rl::DeviceKind;
-use anyhow::Context;
+use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -63,11 +66,26 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         triage_config(&args.triage)?;
         prepare_output(&args.triage.recordings).map_err(|e| anyhow::anyhow!("{e}"))?;
     }
-    let out: PathBuf = args.out.clone().unwrap_or_else(|| {
-        let names: Vec<&str> = specs.iter().map(|s| s.name()).collect();
-        PathBuf::from("results").join(names.join("_"))
-    });
+    let out: PathBuf = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&specs, &cfg));
+    // the command without --force: what the folder's marker names
+    let command = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--force")
+        .collect::<Vec<_>>()
+        .join(" ");
+    match folder_claim(&out, &command) {
+        FolderClaim::Other(theirs) if !args.force => bail!(
+            "{} holds the results of another run ({}); pass --force to replace them, or --out another folder",
+            out.display(),
+            theirs.map_or_else(|| "files throng did not mark".to_string(), |c| format!("`throng {c}`"))
+        ),
+        _ => {}
+    }
     prepare_output(&out)?;
+    mark_folder(&out, &command)?;
 
     let total = (specs.len() * cfg.densities.len() * cfg.seeds.len() * cfg.episodes) as u64;
     let bar = ProgressBar::new(total).with_style(
@@ -82,8 +100,8 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
 
-    let command = std::env::args().skip(2).collect::<Vec<_>>().join(" ");
-    let summary = write_sweep_tables(&out, &cells, &cfg, &sweep_header(&cfg, &command))?;
+    let reproduce = std::env::args().skip(2).collect::<Vec<_>>().join(" ");
+    let summary = write_sweep_tables(&out, &cells, &cfg, &sweep_header(&cfg, &reproduce))?;
     write_plots(&out, &cells).context("writing plots")?;
     if args.record_failures {
         record_failures(&policies, &specs, &cfg, &cells, &args.triage)?;
@@ -98,6 +116,13 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         1,
     );
     println!("## {}", table.trim_end());
+    println!(
+        "(each cell: mean ± sample std over the layout seeds [95 % stratified-bootstrap interval of the mean])"
+    );
+    if let Some(obstacles) = summary.split_once(OBSTACLE_HEADING) {
+        let rows = obstacles.1.split("\n## ").next().unwrap_or_default();
+        println!("\n{OBSTACLE_HEADING}{}", rows.trim_end());
+    }
     if let Some(beside) = paper_comparison_markdown(&cells, &cfg) {
         println!("\n{}", beside.trim_end());
     }
@@ -108,4 +133,32 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         out.display()
     );
     Ok(())
+}
+
+/// `results/<agents>[_<scenario>][_<base>][_<crowd>][_k<cap>]`: the parts a run differs by
+/// from the paper's protocol, so two runs under different protocols do not share a folder.
+fn default_out(specs: &[Box<dyn PolicySpec>], cfg: &SweepConfig) -> PathBuf {
+    let mut parts: Vec<String> = specs.iter().map(|s| s.name().to_string()).collect();
+    if cfg.file.is_some() || cfg.scenario != crate::sim::builtin_scenarios::Scenario::Random {
+        parts.push(cfg.scenario_name().to_string());
+    }
+    if let Some(k) = cfg.kinematics {
+        parts.push(k.kind().to_string());
+    }
+    if let Some(c) = &cfg.crowd {
+        parts.push(
+            c.path
+                .file_stem()
+                .map_or_else(|| "crowd".into(), |s| s.to_string_lossy().into_owned()),
+        );
+    }
+    if cfg.obs.slots.k_cap != ObsConfig::default().slots.k_cap {
+        parts.push(format!("k{}", cfg.obs.slots.k_cap));
+    }
+    let name: String = parts
+        .join("_")
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .collect();
+    PathBuf::from("results").join(name)
 }

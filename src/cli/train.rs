@@ -6,7 +6,8 @@ use crate::rl::config::RunConfig;
 use crate::rl::train::{TrainOptions, train};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use std::path::PathBuf;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -36,6 +37,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             .join(cfg.name.to_lowercase())
             .join(format!("seed_{}", args.seed))
     });
+    for note in budget_notes(&cfg, args.timesteps, args.resume, &out) {
+        eprintln!("note: {note}");
+    }
     let stop = Arc::new(AtomicBool::new(false));
     // SAFETY: installs a handler that only stores to an atomic.
     unsafe {
@@ -86,10 +90,20 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     } else {
         None
     };
+    // piped or redirected, the bar is hidden: a line per update instead
+    let lines = !std::io::stdout().is_terminal();
+    let mut printed = 0;
     let summary = pool.install(|| {
         train(&cfg, &opts, &mut |p| {
             if let (Some(rec), Some(u)) = (rec.as_ref(), p.last_update.as_ref()) {
                 log_update(rec, u);
+            }
+            if lines && p.updates > printed {
+                printed = p.updates;
+                println!(
+                    "update {} | {}/{} steps | safe success {:.2} | return {:.2} | β3 {:.2}",
+                    p.updates, p.timesteps, p.total, p.safe_success, p.ep_return, p.beta3
+                );
             }
             bar.set_position(p.timesteps);
             bar.set_message(format!(
@@ -153,4 +167,44 @@ fn log_update(rec: &rerun::RecordingStream, u: &crate::rl::train::UpdateRecord) 
         // NOTE: a failed log only loses a point of a curve; training goes on.
         let _ = rec.log(format!("train/{name}"), &rerun::Scalars::new([v]));
     }
+}
+
+/// What the run is about to do where a user could not tell from the flags: a budget below one
+/// update (trained as one), a budget that is not a whole number of updates (rounded up), and a
+/// resumed run's remaining budget.
+fn budget_notes(cfg: &RunConfig, timesteps: Option<u64>, resume: bool, out: &Path) -> Vec<String> {
+    let per_update = (cfg.ppo.n_envs * cfg.ppo.n_steps) as u64;
+    let total = cfg.train.total_timesteps;
+    let mut notes = Vec::new();
+    if per_update > 0 && total % per_update != 0 {
+        let updates = total.div_ceil(per_update);
+        notes.push(format!(
+            "{total} transitions is {} one update of {per_update} ({} envs × {} steps); training {updates} update{} ({} transitions)",
+            if total < per_update { "less than" } else { "not a whole number of updates of" },
+            cfg.ppo.n_envs,
+            cfg.ppo.n_steps,
+            if updates == 1 { "" } else { "s" },
+            updates * per_update
+        ));
+    }
+    if resume {
+        let done = std::fs::read_to_string(out.join("periodic").join("trainer.toml"))
+            .ok()
+            .and_then(|t| t.parse::<toml::Table>().ok())
+            .and_then(|t| t.get("timesteps").and_then(toml::Value::as_integer))
+            .and_then(|d| u64::try_from(d).ok());
+        if let Some(done) = done {
+            let whose = if timesteps.is_some() {
+                "--timesteps"
+            } else {
+                "the config's train.total_timesteps"
+            };
+            notes.push(if done >= total {
+                format!("the run is at {done} transitions, already {whose} ({total}); nothing left to train (pass a larger --timesteps to go on)")
+            } else {
+                format!("resuming at {done} transitions toward {whose} ({total}): {} to go", total - done)
+            });
+        }
+    }
+    notes
 }

@@ -189,6 +189,11 @@ impl CrowdEnv {
             .copied()
     }
 
+    /// The layout seed the env was made with (or last reset with).
+    pub fn layout_seed(&self) -> u64 {
+        self.rng_seed
+    }
+
     /// Starts an episode and returns its first observation. `Some(seed)` reseeds the layout
     /// stream first; `None` continues it, as consecutive resets of the reference do.
     /// Draw order (docs/reference-mode.md Appendix B): active count (if randomised), scenario, parking spots.

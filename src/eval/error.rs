@@ -19,6 +19,18 @@ pub enum EvalError {
     /// No policy was named.
     #[error("no policy to evaluate; pass --policy orca (or sfm)")]
     NoPolicies,
+    /// A set of per-seed models asked to run on a layout seed it has no model for.
+    #[error(
+        "{agent} has a model for layout seeds {have} (each runs on its own seed), not for seed {seed}; pass --seeds {have} or a subset, or one seed's folder to run it on every seed"
+    )]
+    SeedWithoutModel {
+        /// Agent name.
+        agent: String,
+        /// The seed without a model.
+        seed: u64,
+        /// The seeds it has, comma-separated.
+        have: String,
+    },
     /// `--crowd` with a scenario file, which names its own crowd.
     #[error(
         "--crowd applies to the built-in scenarios, but {file} is a scenario file; name the set in the file as [crowd] params instead"

@@ -81,9 +81,64 @@ pub(crate) fn flush_csv<W: std::io::Write>(
     })
 }
 
+/// The file in a results folder that names the command which wrote it.
+pub const RUN_MARKER: &str = ".throng-run";
+
+/// Whose results a folder holds, before a command writes its own into it.
+#[derive(Debug, PartialEq, Eq)]
+pub enum FolderClaim {
+    /// Absent or empty: the command's own from now on.
+    New,
+    /// The same command wrote it: its results are replaced.
+    Same,
+    /// Another command wrote it (its command line), or files throng did not mark (`None`).
+    Other(Option<String>),
+}
+
+/// Reads whose results `dir` holds, for `command` (the arguments after `throng`).
+pub fn folder_claim(dir: &Path, command: &str) -> FolderClaim {
+    let Ok(mut entries) = std::fs::read_dir(dir) else {
+        return FolderClaim::New;
+    };
+    if entries.next().is_none() {
+        return FolderClaim::New;
+    }
+    match std::fs::read_to_string(dir.join(RUN_MARKER)) {
+        Ok(text) if text.trim() == command.trim() => FolderClaim::Same,
+        Ok(text) => FolderClaim::Other(Some(text.trim().to_string())),
+        Err(_) => FolderClaim::Other(None),
+    }
+}
+
+/// Marks `dir` as written by `command`.
+///
+/// # Errors
+/// The marker cannot be written.
+pub fn mark_folder(dir: &Path, command: &str) -> Result<(), EvalError> {
+    write_text(&dir.join(RUN_MARKER), &format!("{}\n", command.trim()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_folder_is_claimed_by_the_command_that_wrote_it() {
+        let dir = std::env::temp_dir().join(format!("throng-claim-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(folder_claim(&dir, "eval --policy orca"), FolderClaim::New);
+        std::fs::create_dir_all(&dir).unwrap();
+        assert_eq!(folder_claim(&dir, "eval --policy orca"), FolderClaim::New);
+        std::fs::write(dir.join("per_seed.csv"), "x").unwrap();
+        assert_eq!(folder_claim(&dir, "eval --policy orca"), FolderClaim::Other(None));
+        mark_folder(&dir, "eval --policy orca").unwrap();
+        assert_eq!(folder_claim(&dir, "eval --policy orca"), FolderClaim::Same);
+        assert_eq!(
+            folder_claim(&dir, "eval --policy sfm"),
+            FolderClaim::Other(Some("eval --policy orca".into()))
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn floats_are_written_as_python_does() {

@@ -2,7 +2,7 @@
 //! paper's agents, safe success per density as throng measured it (the mean over layout seeds
 //! with its 95 % bootstrap interval) beside the authors' row over the same seeds (their CSV's
 //! mean ± sample std). Only for the paper's protocol: the random scenario, the paper's
-//! observation, no scenario file.
+//! observation, no scenario file, the holonomic base and the paper's crowd.
 
 use crate::eval::reproduce::paper::paper_rows;
 use crate::eval::reproduce::paper_agents::{Agent, Condition, Table};
@@ -13,6 +13,7 @@ use crate::eval::sweep::{CellResult, SweepConfig};
 use crate::eval::tables::mean_std;
 use crate::obs::ObsConfig;
 use crate::sim::builtin_scenarios::Scenario;
+use crate::sim::kinematics::KinematicsKind;
 use std::fmt::Write as _;
 
 /// The paper's agent a policy name stands for (its CSVs' `agent` column).
@@ -28,10 +29,16 @@ fn table_of(agent: Agent) -> Table {
     }
 }
 
-/// Whether the sweep follows the paper's protocol (scenario, observation; any densities and
-/// seeds the authors' CSVs hold are compared).
+/// Whether the sweep follows the paper's protocol (scenario, observation, the holonomic base,
+/// the paper's crowd; any densities and seeds the authors' CSVs hold are compared).
 pub fn is_papers_protocol(cfg: &SweepConfig) -> bool {
-    cfg.file.is_none() && cfg.scenario == Scenario::Random && cfg.obs == ObsConfig::default()
+    cfg.file.is_none()
+        && cfg.scenario == Scenario::Random
+        && cfg.obs == ObsConfig::default()
+        && cfg
+            .kinematics
+            .is_none_or(|k| k.kind() == KinematicsKind::Holonomic)
+        && cfg.crowd.is_none()
 }
 
 /// The markdown comparison, or `None` when no evaluated policy is one of the paper's agents, or

@@ -25,6 +25,18 @@ pub trait PolicySpec: Send + Sync {
     fn name(&self) -> &str;
     /// A fresh instance.
     fn build(&self) -> Box<dyn Policy>;
+    /// A fresh instance for a cell of layout seed `seed`: the same as [`PolicySpec::build`],
+    /// except for a set of per-seed models, which runs each seed's own model on its own layout
+    /// seed (the paper's protocol, docs/reference-mode.md §12.1).
+    fn build_for_seed(&self, seed: u64) -> Box<dyn Policy> {
+        let _ = seed;
+        self.build()
+    }
+    /// The layout seeds it has a model for, when it is a set of per-seed models; `None`: it
+    /// runs on any seed.
+    fn model_seeds(&self) -> Option<Vec<u64>> {
+        None
+    }
     /// Length of the observation it was trained on; `None` for oracle policies, which read the
     /// world state and run in any env.
     fn obs_dim(&self) -> Option<usize> {

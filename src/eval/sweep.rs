@@ -124,6 +124,19 @@ impl SweepConfig {
     /// [`EvalError::LidarRange`]: a lidar checkpoint that records its range on a lidar of another
     /// range (the same rays at another scale).
     pub fn check_policy(&self, spec: &dyn PolicySpec) -> Result<(), EvalError> {
+        if let Some(own) = spec.model_seeds()
+            && let Some(&seed) = self.seeds.iter().find(|s| !own.contains(s))
+        {
+            return Err(EvalError::SeedWithoutModel {
+                agent: spec.name().to_string(),
+                seed,
+                have: own
+                    .iter()
+                    .map(u64::to_string)
+                    .collect::<Vec<_>>()
+                    .join(","),
+            });
+        }
         let env = self.env_config(self.densities.first().copied().unwrap_or(0));
         if let Some(policy) = spec.kinematics()
             && policy != env.kinematics.kind()
@@ -195,7 +208,7 @@ pub fn run_episodes(
     mut observer: impl FnMut(usize) -> Option<Box<dyn StepObserver>>,
     progress: &(dyn Fn() + Sync),
 ) -> Vec<EpisodeRecord> {
-    let mut policy = spec.build();
+    let mut policy = spec.build_for_seed(env.layout_seed());
     let mut out = Vec::with_capacity(episodes);
     for e in 0..episodes {
         let mut obs = env.reset(None);

@@ -3,29 +3,66 @@
 
 use super::error::EvalError;
 use super::output_files::write_atomic;
+use super::paper_comparison::is_papers_protocol;
 use super::results_csv::{write_episodes, write_per_seed};
 use super::social_summary::write_social;
 use super::statistics::BOOTSTRAP_RESAMPLES;
 use super::sweep::{CellResult, SweepConfig};
 use super::tables::summary_markdown;
+use crate::sim::kinematics::KinematicsKind;
 use std::path::Path;
 
 /// The line `summary.md` opens with: the protocol the sweep ran under, and the command that
 /// reproduces it (`command`: the arguments after `throng eval`).
 pub fn sweep_header(cfg: &SweepConfig, command: &str) -> String {
+    let turning = if base_of(cfg) == KinematicsKind::Holonomic {
+        ""
+    } else {
+        " Freezing counts this base's turns in place (frozen while turning at 0.5 rad/s or more) \
+         as frozen steps; `throng inspect` does not call them freezing (docs/kinematics.md)."
+    };
     format!(
-        "Scenario {}, densities {:?}, seeds {:?}, {} episodes each; K-cap {}, {}; reference RNG. \
+        "Protocol: {}. Densities {:?}, seeds {:?}, {} episodes each; reference RNG.{turning} \
          Reproduce: `throng eval {command}`",
-        cfg.scenario_name(),
+        protocol_line(cfg),
         cfg.densities,
         cfg.seeds,
         cfg.episodes,
+    )
+}
+
+/// The robot base a sweep runs: `--kinematics`, else the file's, else the paper's holonomic.
+fn base_of(cfg: &SweepConfig) -> KinematicsKind {
+    match (cfg.kinematics, &cfg.file) {
+        (Some(k), _) => k.kind(),
+        (None, Some(f)) => f.robot.kinematics.kind(),
+        (None, None) => KinematicsKind::Holonomic,
+    }
+}
+
+/// The protocol a sweep ran under, in one line: scenario, robot base, crowd, K-cap and slot
+/// order, and whether that is the paper's.
+pub fn protocol_line(cfg: &SweepConfig) -> String {
+    let base = base_of(cfg);
+    let crowd = match (&cfg.crowd, &cfg.file) {
+        (Some(c), _) => c.path.display().to_string(),
+        (None, Some(_)) => "the file's".to_string(),
+        (None, None) => "the paper's SFM".to_string(),
+    };
+    format!(
+        "scenario {}, {base} base, crowd {crowd}, K-cap {}, {}{}",
+        cfg.scenario_name(),
         cfg.obs.slots.k_cap,
         if cfg.obs.slots.sort_by_distance {
             "distance-sorted slots"
         } else {
             "index-ordered slots"
         },
+        if is_papers_protocol(cfg) {
+            " (the paper's protocol)"
+        } else {
+            " (not the paper's protocol)"
+        }
     )
 }
 

@@ -127,6 +127,10 @@ fn interval_cell(xs: &[f64], decimals: usize, resamples: usize) -> String {
     format!("{m:.d$} ± {sd:.d$} [{:.d$}, {:.d$}]", iv.low, iv.high)
 }
 
+/// The heading of the obstacle-contact table (scenario files with obstacles only).
+pub const OBSTACLE_HEADING: &str =
+    "## Obstacle contacts per episode (contact-steps with an obstacle; not in the rows above)";
+
 /// The rows, columns and resamples of the summary's tables.
 struct Grid<'a> {
     agents: &'a [String],
@@ -205,6 +209,28 @@ pub fn summary_markdown(cells: &[CellResult], header: &str, resamples: usize) ->
         };
         let heading = format!("## {}", col.title);
         write_table(&mut s, &grid, &heading, values, col.decimals);
+    }
+    // a scenario file with obstacles: contacts with them, which the pedestrian rows leave out
+    if cells
+        .iter()
+        .flat_map(|c| &c.episodes)
+        .any(|e| e.obstacle_collisions > 0 || e.min_obstacle_clearance.is_finite())
+    {
+        let values = |a: &str, n: usize| -> Vec<f64> {
+            cells
+                .iter()
+                .filter(|c| c.agent == a && c.density == n)
+                .map(|c| {
+                    let k = c.episodes.len().max(1) as f64;
+                    c.episodes
+                        .iter()
+                        .map(|e| e.obstacle_collisions as f64)
+                        .sum::<f64>()
+                        / k
+                })
+                .collect()
+        };
+        write_table(&mut s, &grid, OBSTACLE_HEADING, values, 2);
     }
     let _ = writeln!(
         s,

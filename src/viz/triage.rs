@@ -28,8 +28,10 @@ pub const DEFAULT_FREEZING_THRESHOLD: f64 = 0.2;
 /// Why an episode counts as a failure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum FailureKind {
-    /// At least one contact step (Σ C_t > 0).
+    /// At least one contact step with a pedestrian (Σ C_t > 0).
     Collision,
+    /// At least one contact step with an obstacle (scenario files).
+    ObstacleContact,
     /// The step limit was reached.
     Timeout,
     /// Frozen for more than the threshold's share of the steps.
@@ -41,6 +43,7 @@ impl FailureKind {
     pub fn name(self) -> &'static str {
         match self {
             Self::Collision => "collision",
+            Self::ObstacleContact => "obstacle",
             Self::Timeout => "timeout",
             Self::Freezing => "freezing",
         }
@@ -70,6 +73,9 @@ pub fn failure_kinds(rec: &EpisodeRecord, freezing_threshold: f64) -> Vec<Failur
     let mut kinds = Vec::new();
     if rec.collisions > 0 {
         kinds.push(FailureKind::Collision);
+    }
+    if rec.obstacle_collisions > 0 {
+        kinds.push(FailureKind::ObstacleContact);
     }
     if rec.outcome == crate::env::Outcome::Timeout {
         kinds.push(FailureKind::Timeout);

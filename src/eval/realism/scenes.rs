@@ -97,6 +97,18 @@ pub fn load_scene(name: &str, dirs: &DataDirs) -> Result<Scene, RealismError> {
     } else {
         dirs.ucy.clone()
     };
+    if !dir.is_dir() {
+        let whose = if needs_biwi(name) {
+            "the BIWI folder (--biwi-dir or THRONG_BIWI_DIR)"
+        } else {
+            "the UCY folder"
+        };
+        return Err(RealismError::Input(format!(
+            "{whose} {} is not a folder; pass the folder that holds {}",
+            dir.display(),
+            files.join(" and ")
+        )));
+    }
     let recordings = files
         .iter()
         .map(|f| load_recording(&dir.join(f)).map_err(RealismError::Recording))

@@ -7,12 +7,12 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum RecordingError {
     /// The file cannot be read.
-    #[error("{}: cannot read the recording: {source}", .path.display())]
+    #[error("{}: cannot read the recording: {cause}", .path.display())]
     Read {
         /// The file.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (in the message, not a separate cause: one line, said once).
+        cause: std::io::Error,
     },
     /// The file is not one throng knows the clock of.
     #[error("{}: not a known recording (its clock is unknown); known files: {known}", .path.display())]

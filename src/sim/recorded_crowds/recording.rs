@@ -56,9 +56,9 @@ pub fn load_recording(path: &Path) -> Result<Recording, RecordingError> {
                 .join(", "),
         });
     };
-    let bytes = std::fs::read(path).map_err(|source| RecordingError::Read {
+    let bytes = std::fs::read(path).map_err(|cause| RecordingError::Read {
         path: path.to_path_buf(),
-        source,
+        cause,
     })?;
     let found = sha256_hex(&bytes);
     if found != known.sha256 {

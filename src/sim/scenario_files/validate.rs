@@ -185,6 +185,9 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
         }
         file.replay = Some(Arc::new(replay(&cx, r, &file)?));
         trial_tasks(&cx, &file)?;
+        if let Some(w) = walkway_warning(&file) {
+            eprintln!("warning: {}: {w}", path.display());
+        }
         return Ok(file);
     }
     trial_sampling(&cx, &file)?;
@@ -672,16 +675,95 @@ fn trial_tasks(cx: &Ctx, file: &ScenarioFile) -> Res<()> {
     };
     for seed in 0..TRIAL_SEEDS {
         if draw_file_task(file, spec, &mut FastRng::new(seed)).is_none() {
+            let cover = largest_cover(file)
+                .filter(|&(_, share)| share >= 0.25)
+                .map(|(i, share)| {
+                    format!(
+                        "; obstacle {i} ([[obstacle]] number {}) covers {:.0} % of the arena",
+                        i + 1,
+                        100.0 * share
+                    )
+                })
+                .unwrap_or_default();
             return cx.err(
                 "crowd.replay",
                 format!(
-                    "the task rule found no free robot start within max_sampling_tries = {} (trial seed {seed}); shorten distance or enlarge the arena",
+                    "the task rule found no free robot start within max_sampling_tries = {} (trial seed {seed}){cover}; shorten distance, shrink the obstacles or enlarge the arena",
                     file.max_sampling_tries
                 ),
             );
         }
     }
     Ok(())
+}
+
+/// The obstacle that covers the largest share of the arena (index, share), from a 64 × 64 grid
+/// of points; `None` without obstacles.
+fn largest_cover(file: &ScenarioFile) -> Option<(usize, f64)> {
+    const N: usize = 64;
+    let obstacles: Vec<Obstacle> = file
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| Obstacle::new(i, o.clone()))
+        .collect();
+    let size = file.arena.max - file.arena.min;
+    let mut counts = vec![0usize; obstacles.len()];
+    for i in 0..N {
+        for j in 0..N {
+            let p = file.arena.min
+                + size * glam::Vec2::new((i as f32 + 0.5) / N as f32, (j as f32 + 0.5) / N as f32);
+            for (k, o) in obstacles.iter().enumerate() {
+                counts[k] += usize::from(o.project(p).distance < 0.0);
+            }
+        }
+    }
+    counts
+        .iter()
+        .enumerate()
+        .max_by_key(|&(_, c)| *c)
+        .map(|(k, &c)| (k, c as f64 / (N * N) as f64))
+}
+
+/// Share of a replay's recorded rows above which an obstacle is said to stand on a walkway:
+/// the shipped outlines hold at most 0.2 % (`tests/replay_outlines.rs`).
+pub const WALKWAY_SHARE: f64 = 0.002;
+
+/// A warning when more than [`WALKWAY_SHARE`] of the recording's rows lie inside the file's
+/// obstacles: the recorded people walk through them (they are replayed, not steered), so the
+/// outline is likely drawn over a walkway.
+pub fn walkway_warning(file: &ScenarioFile) -> Option<String> {
+    let spec = file.replay.as_ref()?;
+    if file.obstacles.is_empty() {
+        return None;
+    }
+    let obstacles: Vec<Obstacle> = file
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| Obstacle::new(i, o.clone()))
+        .collect();
+    let (mut rows, mut inside) = (0usize, vec![0usize; obstacles.len()]);
+    for track in &spec.recording.tracks {
+        for &p in &track.points {
+            rows += 1;
+            let q = spec.to_scene(p);
+            if let Some(k) = obstacles.iter().position(|o| o.project(q).distance < 0.0) {
+                inside[k] += 1;
+            }
+        }
+    }
+    let total: usize = inside.iter().sum();
+    if rows == 0 || (total as f64) <= WALKWAY_SHARE * rows as f64 {
+        return None;
+    }
+    let (k, &most) = inside.iter().enumerate().max_by_key(|&(_, c)| *c)?;
+    Some(format!(
+        "{total} of {rows} recorded rows ({:.1} %) lie inside obstacles, {most} inside obstacle {k} ([[obstacle]] number {}): the recorded people walk through it; check its outline (the shipped outlines hold at most {:.1} %)",
+        100.0 * total as f64 / rows as f64,
+        k + 1,
+        100.0 * WALKWAY_SHARE
+    ))
 }
 
 fn trial_sampling(cx: &Ctx, file: &ScenarioFile) -> Res<()> {

@@ -139,9 +139,8 @@ pub fn trail_block(trail: &str, b: usize) -> String {
     format!("{trail}/{b:02}")
 }
 
-/// File name of one episode's recording: `{policy}_n{N}_s{seed}_e{ep}.rrd`. A policy given as a
-/// path (a checkpoint) is named by its last component, with characters other than letters,
-/// digits, `-` and `_` replaced by `_`.
+/// File name of one episode's recording: `{label}_n{N}_s{seed}_e{ep}.rrd`, the label's last path
+/// component with characters other than letters, digits, `-` and `_` replaced by `_`.
 pub fn episode_file_name(policy: &str, density: usize, seed: u64, episode: usize) -> String {
     let last = std::path::Path::new(policy.trim_end_matches('/'))
         .file_stem()

@@ -102,17 +102,44 @@ impl EpisodeMeta {
         }
     }
 
-    /// `{policy}_n{N}_s{seed}_e{ep}.rrd`.
+    /// `{who}[_{scenario}]_n{N}_s{seed}_e{ep}.rrd`: `who` is an oracle's key (`orca`, `sfm`) or
+    /// a checkpoint's agent name (`pss_social`, not its folder's `seed_42`), and the scenario is
+    /// named unless it is the paper's `random` (a file by its stem: `doorway`).
     pub fn file_name(&self) -> String {
-        paths::episode_file_name(&self.policy, self.density, self.seed, self.episode)
+        let is_path = self.policy.contains(['/', '\\', '.']);
+        let who = if is_path {
+            self.agent.to_ascii_lowercase()
+        } else {
+            self.policy.clone()
+        };
+        let scenario = match (&self.scenario_file, self.scenario) {
+            (Some(f), _) => Some(
+                f.file_stem()
+                    .map_or_else(|| f.display().to_string(), |s| s.to_string_lossy().into_owned()),
+            ),
+            (None, Scenario::Random) => None,
+            (None, s) => Some(s.name().to_string()),
+        };
+        let label = match scenario {
+            Some(s) => format!("{who}_{s}"),
+            None => who,
+        };
+        paths::episode_file_name(&label, self.density, self.seed, self.episode)
     }
 
     /// The `throng record` command that makes this recording again.
     pub fn replay_command(&self) -> String {
-        let mut cmd = format!(
-            "throng record --policy {} --density {} --seed {} --episode {}",
-            self.policy, self.density, self.seed, self.episode
-        );
+        // a scenario file sets its own crowd: `record` refuses --density with one
+        let mut cmd = match &self.scenario_file {
+            Some(_) => format!(
+                "throng record --policy {} --seed {} --episode {}",
+                self.policy, self.seed, self.episode
+            ),
+            None => format!(
+                "throng record --policy {} --density {} --seed {} --episode {}",
+                self.policy, self.density, self.seed, self.episode
+            ),
+        };
         if let Some(f) = &self.scenario_file {
             cmd.push_str(&format!(" --scenario {}", f.display()));
         } else if self.scenario != Scenario::Random {
@@ -735,11 +762,26 @@ mod tests {
                 .ends_with("--k-cap 24 --crowd assets/crowds/ucy_sfm.toml")
         );
         meta.crowd = None;
+        assert_eq!(meta.file_name(), "orca_circle_n21_s42_e7.rrd");
+        meta.scenario = Scenario::Random;
         assert_eq!(meta.file_name(), "orca_n21_s42_e7.rrd");
+        let checkpoint = EpisodeMeta {
+            policy: "assets/policies/pss_social/seed_42".into(),
+            agent: "PSS_Social".into(),
+            ..meta.clone()
+        };
+        assert_eq!(checkpoint.file_name(), "pss_social_n21_s42_e7.rrd");
         meta.scenario_file = Some("assets/scenarios/doorway.toml".into());
         assert!(
             meta.replay_command()
                 .ends_with("--scenario assets/scenarios/doorway.toml --k-cap 24")
+        );
+        assert_eq!(meta.file_name(), "orca_doorway_n21_s42_e7.rrd");
+        // a file sets its own crowd, and `record` refuses --density with one
+        assert!(
+            !meta.replay_command().contains("--density"),
+            "{}",
+            meta.replay_command()
         );
     }
 }
