@@ -25,13 +25,11 @@ fn repo_root() -> PathBuf {
 /// README.md and docs/*.md, as paths relative to the repository root.
 fn markdown_files(root: &Path) -> Vec<String> {
     let mut files = vec!["README.md".to_string()];
-    let mut chapters = chapters(root);
-    chapters.sort();
-    files.extend(chapters.iter().map(|name| format!("docs/{name}")));
+    files.extend(chapters(root).iter().map(|name| format!("docs/{name}")));
     files
 }
 
-/// The file names of docs/*.md.
+/// The file names of docs/*.md, sorted.
 fn chapters(root: &Path) -> Vec<String> {
     let entries = fs::read_dir(root.join("docs")).expect("docs/ is readable");
     let mut names: Vec<String> = entries
