@@ -908,3 +908,59 @@ fn paths_climbing_out_of_the_repository_are_reported() {
         ]
     );
 }
+
+/// The repository paths a markdown text names in code spans (`` `src/…` ``, `` `tests/…` ``,
+/// `` `tools/…` ``, `` `examples/…` ``), with their line numbers: the source files the manual
+/// points a reader to, which a rename must carry along.
+fn code_paths(text: &str) -> Vec<(usize, String)> {
+    let mut found = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        for piece in line.split('`').skip(1).step_by(2) {
+            let path = piece.split([' ', ':', '#']).next().unwrap_or("");
+            let named = ["src/", "tests/", "tools/", "examples/"]
+                .iter()
+                .any(|p| path.starts_with(p));
+            if named && !path.contains(['*', '{', '<', '…']) {
+                found.push((
+                    i + 1,
+                    path.trim_end_matches([',', '.', ';', ')']).to_string(),
+                ));
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn every_source_path_the_docs_name_exists() {
+    let root = repo_root();
+    let mut missing = Vec::new();
+    let mut checked = 0;
+    for file in markdown_files(&root) {
+        let text = std::fs::read_to_string(root.join(&file)).unwrap();
+        for (line, path) in code_paths(&text) {
+            checked += 1;
+            if !root.join(&path).exists() {
+                missing.push(format!("{file}:{line}: `{path}` does not exist"));
+            }
+        }
+    }
+    assert!(
+        checked > 20,
+        "only {checked} source paths found in the docs"
+    );
+    assert!(
+        missing.is_empty(),
+        "source paths in the docs that do not exist:\n{}",
+        missing.join("\n")
+    );
+    // the scan itself: a path in a code span, a pattern and prose left out
+    let sample = "see `src/sim/mod.rs` and `src/rl/*.rs`, not src/x.rs; `tests/a.rs:12`";
+    assert_eq!(
+        code_paths(sample),
+        [
+            (1, "src/sim/mod.rs".to_string()),
+            (1, "tests/a.rs".to_string())
+        ]
+    );
+}
