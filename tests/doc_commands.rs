@@ -140,7 +140,8 @@ fn commands_in(file: &str, text: &str) -> Vec<DocCommand> {
 }
 
 fn has(args: &[String], flag: &str) -> bool {
-    args.iter().any(|a| a == flag || a.starts_with(&format!("{flag}=")))
+    args.iter()
+        .any(|a| a == flag || a.starts_with(&format!("{flag}=")))
 }
 
 fn add(args: &mut Vec<String>, flag: &str, value: &str) {
@@ -246,11 +247,7 @@ fn every_documented_command_runs_as_written() {
     let mut ran = 0;
     let mut skipped_used = [false; SKIPPED.len()];
     for path in doc_files() {
-        let rel = path
-            .strip_prefix(root())
-            .unwrap()
-            .display()
-            .to_string();
+        let rel = path.strip_prefix(root()).unwrap().display().to_string();
         let text = std::fs::read_to_string(&path).unwrap();
         let commands = commands_in(&rel, &text);
         if commands.is_empty() {

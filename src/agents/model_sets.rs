@@ -2,8 +2,8 @@
 //! checkpoint folder or a training run folder holding `best/` and `final/`) or the authors'
 //! (`<dir>/runs_PSS_fix/<Agent>/seed_<s>/best_model.zip` + `best_vecnorm.pkl`, docs/reference-mode.md §13).
 
-use crate::eval::reproduce::Agent;
 use super::seed_set::seed_model;
+use crate::eval::reproduce::Agent;
 use std::path::{Path, PathBuf};
 
 /// A folder of models and how it is laid out.

@@ -68,7 +68,8 @@ pub fn resolve_policy(
                     .with_context(|| format!("loading {}", dir.display()))?;
                 models.insert(seed, CheckpointSpec::new(ckpt, name, device));
             }
-            let set = SeedSetSpec::new(models, name).map_err(|e| anyhow::anyhow!("{value}: {e}"))?;
+            let set =
+                SeedSetSpec::new(models, name).map_err(|e| anyhow::anyhow!("{value}: {e}"))?;
             return Ok(Box::new(set));
         }
     }

@@ -71,7 +71,10 @@ impl SeedSetSpec {
 
     fn first(&self) -> &CheckpointSpec {
         // NOTE: `new` refuses an empty set.
-        self.models.values().next().expect("a seed set holds a model")
+        self.models
+            .values()
+            .next()
+            .expect("a seed set holds a model")
     }
 }
 
@@ -83,7 +86,10 @@ impl PolicySpec for SeedSetSpec {
         self.first().build()
     }
     fn build_for_seed(&self, seed: u64) -> Box<dyn Policy> {
-        self.models.get(&seed).unwrap_or_else(|| self.first()).build()
+        self.models
+            .get(&seed)
+            .unwrap_or_else(|| self.first())
+            .build()
     }
     fn model_seeds(&self) -> Option<Vec<u64>> {
         Some(self.models.keys().copied().collect())

@@ -8,9 +8,9 @@ use super::output_dir::prepare_output;
 use super::policy_args::policy_specs;
 use super::scenario_arg::resolve_scenario;
 use crate::agents::default_policy;
+use crate::eval::output_files::{FolderClaim, folder_claim, mark_folder};
 use crate::eval::paper_comparison::paper_comparison_markdown;
 use crate::eval::plots::write_plots;
-use crate::eval::output_files::{FolderClaim, folder_claim, mark_folder};
 use crate::eval::policy::PolicySpec;
 use crate::eval::sweep_outputs::{sweep_header, write_sweep_tables};
 use crate::eval::tables::OBSTACLE_HEADING;
@@ -80,7 +80,10 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         FolderClaim::Other(theirs) if !args.force => bail!(
             "{} holds the results of another run ({}); pass --force to replace them, or --out another folder",
             out.display(),
-            theirs.map_or_else(|| "files throng did not mark".to_string(), |c| format!("`throng {c}`"))
+            theirs.map_or_else(
+                || "files throng did not mark".to_string(),
+                |c| format!("`throng {c}`")
+            )
         ),
         _ => {}
     }
@@ -158,7 +161,13 @@ fn default_out(specs: &[Box<dyn PolicySpec>], cfg: &SweepConfig) -> PathBuf {
     let name: String = parts
         .join("_")
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     PathBuf::from("results").join(name)
 }

@@ -101,8 +101,8 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             if lines && p.updates > printed {
                 printed = p.updates;
                 println!(
-                    "update {} | {}/{} steps | safe success {:.2} | return {:.2} | β3 {:.2}",
-                    p.updates, p.timesteps, p.total, p.safe_success, p.ep_return, p.beta3
+                    "update {} | {} steps | safe success {:.2} | return {:.2} | β3 {:.2}",
+                    p.updates, p.timesteps, p.safe_success, p.ep_return, p.beta3
                 );
             }
             bar.set_position(p.timesteps);
@@ -176,7 +176,7 @@ fn budget_notes(cfg: &RunConfig, timesteps: Option<u64>, resume: bool, out: &Pat
     let per_update = (cfg.ppo.n_envs * cfg.ppo.n_steps) as u64;
     let total = cfg.train.total_timesteps;
     let mut notes = Vec::new();
-    if per_update > 0 && total % per_update != 0 {
+    if per_update > 0 && !total.is_multiple_of(per_update) {
         let updates = total.div_ceil(per_update);
         notes.push(format!(
             "{total} transitions is {} one update of {per_update} ({} envs × {} steps); training {updates} update{} ({} transitions)",

@@ -130,7 +130,10 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         assert_eq!(folder_claim(&dir, "eval --policy orca"), FolderClaim::New);
         std::fs::write(dir.join("per_seed.csv"), "x").unwrap();
-        assert_eq!(folder_claim(&dir, "eval --policy orca"), FolderClaim::Other(None));
+        assert_eq!(
+            folder_claim(&dir, "eval --policy orca"),
+            FolderClaim::Other(None)
+        );
         mark_folder(&dir, "eval --policy orca").unwrap();
         assert_eq!(folder_claim(&dir, "eval --policy orca"), FolderClaim::Same);
         assert_eq!(

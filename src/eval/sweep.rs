@@ -130,11 +130,7 @@ impl SweepConfig {
             return Err(EvalError::SeedWithoutModel {
                 agent: spec.name().to_string(),
                 seed,
-                have: own
-                    .iter()
-                    .map(u64::to_string)
-                    .collect::<Vec<_>>()
-                    .join(","),
+                have: own.iter().map(u64::to_string).collect::<Vec<_>>().join(","),
             });
         }
         let env = self.env_config(self.densities.first().copied().unwrap_or(0));

@@ -294,6 +294,22 @@ mod tests {
     }
 
     #[test]
+    fn obstacle_contacts_get_their_table_only_where_there_are_obstacles() {
+        let plain = [cell("ORCA", 9, 0.9, vec![ep(None)])];
+        assert!(!summary_markdown(&plain, "h", 100).contains(OBSTACLE_HEADING));
+        let mut hit = ep(None);
+        hit.obstacle_collisions = 4;
+        hit.min_obstacle_clearance = -0.1;
+        let mut clear = ep(None);
+        clear.min_obstacle_clearance = 0.5;
+        let cells = [cell("ORCA", 9, 0.9, vec![hit, clear])];
+        let md = summary_markdown(&cells, "h", 100);
+        let table = md.split(OBSTACLE_HEADING).nth(1).unwrap();
+        // 4 contact-steps over 2 episodes
+        assert!(table.contains("| ORCA | 2.00 ± 0.00"), "{md}");
+    }
+
+    #[test]
     fn cells_carry_the_bootstrap_interval_and_the_social_means() {
         // the one-task mean is rliable's mean of task means, to the bit
         let xs = [0.93, 0.97, 0.91, 0.99, 0.9];

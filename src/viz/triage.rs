@@ -443,6 +443,20 @@ mod tests {
     }
 
     #[test]
+    fn an_obstacle_only_contact_is_a_failure() {
+        let hit_pillar = EpisodeRecord {
+            obstacle_collisions: 3,
+            min_obstacle_clearance: -0.05,
+            ..rec(0, Outcome::SuccessWithCollision, 0, 0)
+        };
+        assert_eq!(
+            failure_kinds(&hit_pillar, 0.2),
+            [FailureKind::ObstacleContact]
+        );
+        assert_eq!(FailureKind::ObstacleContact.name(), "obstacle");
+    }
+
+    #[test]
     fn selection_is_capped_round_robin_over_seeds() {
         let fail = |e| rec(e, Outcome::Timeout, 0, 0);
         let ok = |e| rec(e, Outcome::SafeSuccess, 0, 0);

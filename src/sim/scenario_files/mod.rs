@@ -30,4 +30,4 @@ pub use sampling::{
     FilePlacement, PedPlan, SamplingFailure, draw_file_task, draw_free, goal_is_free,
     sample_placement, spawn_is_free,
 };
-pub use validate::parse_scenario;
+pub use validate::{WALKWAY_SHARE, parse_scenario, walkway_warning};

@@ -113,10 +113,10 @@ impl EpisodeMeta {
             self.policy.clone()
         };
         let scenario = match (&self.scenario_file, self.scenario) {
-            (Some(f), _) => Some(
-                f.file_stem()
-                    .map_or_else(|| f.display().to_string(), |s| s.to_string_lossy().into_owned()),
-            ),
+            (Some(f), _) => Some(f.file_stem().map_or_else(
+                || f.display().to_string(),
+                |s| s.to_string_lossy().into_owned(),
+            )),
             (None, Scenario::Random) => None,
             (None, s) => Some(s.name().to_string()),
         };
