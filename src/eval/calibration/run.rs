@@ -3,7 +3,7 @@
 //! on all the shipping scenes; each fitted set written as a `throng.crowd/1` file, with
 //! `fits.csv`, `heldout.csv` and `summary.md`.
 
-use super::fit::{FitSpec, dimensions, fit, leave_one_out};
+use super::fit::{Fit, FitSpec, dimensions, fit, leave_one_out};
 use crate::eval::output_files::write_text;
 use crate::eval::realism::error::RealismError;
 use crate::eval::realism::prediction::Predictor;
@@ -30,12 +30,22 @@ pub struct Calibration<'a> {
     pub out: &'a Path,
 }
 
-fn values_csv(p: &CrowdParams) -> String {
-    p.named_values()
+/// One line of `fits.csv`: the held-out scene (`none` for the shipped fit), the scenes fitted
+/// on, the fitted values, the objective, the evaluations and the seconds.
+fn fit_row(held_out: &str, f: &Fit, seconds: f64) -> String {
+    let values: Vec<String> = f
+        .params
+        .named_values()
         .iter()
         .map(|(_, v)| format!("{v:.6}"))
-        .collect::<Vec<_>>()
-        .join(",")
+        .collect();
+    format!(
+        "{held_out},{},{},{:.6},{},{seconds:.1}\n",
+        f.fitted_on.join("+"),
+        values.join(","),
+        f.objective,
+        f.evaluations
+    )
 }
 
 /// Runs every fold, then the shipped fit, writing as it goes; returns the summary table.
@@ -66,14 +76,7 @@ pub fn calibrate(c: &Calibration<'_>) -> Result<String, RealismError> {
     };
     for (held_out, (f, seconds)) in fits {
         let f = f?;
-        let _ = writeln!(
-            fits_csv,
-            "{held_out},{},{},{:.6},{},{seconds:.1}",
-            f.fitted_on.join("+"),
-            values_csv(&f.params),
-            f.objective,
-            f.evaluations
-        );
+        fits_csv.push_str(&fit_row(&held_out, &f, seconds));
         let file = c
             .out
             .join(format!("{}_without_{held_out}.toml", c.model_name));
@@ -129,15 +132,7 @@ pub fn calibrate(c: &Calibration<'_>) -> Result<String, RealismError> {
                 f.fitted_on.join(", ")
             )),
         )?;
-        let _ = writeln!(
-            fits_csv,
-            "none,{},{},{:.6},{},{:.1}",
-            f.fitted_on.join("+"),
-            values_csv(&f.params),
-            f.objective,
-            f.evaluations,
-            t.elapsed().as_secs_f64()
-        );
+        fits_csv.push_str(&fit_row("none", &f, t.elapsed().as_secs_f64()));
     }
     write_text(&c.out.join("fits.csv"), &fits_csv)?;
     write_text(&c.out.join("heldout.csv"), &held_csv)?;
