@@ -84,6 +84,6 @@ pub fn resolve_policy(
         );
     }
     bail!(
-        "unknown policy '{value}'; use orca, sfm, a checkpoint folder, a folder of seed_<s>/ checkpoints or an SB3 best_model.zip"
+        "unknown policy '{value}'; use orca, sfm, a checkpoint folder or an SB3 best_model.zip (or a folder of seed_<s>/ checkpoints)"
     );
 }
