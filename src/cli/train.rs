@@ -173,14 +173,33 @@ fn log_update(rec: &rerun::RecordingStream, u: &crate::rl::train::UpdateRecord) 
 /// update (trained as one), a budget that is not a whole number of updates (rounded up), and a
 /// resumed run's remaining budget.
 fn budget_notes(cfg: &RunConfig, timesteps: Option<u64>, resume: bool, out: &Path) -> Vec<String> {
-    let per_update = (cfg.ppo.n_envs * cfg.ppo.n_steps) as u64;
+    let p = &cfg.ppo;
+    // a config that training refuses gets its one error line, not notes first
+    if [
+        p.n_envs,
+        p.n_steps,
+        p.batch_size,
+        p.n_epochs,
+        p.update_shards,
+    ]
+    .contains(&0)
+    {
+        return Vec::new();
+    }
+    let per_update = (p.n_envs * p.n_steps) as u64;
     let total = cfg.train.total_timesteps;
     let mut notes = Vec::new();
-    if per_update > 0 && !total.is_multiple_of(per_update) {
+    // a config's own budget is the paper's protocol (SB3 rounds it up the same way); a
+    // `--timesteps` that is not whole updates, or any budget below one, is said
+    if (timesteps.is_some() || total < per_update) && !total.is_multiple_of(per_update) {
         let updates = total.div_ceil(per_update);
         notes.push(format!(
-            "{total} transitions is {} one update of {per_update} ({} envs × {} steps); training {updates} update{} ({} transitions)",
-            if total < per_update { "less than" } else { "not a whole number of updates of" },
+            "{total} transitions is {} {per_update} ({} envs × {} steps); training {updates} update{} ({} transitions)",
+            if total < per_update {
+                "less than one update of"
+            } else {
+                "not a whole number of updates of"
+            },
             cfg.ppo.n_envs,
             cfg.ppo.n_steps,
             if updates == 1 { "" } else { "s" },
