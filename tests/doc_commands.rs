@@ -177,11 +177,15 @@ fn small(args: &[String]) -> Vec<String> {
             add(&mut a, "--seeds", "42");
             add(&mut a, "--densities", "11");
         }
-        // two updates of two envs (one more on --resume): a best/ and a final/ to evaluate
+        // two updates of four envs (one more on --resume; four: a mix of four files needs them)
         "train" => {
-            let t = if has(&a, "--resume") { "12288" } else { "8192" };
+            let t = if has(&a, "--resume") {
+                "24576"
+            } else {
+                "16384"
+            };
             add(&mut a, "--timesteps", t);
-            add(&mut a, "--n-envs", "2");
+            add(&mut a, "--n-envs", "4");
         }
         "calibrate" => {
             add(&mut a, "--generations", "1");
@@ -260,7 +264,17 @@ fn every_documented_command_runs_as_written() {
                 eprintln!("skip {}:{}: {} ({})", c.file, c.line, c.text, SKIPPED[k].1);
                 continue;
             }
-            let args = small(&c.args);
+            let mut args = small(&c.args);
+            // a two-update run may have no best checkpoint yet (the rule wants 20 episodes and
+            // a strictly better safe success): its final/ stands in, as `reproduce` takes it
+            for a in args.iter_mut() {
+                if let Some(run) = a.strip_suffix("/best")
+                    && !dir.join(a.as_str()).exists()
+                    && dir.join(run).join("final").is_dir()
+                {
+                    *a = format!("{run}/final");
+                }
+            }
             let out = throng(&dir, &args);
             ran += 1;
             if !out.status.success() {

@@ -165,13 +165,14 @@ fn a_budget_below_one_update_is_said_before_training() {
         run.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let err = stderr(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
-        err.contains("1000 transitions is less than one update of 4096 (2 envs × 2048 steps); training 1 update"),
-        "{err}"
+        stdout.contains(
+            "1000 transitions is less than one update of 4096 (2 envs × 2048 steps); training 1 update"
+        ),
+        "{stdout}"
     );
     // piped, the bar gives way to a line per update
-    let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("update 1 | 4096 steps"), "{stdout}");
     // resuming the finished run says there is nothing left, instead of heading for 12 M
     let again = throng(&[
@@ -188,10 +189,10 @@ fn a_budget_below_one_update_is_said_before_training() {
         "--out",
         run.to_str().unwrap(),
     ]);
+    let said = String::from_utf8_lossy(&again.stdout);
     assert!(
-        stderr(&again).contains("the run is at 4096 transitions, already --timesteps (1000)"),
-        "{}",
-        stderr(&again)
+        said.contains("the run is at 4096 transitions, already --timesteps (1000)"),
+        "{said}"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

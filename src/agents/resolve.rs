@@ -78,6 +78,13 @@ pub fn resolve_policy(
             "'{value}' is neither a throng checkpoint folder (no checkpoint.toml), a folder of seed_<s>/ checkpoints, nor an SB3 .zip"
         );
     }
+    if let Some(run) = value.strip_suffix("/best")
+        && Path::new(run).join("final").is_dir()
+    {
+        bail!(
+            "--policy {value}: the run has no best checkpoint (yet: the best rule wants 20 training episodes and a strictly better safe success); evaluate {run}/final, or train longer"
+        );
+    }
     if value.contains('/') || value.contains('\\') || value.ends_with(".zip") {
         bail!(
             "--policy {value}: no such file or folder; pass an existing checkpoint folder, a folder of seed_<s>/ checkpoints, an SB3 .zip, orca or sfm"

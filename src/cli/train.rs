@@ -37,8 +37,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             .join(cfg.name.to_lowercase())
             .join(format!("seed_{}", args.seed))
     });
+    // on stdout: stderr is the one line of an error, should set-up refuse the run after all
     for note in budget_notes(&cfg, args.timesteps, args.resume, &out) {
-        eprintln!("note: {note}");
+        println!("note: {note}");
     }
     let stop = Arc::new(AtomicBool::new(false));
     // SAFETY: installs a handler that only stores to an atomic.
