@@ -235,8 +235,9 @@ pub struct EvalArgs {
     /// The sweep: densities, seeds, episodes, scenario, observation ablations.
     #[command(flatten)]
     pub sweep: SweepArgs,
-    /// Output folder (default: results/<policy names>[_<scenario>][_<base>][_<crowd>][_k<cap>],
-    /// each part only where the run leaves the paper's protocol).
+    /// Output folder (default: results/<policies>[_<scenario>][_<base>][_<crowd>][_k<cap>]: an
+    /// oracle by name, a checkpoint by its path, the rest only where the run leaves the paper's
+    /// protocol).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
     /// Replace the results of another run in the output folder (without it, a folder another

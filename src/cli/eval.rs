@@ -69,7 +69,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let out: PathBuf = args
         .out
         .clone()
-        .unwrap_or_else(|| default_out(&specs, &cfg));
+        .unwrap_or_else(|| default_out(&policies, &specs, &cfg));
     // the command without --force: what the folder's marker names
     let command = std::env::args()
         .skip(1)
@@ -138,10 +138,31 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `results/<agents>[_<scenario>][_<base>][_<crowd>][_k<cap>]`: the parts a run differs by
-/// from the paper's protocol, so two runs under different protocols do not share a folder.
-fn default_out(specs: &[Box<dyn PolicySpec>], cfg: &SweepConfig) -> PathBuf {
-    let mut parts: Vec<String> = specs.iter().map(|s| s.name().to_string()).collect();
+/// `results/<policies>[_<scenario>][_<base>][_<crowd>][_k<cap>]`: an oracle by its name, a
+/// checkpoint by its path (below `assets/policies/`, `/` as `_`: `pss_social_seed_42`,
+/// `runs_pss_social_seed_42_best`), then the parts a run differs by from the paper's protocol,
+/// so two runs of other policies or protocols do not share a folder.
+fn default_out(policies: &[String], specs: &[Box<dyn PolicySpec>], cfg: &SweepConfig) -> PathBuf {
+    let label = |value: &str, spec: &dyn PolicySpec| -> String {
+        if !value.contains(['/', '\\', '.']) {
+            return spec.name().to_string();
+        }
+        let path = value.replace('\\', "/");
+        let path = path
+            .rsplit_once("assets/policies/")
+            .map_or(path.as_str(), |(_, rest)| rest);
+        let parts: Vec<&str> = path
+            .trim_end_matches(".zip")
+            .split('/')
+            .filter(|c| !c.is_empty() && *c != "." && *c != "..")
+            .collect();
+        parts.join("_")
+    };
+    let mut parts: Vec<String> = policies
+        .iter()
+        .zip(specs)
+        .map(|(v, s)| label(v, s.as_ref()))
+        .collect();
     if cfg.file.is_some() || cfg.scenario != crate::sim::builtin_scenarios::Scenario::Random {
         parts.push(cfg.scenario_name().to_string());
     }
