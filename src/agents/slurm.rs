@@ -249,7 +249,29 @@ pub type ParseJob<'a> = &'a dyn Fn(&[&str]) -> Result<Option<TrainJob>, String>;
 /// One line naming the line's problem and the fix.
 pub fn check_line(n: usize, line: &str, parse: ParseJob<'_>) -> Result<Job, String> {
     let fix = "each line is a `throng train` command as 'throng reproduce --plan --slurm' wrote it";
-    let words: Vec<&str> = line.split_whitespace().collect();
+    // one grammar with the batch script's `read -a`: printable ASCII words, ASCII spaces
+    if line.ends_with('\r') {
+        return Err(format!(
+            "{JOBS_FILE} line {n} ends in a carriage return (a CRLF file), which the batch script would pass on to throng; convert the file with dos2unix"
+        ));
+    }
+    if let Some((col, c)) = line
+        .chars()
+        .enumerate()
+        .find(|&(_, c)| c != ' ' && !c.is_ascii_graphic())
+    {
+        return Err(format!(
+            "{JOBS_FILE} line {n} holds {:?} at column {}, which the batch script splits otherwise; use printable ASCII words separated by spaces ({fix})",
+            c,
+            col + 1
+        ));
+    }
+    let words: Vec<&str> = line.split(' ').filter(|w| !w.is_empty()).collect();
+    if words.iter().any(|w| w.starts_with("--out=")) {
+        return Err(format!(
+            "{JOBS_FILE} line {n} writes --out=PATH; write --out PATH, two words: the batch script finds the run folder by the word --out"
+        ));
+    }
     if words.is_empty() {
         return Err(format!("{JOBS_FILE} line {n} is empty; delete it ({fix})"));
     }
@@ -289,7 +311,14 @@ pub fn check_line(n: usize, line: &str, parse: ParseJob<'_>) -> Result<Job, Stri
 pub fn check_jobs(text: &str, parse: ParseJob<'_>) -> Result<Vec<Job>, String> {
     let mut jobs: Vec<Job> = Vec::new();
     let mut outs: HashMap<PathBuf, usize> = HashMap::new();
-    for (i, line) in text.lines().enumerate() {
+    // split on '\n' only, as `sed -n Np` does: a CR stays on its line and is refused there
+    let lines: Vec<&str> = text
+        .strip_suffix('\n')
+        .unwrap_or(text)
+        .split('\n')
+        .collect();
+    let lines = if text.is_empty() { Vec::new() } else { lines };
+    for (i, line) in lines.into_iter().enumerate() {
         let job = check_line(i + 1, line, parse)?;
         if let Some(first) = outs.insert(job.out.clone(), i + 1) {
             return Err(format!(
@@ -333,7 +362,7 @@ pub fn submit(dir: &Path, parse: ParseJob<'_>) -> anyhow::Result<Submitted> {
             dir.display()
         );
     }
-    let text = std::fs::read_to_string(&jobs_path)
+    let text = crate::sim::read_file::read_regular_to_string(&jobs_path)
         .with_context(|| format!("cannot read {}", jobs_path.display()))?;
     let jobs = check_jobs(&text, parse).map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?;
     let out = match std::process::Command::new("sbatch")

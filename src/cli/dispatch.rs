@@ -48,3 +48,31 @@ pub fn run() -> anyhow::Result<()> {
         args::Command::Calibrate(c) => realism::calibrate(c),
     }
 }
+
+/// `text` on one line: control characters (a newline or carriage return inside a value the
+/// user gave, a tab) written as their escapes.
+pub fn one_line(text: &str) -> String {
+    text.trim_end()
+        .chars()
+        .flat_map(|c| {
+            let escaped: Vec<char> = if c.is_control() {
+                c.escape_default().collect()
+            } else {
+                vec![c]
+            };
+            escaped
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn control_characters_become_escapes() {
+        assert_eq!(one_line("bad '--time 1\n2'\n"), "bad '--time 1\\n2'");
+        assert_eq!(one_line("a\rb\tc"), "a\\rb\\tc");
+        assert_eq!(one_line("§ ünïcode stays"), "§ ünïcode stays");
+    }
+}

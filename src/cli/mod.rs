@@ -21,4 +21,4 @@ pub mod slurm_plan;
 pub mod sweep_args;
 pub mod train;
 
-pub use dispatch::run;
+pub use dispatch::{one_line, run};

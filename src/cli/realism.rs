@@ -22,14 +22,62 @@ fn data_dirs(biwi: Option<PathBuf>) -> DataDirs {
     dirs
 }
 
-fn check_positive(name: &str, v: f64) -> Result<(), RealismError> {
-    if v.is_finite() && v > 0.0 {
+/// `v` within `[lo, hi]` (finite), else one line naming the flag, its range and the fix.
+fn check_range(name: &str, v: f64, (lo, hi): (f64, f64), what: &str) -> Result<(), RealismError> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
         Ok(())
     } else {
         Err(RealismError::Input(format!(
-            "{name} must be a positive number, got {v}"
+            "{name} {v}: {what} must lie in [{lo}, {hi}]; pass a value in that range"
         )))
     }
+}
+
+/// Scene units per metre that keep every position finite (the paper's 0.5; 1 = metres).
+pub const SCALE_RANGE: (f64, f64) = (0.01, 100.0);
+/// A collision's centre distance, m.
+pub const COLLISION_RANGE: (f64, f64) = (0.01, 5.0);
+/// The largest `--generations`, `--population` and `--stride` (a run stays minutes to hours,
+/// its population in memory).
+pub const MAX_GENERATIONS: usize = 1000;
+/// See [`MAX_GENERATIONS`].
+pub const MAX_POPULATION: usize = 1024;
+/// See [`MAX_GENERATIONS`].
+pub const MAX_STRIDE: usize = 100_000;
+
+fn check_data(d: &crate::cli::args::RealismDataArgs) -> Result<(), RealismError> {
+    check_range("--scale", d.scale, SCALE_RANGE, "scene units per metre")?;
+    check_range(
+        "--collision-distance",
+        d.collision_distance,
+        COLLISION_RANGE,
+        "the collision distance in metres",
+    )
+}
+
+/// A `--ship-name`: a plain file stem (letters, digits, `_`, `-`, `.`, not starting with `.`),
+/// not the name of one of the run's leave-one-out fits.
+fn check_ship_name(name: &str, model: &str, scenes: &[String]) -> Result<(), RealismError> {
+    let plain = !name.is_empty()
+        && !name.starts_with('.')
+        && name.len() <= 100
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+    if !plain {
+        return Err(RealismError::Input(format!(
+            "--ship-name {name:?}: a file stem of letters, digits, '_', '-' and '.' (not starting with '.'), written as <out>/<name>.toml; pass e.g. --ship-name ucy_{model}"
+        )));
+    }
+    if let Some(s) = scenes
+        .iter()
+        .find(|s| name == format!("{model}_without_{s}"))
+    {
+        return Err(RealismError::Input(format!(
+            "--ship-name {name}: the leave-one-out fit without {s} is written under that name; pick another"
+        )));
+    }
+    Ok(())
 }
 
 /// The predictor and its name in the results of `--model` and `--params`.
@@ -77,8 +125,7 @@ fn predictor(args: &RealismArgs) -> Result<(String, Predictor), RealismError> {
 /// # Errors
 /// A bad flag, a missing or altered data file, an unwritable output folder.
 pub fn run(args: RealismArgs) -> anyhow::Result<()> {
-    check_positive("--scale", args.data.scale)?;
-    check_positive("--collision-distance", args.data.collision_distance)?;
+    check_data(&args.data)?;
     let (name, predictor) = predictor(&args)?;
     let names = parse_scene_list(&args.scenes)?;
     let dirs = data_dirs(args.data.biwi_dir.clone());
@@ -124,16 +171,19 @@ pub fn run(args: RealismArgs) -> anyhow::Result<()> {
 /// # Errors
 /// A bad flag, fewer than two scenes, a missing or altered data file, an unwritable output.
 pub fn calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
-    check_positive("--scale", args.data.scale)?;
-    check_positive("--collision-distance", args.data.collision_distance)?;
+    check_data(&args.data)?;
     let model: PedestrianModel = args
         .model
         .parse()
         .map_err(|e: String| RealismError::Input(e))?;
-    if args.generations == 0 || args.population < 2 || args.stride == 0 {
-        return Err(RealismError::Input(
-            "--generations and --stride must be at least 1, --population at least 2".into(),
-        )
+    if !(1..=MAX_GENERATIONS).contains(&args.generations)
+        || !(2..=MAX_POPULATION).contains(&args.population)
+        || !(1..=MAX_STRIDE).contains(&args.stride)
+    {
+        return Err(RealismError::Input(format!(
+            "--generations {}, --population {}, --stride {}: pass --generations 1..={MAX_GENERATIONS}, --population 2..={MAX_POPULATION}, --stride 1..={MAX_STRIDE}",
+            args.generations, args.population, args.stride
+        ))
         .into());
     }
     let names = parse_scene_list(&args.scenes)?;
@@ -148,6 +198,9 @@ pub fn calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     } else {
         parse_scene_list(&args.ship_on)?
     };
+    if let Some(n) = &args.ship_name {
+        check_ship_name(n, &args.model, &names)?;
+    }
     let dirs = data_dirs(args.data.biwi_dir.clone());
     let mut all: Vec<String> = names.clone();
     all.extend(ship_names.iter().filter(|n| !names.contains(n)).cloned());

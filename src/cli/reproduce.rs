@@ -49,6 +49,14 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
         return submit(dir);
     }
     let seeds: Vec<u64> = parse_list("--seeds", &args.seeds)?;
+    // a repeated seed would plan two runs into one folder, or count a model twice
+    if let Some(s) = seeds
+        .iter()
+        .enumerate()
+        .find_map(|(i, s)| seeds[..i].contains(s).then_some(s))
+    {
+        bail!("--seeds names seed {s} twice; name each seed once");
+    }
     let budget = Budget {
         timesteps: args.timesteps,
         n_envs: args.n_envs,

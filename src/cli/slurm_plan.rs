@@ -111,6 +111,37 @@ mod tests {
     }
 
     #[test]
+    fn the_checker_reads_a_line_as_the_batch_script_does() {
+        let cfg = "--config assets/configs/sarl.toml --seed 42";
+        for (line, needle) in [
+            (format!("{GOOD}\r"), "carriage return"),
+            (format!("throng train {cfg} --out=r/x"), "write --out PATH"),
+            (
+                format!("throng train {cfg}\u{a0}--out r/x"),
+                "'\\u{a0}' at column",
+            ),
+            (format!("throng train {cfg}\t--out r/x"), "'\\t' at column"),
+            (
+                format!("throng train {cfg} --out r/\u{0}x"),
+                "'\\0' at column",
+            ),
+            (
+                format!("throng train {cfg} --out r/x\u{b}"),
+                "'\\u{b}' at column",
+            ),
+        ] {
+            let e = check_line(1, &line, &parse_job).unwrap_err();
+            assert!(e.contains(needle), "{line:?}: {e}");
+            assert_eq!(crate::cli::one_line(&e).lines().count(), 1, "{e}");
+        }
+        // a CRLF file: its first line is refused, not run with a trailing \r
+        let e = check_jobs(&format!("{GOOD}\r\n{GOOD}\r\n"), &parse_job).unwrap_err();
+        assert!(e.contains("line 1 ends in a carriage return"), "{e}");
+        // spaces in any number still separate words, as `read -a` does
+        assert!(check_line(1, &GOOD.replace(' ', "   "), &parse_job).is_ok());
+    }
+
+    #[test]
     fn two_lines_writing_one_folder_are_refused() {
         let e = check_jobs(&format!("{GOOD}\n{GOOD}\n"), &parse_job).unwrap_err();
         assert!(

@@ -79,6 +79,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             }
         })
     };
+    let made_out = !out.exists();
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let rrd = out.join("training.rrd");
     let rrd_tmp = out.join(".training.rrd.tmp");
@@ -122,6 +123,11 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             .with_context(|| format!("cannot write {}", rrd.display()))?;
     }
     bar.finish_and_clear();
+    // a run refused before it wrote anything leaves no empty folder behind
+    if summary.is_err() && made_out && std::fs::read_dir(&out).is_ok_and(|mut d| d.next().is_none())
+    {
+        let _ = std::fs::remove_dir(&out);
+    }
     let s = summary.with_context(|| format!("training into {}", out.display()))?;
     println!(
         "{} after {} steps ({} updates; rollout {:.0} s, update {:.0} s); best rolling safe success {:.3} at {} steps → {}",

@@ -216,12 +216,14 @@ pub fn parse_crowd_params(text: &str, path: &Path) -> Result<CrowdParams, CrowdF
         path: path.to_path_buf(),
         problem,
     };
-    let raw: RawCrowdFile =
-        toml::from_str(text).map_err(|e| err(e.message().to_string().replace('\n', " ")))?;
+    let raw: RawCrowdFile = toml::from_str(text).map_err(|e| {
+        let (line, message) = crate::sim::read_file::toml_error_line(text, &e);
+        err(format!("line {line}: {message}"))
+    })?;
     if raw.schema != CROWD_SCHEMA {
         return Err(err(format!(
             "schema is '{}', expected '{CROWD_SCHEMA}'",
-            raw.schema
+            raw.schema.escape_debug()
         )));
     }
     let params = match (raw.model, raw.sfm, raw.orca) {
@@ -246,7 +248,7 @@ pub fn parse_crowd_params(text: &str, path: &Path) -> Result<CrowdParams, CrowdF
 /// # Errors
 /// The file cannot be read, or [`parse_crowd_params`] refuses it.
 pub fn load_crowd_params(path: &Path) -> Result<CrowdParams, CrowdFileError> {
-    let text = std::fs::read_to_string(path).map_err(|e| CrowdFileError {
+    let text = crate::sim::read_file::read_regular_to_string(path).map_err(|e| CrowdFileError {
         path: path.to_path_buf(),
         problem: format!("cannot read the crowd file: {e}"),
     })?;

@@ -36,6 +36,7 @@ pub mod math;
 pub mod obstacles;
 pub mod pedestrian_model;
 pub mod physics;
+pub mod read_file;
 pub mod recorded_crowds;
 pub mod resources;
 pub mod rng;

@@ -24,7 +24,8 @@ impl std::str::FromStr for PedestrianModel {
             "sfm" => Ok(Self::Sfm),
             "orca" => Ok(Self::Orca),
             other => Err(format!(
-                "unknown pedestrian model '{other}'; use 'sfm' or 'orca'"
+                "unknown pedestrian model '{}'; use 'sfm' or 'orca'",
+                other.escape_debug()
             )),
         }
     }

@@ -145,17 +145,18 @@ pub fn kolmogorov_smirnov(a: &[f64], b: &[f64]) -> f64 {
     cdf_walk(a, b).1
 }
 
-/// (W1, KS) in one merge of the sorted samples.
+/// (W1, KS) in one merge of the sorted samples. Non-finite samples are left out (a NaN compares
+/// false with every step of the walk, so kept it would never be passed).
 fn cdf_walk(a: &[f64], b: &[f64]) -> (f64, f64) {
-    if a.is_empty() || b.is_empty() {
-        return (0.0, 0.0);
-    }
     let sorted = |v: &[f64]| {
-        let mut v = v.to_vec();
+        let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
         v.sort_by(f64::total_cmp);
         v
     };
     let (a, b) = (sorted(a), sorted(b));
+    if a.is_empty() || b.is_empty() {
+        return (0.0, 0.0);
+    }
     let (na, nb) = (a.len() as f64, b.len() as f64);
     let (mut i, mut j) = (0usize, 0usize);
     let (mut w1, mut ks) = (0.0f64, 0.0f64);
@@ -207,6 +208,14 @@ pub fn fundamental_diagram(density_speed: &[(f64, f64)]) -> Vec<(f64, f64, f64)>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn non_finite_samples_end_the_walk_instead_of_hanging_it() {
+        let a = [0.0, f64::NAN, 1.0, f64::INFINITY];
+        let b = [0.5, f64::NAN, f64::NEG_INFINITY];
+        assert_eq!(wasserstein_1(&a, &b), wasserstein_1(&[0.0, 1.0], &[0.5]));
+        assert_eq!(kolmogorov_smirnov(&[f64::NAN], &[f64::NAN]), 0.0);
+    }
 
     #[test]
     fn wasserstein_of_a_shift_is_the_shift() {

@@ -59,18 +59,27 @@ pub fn parse_scene_list(list: &[String]) -> Result<Vec<String>, RealismError> {
     let mut out: Vec<String> = Vec::new();
     for s in list {
         let s = s.trim();
-        if s == "all" {
-            out.extend(SCENES.iter().map(|x| x.0.to_string()));
+        let add: Vec<String> = if s == "all" {
+            SCENES.iter().map(|x| x.0.to_string()).collect()
         } else if SCENES.iter().any(|x| x.0 == s) {
-            out.push(s.to_string());
+            vec![s.to_string()]
         } else {
             return Err(RealismError::Input(format!(
-                "unknown scene '{s}'; use {} or all",
+                "unknown scene '{}'; use {} or all",
+                s.escape_debug(),
                 known()
             )));
+        };
+        // a repeated scene would be held out and fitted on at once, or counted twice
+        for a in add {
+            if out.contains(&a) {
+                return Err(RealismError::Input(format!(
+                    "scene {a} is named twice in the scene list; name each scene once"
+                )));
+            }
+            out.push(a);
         }
     }
-    out.dedup();
     if out.is_empty() {
         return Err(RealismError::Input(format!(
             "the scene list is empty; pass e.g. --scenes {}",

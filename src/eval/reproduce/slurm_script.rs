@@ -38,25 +38,39 @@ pub struct SlurmPlan {
 /// # Errors
 /// Any other form, named with the fix.
 pub fn time_limit_s(time: &str) -> Result<u64, String> {
-    let bad =
-        || format!("--time {time}: not [D-]HH:MM:SS; write e.g. --time 04:00:00 or 1-12:00:00");
+    let bad = || {
+        format!(
+            "--time '{}': not [D-]HH:MM:SS (D 0 to {MAX_DAYS} days, digits only); write e.g. --time 04:00:00 or 1-12:00:00",
+            time.escape_debug()
+        )
+    };
+    let digits = |p: &str| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit());
     let (days, hms) = match time.split_once('-') {
-        Some((d, rest)) => (d.parse::<u64>().map_err(|_| bad())?, rest),
+        Some((d, rest)) if digits(d) && d.len() <= 3 => {
+            (d.parse::<u64>().map_err(|_| bad())?, rest)
+        }
+        Some(_) => return Err(bad()),
         None => (0, time),
     };
     let parts: Vec<&str> = hms.split(':').collect();
-    if parts.len() != 3 || parts.iter().any(|p| p.len() != 2) {
+    if parts.len() != 3 || parts.iter().any(|p| p.len() != 2 || !digits(p)) {
         return Err(bad());
     }
     let n: Vec<u64> = parts
         .iter()
         .map(|p| p.parse::<u64>().map_err(|_| bad()))
         .collect::<Result<_, _>>()?;
-    if n[1] > 59 || n[2] > 59 {
+    // SLURM reads a day's hours below 24 once days are given
+    if n[1] > 59 || n[2] > 59 || days > MAX_DAYS || (time.contains('-') && n[0] > 23) {
         return Err(bad());
     }
-    Ok(days * 86_400 + n[0] * 3600 + n[1] * 60 + n[2])
+    days.checked_mul(86_400)
+        .and_then(|d| d.checked_add(n[0] * 3600 + n[1] * 60 + n[2]))
+        .ok_or_else(bad)
 }
+
+/// The longest `--time` a plan takes, days.
+pub const MAX_DAYS: u64 = 365;
 
 /// `s` as one shell word.
 fn quoted(s: &str) -> String {
@@ -100,6 +114,10 @@ default_bin={throng_q}
 throng_bin="${{THRONG:-$default_bin}}"
 task="${{SLURM_ARRAY_TASK_ID:?run this script with sbatch: each array task reads its line of {JOBS_FILE}}}"
 line="$(sed -n "${{task}}p" "$runs/{JOBS_FILE}")"
+case "$line" in
+  *$'\r'*) echo "{JOBS_FILE} line $task ends in a carriage return (a CRLF file); convert it with dos2unix and check it with 'throng reproduce --submit $runs'" >&2
+    exit 2 ;;
+esac
 read -r -a words <<<"$line"
 if [ "${{words[0]:-}}" != throng ] || [ "${{words[1]:-}}" != train ]; then
   echo "{JOBS_FILE} line $task is not a 'throng train' command: '$line'; check it with 'throng reproduce --submit $runs'" >&2
@@ -210,9 +228,26 @@ mod tests {
     fn time_limits_in_slurms_form_only() {
         assert_eq!(time_limit_s("04:00:00"), Ok(4 * 3600));
         assert_eq!(time_limit_s("1-00:10:05"), Ok(86_400 + 605));
-        for bad in ["4h", "4:00:00", "00:60:00", "x-01:00:00", "01:00", ""] {
+        assert_eq!(time_limit_s("365-23:59:59"), Ok(365 * 86_400 + 86_399));
+        for bad in [
+            "4h",
+            "4:00:00",
+            "00:60:00",
+            "x-01:00:00",
+            "01:00",
+            "",
+            "+1:00:00",
+            "+1-00:10:00",
+            "18446744073709551615-00:00:00",
+            "144115188075855872-00:10:00",
+            "366-00:00:00",
+            "1-24:00:00",
+            "01:+0:00",
+            "01:00:00\n",
+        ] {
             let e = time_limit_s(bad).unwrap_err();
             assert!(e.contains("not [D-]HH:MM:SS"), "{bad}: {e}");
+            assert_eq!(e.lines().count(), 1, "{bad:?}: {e}");
         }
     }
 

@@ -36,12 +36,14 @@ pub enum ConfigError {
         cause: std::io::Error,
     },
     /// The file is not valid TOML for this schema.
-    #[error("invalid config {}: {}", .path.display(), .cause.message().trim())]
+    #[error("invalid config {}:{line}: {message}", .path.display())]
     Parse {
         /// The file.
         path: PathBuf,
-        /// The parse error.
-        cause: toml::de::Error,
+        /// 1-based line of the offending key or value.
+        line: usize,
+        /// What is wrong, naming the key, on one line.
+        message: String,
     },
 }
 
@@ -51,13 +53,19 @@ impl RunConfig {
     /// # Errors
     /// The file is unreadable or not a valid configuration (unknown keys are errors).
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|cause| ConfigError::Read {
-            path: path.to_path_buf(),
-            cause,
+        let text = crate::sim::read_file::read_regular_to_string(path).map_err(|cause| {
+            ConfigError::Read {
+                path: path.to_path_buf(),
+                cause,
+            }
         })?;
-        toml::from_str(&text).map_err(|cause| ConfigError::Parse {
-            path: path.to_path_buf(),
-            cause,
+        toml::from_str(&text).map_err(|e| {
+            let (line, message) = crate::sim::read_file::toml_error_line(&text, &e);
+            ConfigError::Parse {
+                path: path.to_path_buf(),
+                line,
+                message,
+            }
         })
     }
 }

@@ -42,6 +42,18 @@ pub enum TrainError {
     /// Bad settings.
     #[error("{0}")]
     Config(String),
+    /// An update's loss left the finite numbers.
+    #[error(
+        "update {update} gave a non-finite loss (policy {policy_loss}, value {value_loss}): extreme kinematics limits, rewards or a learning rate too large are the likely cause; periodic/ keeps the last good checkpoint"
+    )]
+    NonFinite {
+        /// The update (1-based).
+        update: usize,
+        /// Its policy loss.
+        policy_loss: f64,
+        /// Its value loss.
+        value_loss: f64,
+    },
 }
 
 pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> TrainError + '_ {

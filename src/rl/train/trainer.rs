@@ -417,6 +417,18 @@ impl TrainerCore<'_> {
                 Xoshiro256PlusPlus::seed_from_u64(mix(opts.seed, 2 * update as u64 + 1));
             let stats = t.update(&adv, &ret, &mut mb_rng);
             let update_s = upd_start.elapsed().as_secs_f64();
+            // a non-finite loss or σ leaves nothing to learn from: stop before this update
+            // reaches a checkpoint, so periodic/ stays the last good one
+            let losses = [stats.policy_loss, stats.value_loss, stats.entropy];
+            if losses.iter().any(|x| !x.is_finite())
+                || t.learner().log_std().iter().any(|x| !x.is_finite())
+            {
+                return Err(TrainError::NonFinite {
+                    update,
+                    policy_loss: stats.policy_loss,
+                    value_loss: stats.value_loss,
+                });
+            }
             self.book.state.updates = update;
             self.summary.updates += 1;
             self.summary.rollout_s += rollout_s;

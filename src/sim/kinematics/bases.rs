@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 /// The robot's base and its limits (docs/kinematics.md). A resource of the crowd world.
 ///
 /// TOML: `kinematics = { model = "unicycle", v_max = 1.0 }`; omitted limits take the defaults.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Serialize)]
 #[serde(tag = "model", rename_all = "snake_case")]
 pub enum Kinematics {
     /// The paper's MPE point mass (docs/reference-mode.md §1–§2).
@@ -148,33 +148,105 @@ impl Kinematics {
         matches!(self, Self::Holonomic)
     }
 
-    /// Checks the limits.
+    /// Checks the limits against their physical ranges ([`SPEED_MAX`], [`TURN_RATE_MAX`],
+    /// [`ACCEL_MAX`], [`WHEEL_BASE_RANGE`]; docs/kinematics.md): beyond them the arithmetic of
+    /// a step, or training, leaves the finite numbers.
     ///
     /// # Errors
     /// A one-line reason naming the bad value and the fix.
     pub fn check(&self) -> Result<(), String> {
-        let positive = |name: &str, x: f64, unit: &str| {
-            if x.is_finite() && x > 0.0 {
+        let within = |name: &str, x: f64, (lo, hi): (f64, f64), unit: &str| {
+            if x.is_finite() && x > lo && x <= hi {
                 Ok(())
             } else {
                 Err(format!(
-                    "{name} = {x} must be a finite value > 0 {unit} (omit it for the default)"
+                    "{name} = {x} must lie in ({lo}, {hi}] {unit} (omit it for the default)"
                 ))
             }
         };
         match self {
             Self::Holonomic => Ok(()),
             Self::Unicycle(u) => {
-                positive("v_max", u.v_max, "m/s")?;
-                positive("w_max", u.w_max, "rad/s")?;
-                positive("a_max", u.a_max, "m/s²")?;
-                positive("alpha_max", u.alpha_max, "rad/s²")
+                within("v_max", u.v_max, (0.0, SPEED_MAX), "m/s")?;
+                within("w_max", u.w_max, (0.0, TURN_RATE_MAX), "rad/s")?;
+                within("a_max", u.a_max, (0.0, ACCEL_MAX), "m/s²")?;
+                within("alpha_max", u.alpha_max, (0.0, ACCEL_MAX), "rad/s²")
             }
             Self::DiffDrive(d) => {
-                positive("wheel_base", d.wheel_base, "m")?;
-                positive("wheel_speed_max", d.wheel_speed_max, "m/s")?;
-                positive("wheel_accel_max", d.wheel_accel_max, "m/s²")
+                let (lo, hi) = WHEEL_BASE_RANGE;
+                if !(d.wheel_base.is_finite() && d.wheel_base >= lo && d.wheel_base <= hi) {
+                    return Err(format!(
+                        "wheel_base = {} must lie in [{lo}, {hi}] m (omit it for the default)",
+                        d.wheel_base
+                    ));
+                }
+                within(
+                    "wheel_speed_max",
+                    d.wheel_speed_max,
+                    (0.0, SPEED_MAX),
+                    "m/s",
+                )?;
+                within(
+                    "wheel_accel_max",
+                    d.wheel_accel_max,
+                    (0.0, ACCEL_MAX),
+                    "m/s²",
+                )
             }
+        }
+    }
+}
+
+/// The largest speed limit (forward or wheel), m/s in the paper's half-scale world: 20 times
+/// the Jackal's, far beyond any ground robot among people.
+pub const SPEED_MAX: f64 = 20.0;
+/// The largest turn-rate limit, rad/s.
+pub const TURN_RATE_MAX: f64 = 100.0;
+/// The largest acceleration limit (linear m/s², angular rad/s²).
+pub const ACCEL_MAX: f64 = 1000.0;
+/// The wheel base's range, m: below it ω = Δv / b leaves the finite numbers in one step.
+pub const WHEEL_BASE_RANGE: (f64, f64) = (0.01, 10.0);
+
+/// `kinematics = { model = …, … }` read with every key checked: a limit the model does not
+/// have (or any limit of the holonomic robot, which has none) is an error, as in every table of
+/// `throng.scenario/1`, never silently dropped.
+impl<'de> Deserialize<'de> for Kinematics {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let mut table = toml::Table::deserialize(d)?;
+        let model = match table.remove("model") {
+            Some(toml::Value::String(m)) => m,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "kinematics model must be a string (\"holonomic\", \"unicycle\" or \"diff_drive\"), got {other}"
+                )));
+            }
+            None => {
+                return Err(D::Error::custom(
+                    "kinematics needs model = \"holonomic\", \"unicycle\" or \"diff_drive\"",
+                ));
+            }
+        };
+        let rest = toml::Value::Table(table);
+        match model.as_str() {
+            "holonomic" => match rest {
+                toml::Value::Table(t) if t.is_empty() => Ok(Self::Holonomic),
+                toml::Value::Table(t) => Err(D::Error::custom(format!(
+                    "the holonomic robot takes no limits, but the table sets {}; remove them, or pick model = \"unicycle\" or \"diff_drive\"",
+                    t.keys().map(String::as_str).collect::<Vec<_>>().join(", ")
+                ))),
+                _ => Err(D::Error::custom("kinematics must be a table")),
+            },
+            "unicycle" => UnicycleLimits::deserialize(rest)
+                .map(Self::Unicycle)
+                .map_err(|e| D::Error::custom(format!("unicycle kinematics: {}", e.message()))),
+            "diff_drive" => DiffDriveLimits::deserialize(rest)
+                .map(Self::DiffDrive)
+                .map_err(|e| D::Error::custom(format!("diff_drive kinematics: {}", e.message()))),
+            other => Err(D::Error::custom(format!(
+                "unknown kinematics model '{}'; use \"holonomic\", \"unicycle\" or \"diff_drive\"",
+                other.escape_debug()
+            ))),
         }
     }
 }
@@ -182,6 +254,51 @@ impl Kinematics {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_key_of_a_kinematics_table_is_checked() {
+        #[derive(Deserialize, Debug)]
+        #[allow(dead_code)]
+        struct T {
+            kinematics: Kinematics,
+        }
+        let read =
+            |s: &str| toml::from_str::<T>(&format!("kinematics = {s}")).map(|t| t.kinematics);
+        assert_eq!(
+            read("{ model = \"holonomic\" }").unwrap(),
+            Kinematics::Holonomic
+        );
+        for (bad, needle) in [
+            ("{ model = \"holonomic\", v_max = -1.0 }", "takes no limits"),
+            (
+                "{ model = \"unicycle\", bogus = \"x\" }",
+                "unknown field `bogus`",
+            ),
+            (
+                "{ model = \"diff_drive\", v_max = 1.0 }",
+                "unknown field `v_max`",
+            ),
+            ("{ model = \"tank\" }", "unknown kinematics model 'tank'"),
+            ("{ v_max = 1.0 }", "needs model"),
+        ] {
+            let e = read(bad).unwrap_err().to_string();
+            assert!(e.contains(needle), "{bad}: {e}");
+        }
+        // extreme but finite limits are refused by the range check, not trained into NaN
+        for k in [
+            read("{ model = \"unicycle\", v_max = 1e308 }").unwrap(),
+            read("{ model = \"diff_drive\", wheel_base = 5e-324 }").unwrap(),
+            read("{ model = \"unicycle\", a_max = 1e9 }").unwrap(),
+        ] {
+            assert!(k.check().is_err(), "{k:?}");
+        }
+        assert!(
+            read("{ model = \"unicycle\", v_max = 20.0 }")
+                .unwrap()
+                .check()
+                .is_ok()
+        );
+    }
 
     #[test]
     fn toml_names_the_model_and_keeps_the_defaults() {

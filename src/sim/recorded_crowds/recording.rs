@@ -56,10 +56,11 @@ pub fn load_recording(path: &Path) -> Result<Recording, RecordingError> {
                 .join(", "),
         });
     };
-    let bytes = std::fs::read(path).map_err(|cause| RecordingError::Read {
-        path: path.to_path_buf(),
-        cause,
-    })?;
+    let bytes =
+        crate::sim::read_file::read_regular(path).map_err(|cause| RecordingError::Read {
+            path: path.to_path_buf(),
+            cause,
+        })?;
     let found = sha256_hex(&bytes);
     if found != known.sha256 {
         return Err(RecordingError::Checksum {

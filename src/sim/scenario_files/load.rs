@@ -10,9 +10,11 @@ use std::path::Path;
 /// # Errors
 /// The file cannot be read, or fails one of the checks in the module docs.
 pub fn load_scenario_file(path: &Path) -> Result<ScenarioFile, ScenarioFileError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioFileError::Read {
-        path: path.to_path_buf(),
-        source,
+    let text = crate::sim::read_file::read_regular_to_string(path).map_err(|source| {
+        ScenarioFileError::Read {
+            path: path.to_path_buf(),
+            source,
+        }
     })?;
     parse_scenario(&text, path)
 }

@@ -80,6 +80,15 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
         }
     })?;
     let cx = Ctx { path };
+    // serde reads a pair off the front of a longer array: every pair is checked whole here
+    if let Ok(table) = text.parse::<toml::Table>()
+        && let Err((key, n)) = check_pairs(&toml::Value::Table(table), "")
+    {
+        return cx.err(
+            key,
+            format!("expected a pair [a, b] of two numbers, got {n} values"),
+        );
+    }
     if raw.schema != SCHEMA {
         return cx.err(
             "schema",
@@ -573,11 +582,14 @@ fn crowd_params(cx: &Ctx, p: &str, file: &mut ScenarioFile) -> Res<()> {
 /// folder), the scale, the usable part inside the recording, the distance range.
 fn replay(cx: &Ctx, r: &RawReplay, file: &ScenarioFile) -> Res<ReplaySpec> {
     let key = "crowd.replay";
-    if !(r.scale.is_finite() && r.scale > 0.0) {
+    // the realism harness's range: below it a crowd collapses to a point, above it leaves
+    // the finite numbers
+    let (lo, hi) = (0.01, 100.0);
+    if !(r.scale.is_finite() && r.scale >= lo && r.scale <= hi) {
         return cx.err(
             format!("{key}.scale"),
             format!(
-                "must be a positive number of scene units per metre (the paper's is 0.5), got {}",
+                "must lie in [{lo}, {hi}] scene units per metre (the paper's is 0.5), got {}",
                 r.scale
             ),
         );
@@ -666,6 +678,27 @@ fn reactive(cx: &Ctx, r: &RawReactive) -> Res<ReactiveSpec> {
         model,
         radius: r.radius,
     })
+}
+
+/// The first array of scalars that is not a pair (its key and length): every such array of
+/// `throng.scenario/1` is a point, a size or a range; arrays of pairs and of tables are walked.
+fn check_pairs(v: &toml::Value, key: &str) -> Result<(), (String, usize)> {
+    let sub = |k: &str| {
+        if key.is_empty() {
+            k.to_string()
+        } else {
+            format!("{key}.{k}")
+        }
+    };
+    match v {
+        toml::Value::Table(t) => t.iter().try_for_each(|(k, x)| check_pairs(x, &sub(k))),
+        toml::Value::Array(a) if a.iter().all(|x| x.is_table() || x.is_array()) => a
+            .iter()
+            .enumerate()
+            .try_for_each(|(i, x)| check_pairs(x, &format!("{key}[{i}]"))),
+        toml::Value::Array(a) if a.len() != 2 => Err((key.to_string(), a.len())),
+        _ => Ok(()),
+    }
 }
 
 /// A replay's task rule tried on [`TRIAL_SEEDS`] seeds, as the layouts of other files are.

@@ -1,0 +1,393 @@
+//! Hardening, round 2: the inputs added since the last round (realism and calibrate flags, crowd
+//! sets, kinematics, replays, SLURM job lists, training configs) never hang, panic, accept
+//! garbage or write outside their folder. Each case is a class of bad input with the one line
+//! it must get; every case is run, and a case that hangs fails by the harness's timeout.
+
+mod common;
+
+use common::cli::{assert_one_line, fresh_dir, small_run_config, stderr, throng, train};
+use std::path::Path;
+
+/// Runs `args` and expects one error line holding every needle.
+fn refused(args: &[&str], needles: &[&str]) {
+    let out = throng(args);
+    assert_one_line(&out, needles);
+}
+
+#[test]
+fn numeric_flags_are_bounded_where_the_arithmetic_stays_finite() {
+    let out = fresh_dir("hardening", "numeric");
+    let out = out.to_str().unwrap();
+    for (flags, needle) in [
+        (
+            vec!["--scale=1e38"],
+            "--scale 100000000000000000000000000000000000000",
+        ),
+        (
+            vec!["--scale=1e308", "--no-distributions"],
+            "scene units per metre",
+        ),
+        (vec!["--scale=NaN"], "--scale NaN"),
+        (vec!["--scale=-0.5"], "must lie in [0.01, 100]"),
+        (vec!["--collision-distance=inf"], "--collision-distance inf"),
+    ] {
+        let mut args = vec![
+            "realism", "--model", "sfm", "--scenes", "zara1", "--out", out,
+        ];
+        args.extend(flags.iter().copied());
+        refused(&args, &[needle]);
+        let mut args = vec![
+            "calibrate",
+            "--model",
+            "sfm",
+            "--scenes",
+            "zara1,zara2",
+            "--out",
+            out,
+        ];
+        args.extend(flags.iter().copied());
+        refused(&args, &[needle]);
+    }
+}
+
+#[test]
+fn count_flags_are_bounded_before_any_allocation() {
+    let out = fresh_dir("hardening", "counts");
+    let out = out.to_str().unwrap();
+    for (flag, value) in [
+        ("--population", "1000000000"),
+        ("--population", "18446744073709551615"),
+        ("--population", "1"),
+        ("--generations", "0"),
+        ("--generations", "18446744073709551615"),
+        ("--stride", "0"),
+        ("--stride", "18446744073709551615"),
+    ] {
+        refused(
+            &[
+                "calibrate",
+                "--model",
+                "sfm",
+                "--scenes",
+                "zara1,zara2",
+                flag,
+                value,
+                "--out",
+                out,
+            ],
+            &["--population 2..=1024"],
+        );
+    }
+}
+
+#[test]
+fn a_repeated_scene_is_refused() {
+    let out = fresh_dir("hardening", "repeat");
+    let out = out.to_str().unwrap();
+    refused(
+        &[
+            "calibrate",
+            "--model",
+            "sfm",
+            "--scenes",
+            "zara1,zara2,zara1",
+            "--out",
+            out,
+        ],
+        &["scene zara1 is named twice"],
+    );
+    refused(
+        &[
+            "realism", "--model", "cv", "--scenes", "univ,all", "--out", out,
+        ],
+        &["named twice"],
+    );
+}
+
+#[test]
+fn a_ship_name_is_a_plain_file_stem_checked_first() {
+    let dir = fresh_dir("hardening", "ship");
+    let out = dir.join("out");
+    for (name, needle) in [
+        ("a/b", "a file stem"),
+        ("../escaped", "a file stem"),
+        ("", "a file stem"),
+        (".hidden", "a file stem"),
+        ("sfm_without_zara1", "leave-one-out fit without zara1"),
+    ] {
+        refused(
+            &[
+                "calibrate",
+                "--model",
+                "sfm",
+                "--scenes",
+                "zara1,zara2",
+                "--ship-on",
+                "zara1,zara2",
+                "--ship-name",
+                name,
+                "--generations",
+                "1",
+                "--population",
+                "2",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &[needle],
+        );
+        // checked before anything is written
+        assert!(!out.exists(), "{name}: --out was made");
+    }
+    assert!(!dir.join("escaped.toml").exists());
+}
+
+#[test]
+fn values_with_a_newline_stay_on_one_line() {
+    let out = fresh_dir("hardening", "newline");
+    let out = out.to_str().unwrap();
+    refused(
+        &[
+            "realism",
+            "--model",
+            "cv",
+            "--scenes",
+            "zara1\nzara9",
+            "--out",
+            out,
+        ],
+        &["unknown scene 'zara1\\nzara9'"],
+    );
+    refused(
+        &[
+            "realism", "--model", "sf\nm", "--scenes", "zara1", "--out", out,
+        ],
+        &["sf\\nm"],
+    );
+    refused(
+        &[
+            "reproduce",
+            "--plan",
+            "--slurm",
+            "--time",
+            "01:00:00\nx",
+            "--runs",
+            out,
+        ],
+        &["not [D-]HH:MM:SS"],
+    );
+    refused(
+        &["eval", "--policy", "no/such\npolicy", "--episodes", "1"],
+        &["no/such\\npolicy"],
+    );
+}
+
+#[test]
+fn slurm_time_and_seeds_are_refused_as_slurm_and_the_checker_would() {
+    let dir = fresh_dir("hardening", "slurm");
+    let runs = dir.join("runs");
+    let runs = runs.to_str().unwrap();
+    for t in [
+        "+1:00:00",
+        "+1-00:10:00",
+        "18446744073709551615-00:00:00",
+        "144115188075855872-00:10:00",
+    ] {
+        refused(
+            &[
+                "reproduce",
+                "--plan",
+                "--slurm",
+                "--time",
+                t,
+                "--runs",
+                runs,
+            ],
+            &["not [D-]HH:MM:SS"],
+        );
+    }
+    refused(
+        &[
+            "reproduce",
+            "--plan",
+            "--slurm",
+            "--seeds",
+            "42,42",
+            "--runs",
+            runs,
+        ],
+        &["seed 42 twice"],
+    );
+    assert!(!Path::new(runs).exists(), "a refused plan wrote its folder");
+}
+
+/// A scenario file: the shipped zara01 replay with `edit` applied, its recording named by its
+/// absolute path.
+fn zara01_with(dir: &Path, edit: impl Fn(String) -> String) -> String {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/assets/scenarios/real_crowds/zara01.toml"))
+        .unwrap()
+        .replace(
+            "../../recorded_crowds/",
+            &format!("{root}/assets/recorded_crowds/"),
+        );
+    let p = dir.join(format!(
+        "z{}.toml",
+        text.len() % 997 + edit(String::new()).len()
+    ));
+    std::fs::write(&p, edit(text)).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+#[test]
+fn garbage_in_files_is_an_error_not_exit_0() {
+    let dir = fresh_dir("hardening", "garbage");
+    let eval = |file: &str| -> Vec<String> {
+        [
+            "eval",
+            "--policy",
+            "orca",
+            "--scenario",
+            file,
+            "--seeds",
+            "42",
+            "--episodes",
+            "1",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([dir.join("o").to_str().unwrap().to_string()])
+        .collect()
+    };
+    for (edit, needle) in [
+        (
+            ("distance = [1.8, 2.6]", "distance = [1.8, 2.6, \"junk\"]"),
+            "crowd.replay.distance",
+        ),
+        (
+            ("min = [-4.2, -3.5]", "min = [-4.2, -3.5, 99.0]"),
+            "arena.min",
+        ),
+        (("scale = 0.5", "scale = 1e-308"), "crowd.replay.scale"),
+        (
+            (
+                "[robot]",
+                "[robot]\nkinematics = { model = \"holonomic\", v_max = -1.0 }",
+            ),
+            "takes no limits",
+        ),
+        (
+            (
+                "[robot]",
+                "[robot]\nkinematics = { model = \"unicycle\", bogus = \"x\" }",
+            ),
+            "unknown field `bogus`",
+        ),
+        (
+            (
+                "[robot]",
+                "[robot]\nkinematics = { model = \"unicycle\", v_max = 1e308 }",
+            ),
+            "v_max",
+        ),
+    ] {
+        let file = zara01_with(&dir, |t| t.replacen(edit.0, edit.1, 1));
+        let args = eval(&file);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused(&args, &[needle]);
+    }
+}
+
+#[test]
+fn training_configs_name_the_key_and_line_and_refuse_extreme_bases() {
+    let dir = fresh_dir("hardening", "config");
+    let base = small_run_config(&dir, "base.toml", "mlp", "random:1.0", 1);
+    let text = std::fs::read_to_string(&base).unwrap();
+    for (name, add, needles) in [
+        (
+            "type.toml",
+            "learning_rate = \"0.5\"\n",
+            vec![":3:", "learning_rate", "invalid type"],
+        ),
+        ("kin.toml", "", vec!["wheel_base"]),
+    ] {
+        let cfg = dir.join(name);
+        let body = if name == "kin.toml" {
+            text.replace(
+                "[train]\n",
+                "[train]\nkinematics = { model = \"diff_drive\", wheel_base = 5e-324 }\n",
+            )
+        } else {
+            text.replace("[ppo]\n", &format!("[ppo]\n{add}"))
+        };
+        std::fs::write(&cfg, body).unwrap();
+        let run = dir.join(format!("run-{name}"));
+        let out = train(&cfg, &run, 1, &[]);
+        assert_one_line(&out, &needles);
+        assert!(!run.exists(), "{name}: a refused run left its folder");
+    }
+}
+
+#[test]
+fn a_non_finite_loss_is_one_error_line_naming_the_update() {
+    let dir = fresh_dir("hardening", "nan");
+    let base = small_run_config(&dir, "base.toml", "mlp", "random:1.0", 4);
+    let text = std::fs::read_to_string(&base).unwrap();
+    let cfg = dir.join("lr.toml");
+    std::fs::write(
+        &cfg,
+        text.replace("[ppo]\n", "[ppo]\nlearning_rate = 1e30\n"),
+    )
+    .unwrap();
+    let run = dir.join("run");
+    let out = train(&cfg, &run, 1, &[]);
+    assert_one_line(
+        &out,
+        &["gave a non-finite loss", "periodic/ keeps the last good"],
+    );
+    assert!(!stderr(&out).contains("panicked"));
+}
+
+#[test]
+fn a_fifo_is_refused_not_read() {
+    #[cfg(unix)]
+    {
+        let dir = fresh_dir("hardening", "fifo");
+        let fifo = dir.join("crowd.toml");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: a valid NUL-terminated path.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        refused(
+            &[
+                "eval",
+                "--policy",
+                "orca",
+                "--crowd",
+                fifo.to_str().unwrap(),
+                "--episodes",
+                "1",
+            ],
+            &["not a regular file"],
+        );
+        let fifo_dir = dir.join("biwi");
+        std::fs::create_dir_all(&fifo_dir).unwrap();
+        let f = fifo_dir.join("biwi_eth.txt");
+        let c = std::ffi::CString::new(f.to_str().unwrap()).unwrap();
+        // SAFETY: as above.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        refused(
+            &[
+                "realism",
+                "--model",
+                "cv",
+                "--scenes",
+                "eth",
+                "--biwi-dir",
+                fifo_dir.to_str().unwrap(),
+                "--out",
+                dir.join("o").to_str().unwrap(),
+            ],
+            &["not a regular file"],
+        );
+    }
+}
