@@ -107,6 +107,7 @@ fn tables_say_their_protocol_and_the_paper_is_compared_only_under_its_own() {
     let paper = dir.join("paper");
     let stdout = throng_ok(&eval_args(&["--policy", "orca"], paper.to_str().unwrap()));
     assert!(stdout.contains("beside the paper"), "{stdout}");
+    assert!(stdout.starts_with("Protocol: scenario random"), "{stdout}");
     assert!(
         stdout.contains("mean ± sample std"),
         "the ± has a legend: {stdout}"

@@ -12,7 +12,7 @@ use crate::eval::output_files::{FolderClaim, folder_claim, mark_folder};
 use crate::eval::paper_comparison::paper_comparison_markdown;
 use crate::eval::plots::write_plots;
 use crate::eval::policy::PolicySpec;
-use crate::eval::sweep_outputs::{sweep_header, write_sweep_tables};
+use crate::eval::sweep_outputs::{protocol_line, sweep_header, write_sweep_tables};
 use crate::eval::tables::OBSTACLE_HEADING;
 use crate::eval::{SweepConfig, run_sweep};
 use crate::obs::{KnnSlots, ObsConfig};
@@ -118,6 +118,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         "— this run (the paper's Table II metric)",
         1,
     );
+    println!("Protocol: {}.\n", protocol_line(&cfg));
     println!("## {}", table.trim_end());
     println!(
         "(each cell: mean ± sample std over the layout seeds [95 % stratified-bootstrap interval of the mean])"
