@@ -391,3 +391,43 @@ fn a_fifo_is_refused_not_read() {
         );
     }
 }
+
+#[test]
+fn a_crowd_file_type_error_names_its_line_and_key() {
+    let dir = fresh_dir("hardening", "crowd");
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/assets/crowds/ucy_sfm.toml")).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        text.replacen("tau = 0.379", "tau = \"0.379", 1)
+            .replacen("856\n", "856\"\n", 1),
+    )
+    .unwrap();
+    refused(
+        &[
+            "eval",
+            "--policy",
+            "orca",
+            "--crowd",
+            bad.to_str().unwrap(),
+            "--episodes",
+            "1",
+        ],
+        &["line 6: key `tau`: invalid type"],
+    );
+    let dup = dir.join("dup.toml");
+    std::fs::write(&dup, text.replacen("[sfm]\n", "[sfm]\ntau = 0.5\n", 1)).unwrap();
+    refused(
+        &[
+            "eval",
+            "--policy",
+            "orca",
+            "--crowd",
+            dup.to_str().unwrap(),
+            "--episodes",
+            "1",
+        ],
+        &["line 7", "duplicate key"],
+    );
+}
