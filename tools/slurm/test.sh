@@ -8,7 +8,9 @@
 #      (DS-RNN) is sent the time-limit signal (`scancel --batch --signal=USR1`, what --signal
 #      sends); each writes periodic/, is requeued and resumes; its finished metrics.csv must equal
 #      an uninterrupted run of its line, timings aside;
-#   3. `throng reproduce --models <runs>` collects them, in the authors' CSV schemas.
+#   3. `throng reproduce --models <runs>` collects them, in the authors' CSV schemas;
+#   4. the job list with CRLF line ends, and with an `--out=PATH` line: --submit refuses each with
+#      one line, and nothing reaches the queue.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 throng="${THRONG:-${CARGO_TARGET_DIR:-target}/release/throng}"
@@ -144,4 +146,27 @@ if grep -q 'left out' "$work/collect.err"; then
   fail "an agent was left out of the collection"
 fi
 python3 tools/check_reproduce_schemas.py "$work/report" 5
+echo "== 4. job lists the batch script would read otherwise are refused before sbatch"
+# The plan's job list rewritten with CRLF line ends, then with one `--out=PATH` line: --submit
+# must refuse each with one line naming the line, and submit nothing.
+for variant in crlf out_equals; do
+  bad="$work/bad_$variant"
+  mkdir -p "$bad"
+  cp "$runs/train.sbatch" "$bad/"
+  case $variant in
+    crlf) sed 's/$/\r/' "$runs/jobs.txt" >"$bad/jobs.txt" ;;
+    out_equals) sed '1s/ --out / --out=/' "$runs/jobs.txt" >"$bad/jobs.txt" ;;
+  esac
+  before="$(squeue -h | wc -l)"
+  if said="$("$throng" reproduce --submit "$bad" 2>&1)"; then
+    fail "--submit took the $variant job list: $said"
+  fi
+  echo "$variant: $said"
+  [ "$(wc -l <<<"$said")" = 1 ] || fail "$variant: not one line: $said"
+  case $variant in
+    crlf) grep -q 'line 1 ends in a carriage return' <<<"$said" || fail "crlf: $said" ;;
+    out_equals) grep -q 'line 1 writes --out=PATH' <<<"$said" || fail "out_equals: $said" ;;
+  esac
+  [ "$(squeue -h | wc -l)" = "$before" ] || fail "$variant: a job reached the queue"
+done
 echo "== SLURM test passed in $(($(date +%s) - started)) s"
