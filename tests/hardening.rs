@@ -431,3 +431,111 @@ fn a_crowd_file_type_error_names_its_line_and_key() {
         &["line 7", "duplicate key"],
     );
 }
+
+/// Seeded mutations of the surfaces above, checked in-process: no panic, and every refusal one
+/// line (the class stays fixed for inputs no table above lists).
+mod fuzz {
+    use super::common::fuzz_rng::Rng;
+    use std::panic::catch_unwind;
+    use throng::eval::reproduce::slurm_script::time_limit_s;
+    use throng::sim::crowd_params::parse_crowd_params;
+    use throng::sim::kinematics::Kinematics;
+    use throng::sim::kinematics::{ACCEL_MAX, SPEED_MAX};
+
+    const PIECES: [&str; 16] = [
+        "0",
+        "9",
+        "-",
+        ":",
+        "+",
+        "\n",
+        "\r",
+        "\t",
+        "\u{a0}",
+        "1e308",
+        "NaN",
+        "\"",
+        "=",
+        "[",
+        "]",
+        "18446744073709551615",
+    ];
+
+    fn mutate(base: &str, rng: &mut Rng) -> String {
+        let mut s: Vec<char> = base.chars().collect();
+        for _ in 0..1 + rng.below(4) {
+            let at = rng.below(s.len() + 1);
+            match rng.below(3) {
+                0 if !s.is_empty() => {
+                    s.remove(at.min(s.len() - 1));
+                }
+                1 => s
+                    .splice(at..at, PIECES[rng.below(PIECES.len())].chars())
+                    .for_each(drop),
+                _ => s
+                    .splice(at..at, [char::from(rng.below(128) as u8)])
+                    .for_each(drop),
+            }
+        }
+        s.into_iter().collect()
+    }
+
+    fn one_line(what: &str, case: usize, input: &str, e: &str) {
+        let shown = throng::cli::one_line(e);
+        assert_eq!(
+            shown.lines().count(),
+            1,
+            "{what} case {case} {input:?}: {e}"
+        );
+    }
+
+    #[test]
+    fn time_limits_kinematics_and_crowd_files_never_panic() {
+        let mut rng = Rng(37);
+        let crowd = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/assets/crowds/ucy_sfm.toml"
+        ))
+        .unwrap();
+        let mut refused = 0;
+        for case in 0..1500 {
+            let t = mutate("1-12:30:00", &mut rng);
+            match catch_unwind(|| time_limit_s(&t)).expect("time_limit_s panicked") {
+                Ok(s) => assert!(s <= 365 * 86_400 + 86_399, "{t:?} gave {s}"),
+                Err(e) => {
+                    refused += 1;
+                    one_line("time", case, &t, &e);
+                }
+            }
+            let k = mutate(
+                "kinematics = { model = \"unicycle\", v_max = 1.0, a_max = 5.0 }",
+                &mut rng,
+            );
+            #[derive(serde::Deserialize)]
+            #[allow(dead_code)]
+            struct T {
+                kinematics: Kinematics,
+            }
+            let parsed = catch_unwind(|| toml::from_str::<T>(&k).map(|t| t.kinematics.check()))
+                .expect("kinematics panicked");
+            // whatever a mutated table is taken as, its limits are in range
+            if let Ok(Ok(())) = parsed
+                && let Kinematics::Unicycle(u) = toml::from_str::<T>(&k).unwrap().kinematics
+            {
+                assert!(
+                    u.v_max > 0.0 && u.v_max <= SPEED_MAX && u.a_max <= ACCEL_MAX,
+                    "{k}"
+                );
+            }
+            let c = mutate(&crowd, &mut rng);
+            let p = std::path::Path::new("mutated.toml");
+            if let Err(e) = catch_unwind(|| parse_crowd_params(&c, p)).expect("crowd panicked") {
+                one_line("crowd", case, &c, &e.to_string());
+            }
+        }
+        assert!(
+            refused > 500,
+            "the mutations should mostly be refused: {refused}"
+        );
+    }
+}

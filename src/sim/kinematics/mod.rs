@@ -16,7 +16,10 @@ pub mod drive;
 
 pub use crate::sim::components::{BaseCommand, BaseState};
 pub use arc::{arc_step, wrap_angle};
-pub use bases::{DiffDriveLimits, Kinematics, KinematicsKind, UnicycleLimits};
+pub use bases::{
+    ACCEL_MAX, DiffDriveLimits, Kinematics, KinematicsKind, SPEED_MAX, TURN_RATE_MAX,
+    UnicycleLimits, WHEEL_BASE_RANGE,
+};
 pub use command::{
     BaseVelocity, base_command, base_target, limit_base, limit_rate, native_for_target,
 };
