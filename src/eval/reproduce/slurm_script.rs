@@ -40,7 +40,7 @@ pub struct SlurmPlan {
 pub fn time_limit_s(time: &str) -> Result<u64, String> {
     let bad = || {
         format!(
-            "--time '{}': not [D-]HH:MM:SS (D 0 to {MAX_DAYS} days, digits only); write e.g. --time 04:00:00 or 1-12:00:00",
+            "--time {}: not [D-]HH:MM:SS (D 0 to {MAX_DAYS} days, digits only); write e.g. --time 04:00:00 or 1-12:00:00",
             time.escape_debug()
         )
     };

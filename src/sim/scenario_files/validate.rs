@@ -589,7 +589,7 @@ fn replay(cx: &Ctx, r: &RawReplay, file: &ScenarioFile) -> Res<ReplaySpec> {
         return cx.err(
             format!("{key}.scale"),
             format!(
-                "must lie in [{lo}, {hi}] scene units per metre (the paper's is 0.5), got {}",
+                "must be a positive number of scene units per metre in [{lo}, {hi}] (the paper's is 0.5), got {}",
                 r.scale
             ),
         );
