@@ -23,10 +23,7 @@ fn numeric_flags_are_bounded_where_the_arithmetic_stays_finite() {
             vec!["--scale=1e38"],
             "--scale 100000000000000000000000000000000000000",
         ),
-        (
-            vec!["--scale=1e308", "--no-distributions"],
-            "scene units per metre",
-        ),
+        (vec!["--scale=1e308"], "scene units per metre"),
         (vec!["--scale=NaN"], "--scale NaN"),
         (vec!["--scale=-0.5"], "must lie in [0.01, 100]"),
         (vec!["--collision-distance=inf"], "--collision-distance inf"),
