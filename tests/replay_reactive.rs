@@ -115,6 +115,120 @@ fn near_the_robot_pedestrians_are_steered_and_the_others_walk_their_tracks() {
     assert!(seen.max_deviation > 0.05, "{}", seen.max_deviation);
 }
 
+/// How the handed-over walkers of one scene fare once the robot is away: each stretch of a
+/// reactive walker with both its own and its recorded position beyond the radius of the robot
+/// ends in a rejoin (`back`, with its length in steps) or with the episode or its track
+/// (`open`, at its length); and the deviation from the track at each step of such a stretch.
+#[derive(Default)]
+struct Away {
+    back: Vec<usize>,
+    open: Vec<usize>,
+    deviation_first: Vec<f32>,
+    deviation_after_2s: Vec<f32>,
+}
+
+fn watch_away(env: &mut CrowdEnv, radius: f32, away: &mut Away) {
+    env.reset(None);
+    let n = env.world().resource::<ReplayCrowd>().peds.len();
+    let mut streak: Vec<Option<(usize, usize)>> = vec![None; n]; // (track, steps away)
+    for _ in 0..env.episode_max_steps() {
+        let s = env.step(&toward_goal(env));
+        let crowd = env.world().resource::<ReplayCrowd>();
+        let t = crowd.time_at(s.info.episode_steps);
+        let snap = env.snapshot();
+        for (slot, entry) in streak.iter_mut().enumerate() {
+            let was = *entry;
+            let (Some(k), mode) = (crowd.present[slot], crowd.mode[slot]) else {
+                if let Some((_, len)) = was {
+                    away.open.push(len);
+                }
+                *entry = None;
+                continue;
+            };
+            let recorded = crowd.spec.scene_position(k, t).unwrap();
+            let own = snap.ped_pos[slot];
+            let robot = snap.robot_pos;
+            let is_away = recorded.distance(robot) > radius && own.distance(robot) > radius;
+            match (was, mode) {
+                (Some((track, len)), SlotMode::OnTrack) if track == k => {
+                    away.back.push(len + 1);
+                    *entry = None;
+                }
+                (Some((track, len)), SlotMode::Reactive) if track == k && is_away => {
+                    let d = own.distance(recorded);
+                    if len == 0 {
+                        away.deviation_first.push(d);
+                    }
+                    if len == 20 {
+                        away.deviation_after_2s.push(d);
+                    }
+                    *entry = Some((k, len + 1));
+                }
+                (Some((_, len)), _) => {
+                    // the robot came back, or the slot changed track
+                    away.open.push(len);
+                    *entry = (mode == SlotMode::Reactive && is_away).then_some((k, 0));
+                }
+                (None, SlotMode::Reactive) if is_away => *entry = Some((k, 0)),
+                _ => {}
+            }
+        }
+        if s.terminated || s.truncated {
+            break;
+        }
+    }
+    away.open
+        .extend(streak.iter().flatten().map(|&(_, len)| len));
+}
+
+fn median(mut v: Vec<f32>) -> f32 {
+    v.sort_by(f32::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
+}
+
+#[test]
+fn handed_over_walkers_come_back_onto_their_tracks_once_the_robot_is_away() {
+    // the damping-aware pace: a walker away from the robot converges onto its track (its lag
+    // decays with the look-ahead's time constant) and rejoins within 3 s
+    const BOUND: usize = 30;
+    for scene in ["zara01", "zara02", "students003"] {
+        let path = shipped_scenario(&format!("real_crowds/reactive/{scene}.toml"));
+        let mut env = env_of(&path, 5);
+        let mut away = Away::default();
+        for _ in 0..16 {
+            watch_away(&mut env, 1.0, &mut away);
+        }
+        let long = away.open.iter().filter(|&&l| l >= BOUND).count();
+        let slow = away.back.iter().filter(|&&l| l > BOUND).count();
+        let (first, later) = (
+            median(away.deviation_first.clone()),
+            median(away.deviation_after_2s.clone()),
+        );
+        eprintln!(
+            "{scene}: {} stretches away from the robot ended back on track (median {} steps), {} still off it when the episode or track ended, {long} of those after {BOUND}+ steps, {slow} rejoins slower than {BOUND} steps; median deviation {first:.3} at the start, {later:.3} after 2 s",
+            away.back.len(),
+            median(away.back.iter().map(|&l| l as f32).collect()),
+            away.open.len(),
+        );
+        assert!(
+            away.back.len() + away.open.len() >= 5,
+            "{scene}: too few walkers away from the robot to judge"
+        );
+        // every walker that stays away from the robot for the bound is back by then
+        assert_eq!(
+            long + slow,
+            0,
+            "{scene}: walkers off their track after {BOUND} steps away"
+        );
+        if !away.deviation_after_2s.is_empty() {
+            assert!(
+                later < first,
+                "{scene}: the deviation does not decay ({first} → {later})"
+            );
+        }
+    }
+}
+
 #[test]
 fn orca_takes_over_as_well() {
     let d = fresh_dir("replay_reactive", "orca");

@@ -4,6 +4,8 @@
 use super::components::Radius;
 use super::crowd_params::CrowdParams;
 use super::obstacles::spawn_obstacles;
+use super::pedestrian_model::PedestrianModel;
+use super::recorded_crowds::reactive::steady_speed_share;
 use super::recorded_crowds::{ReplayCrowd, ReplaySpec, ReplayTask};
 use super::resources::{ArenaBounds, WorldParams};
 use super::rng::{FastRng, ScenarioRng};
@@ -49,13 +51,25 @@ pub fn build_file_world(world: &mut World, ents: &SimEntities, file: &Arc<Scenar
         for &e in &ents.peds {
             world.entity_mut(e).insert(Radius(spec.body_radius()));
         }
-        world.insert_resource(ReplayCrowd::new(
+        let mut crowd = ReplayCrowd::new(
             spec.clone(),
             ents.robot,
             ents.peds.clone(),
             ents.ped_goals.clone(),
             dt,
-        ));
+        );
+        // the reactive model's velocity-to-force gain: SFM's 1/τ, ORCA's force gain
+        if let Some(r) = &spec.reactive {
+            let gain = match r.model {
+                PedestrianModel::Sfm => 1.0 / world.resource::<SfmParams>().tau,
+                PedestrianModel::Orca => world
+                    .get_resource::<OrcaParams>()
+                    .map_or(OrcaParams::default().force_gain, |o| o.force_gain),
+            };
+            let w = world.resource::<WorldParams>();
+            crowd.speed_share = steady_speed_share(gain, w.sensitivity, w.dt, w.mass, w.damping);
+        }
+        world.insert_resource(crowd);
     }
 }
 

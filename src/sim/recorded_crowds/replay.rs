@@ -4,7 +4,7 @@
 //! robot neither steers nor pushes it (non-reactive replay), unless the replay is reactive and
 //! the pedestrian near the robot (`reactive`).
 
-use super::reactive::{SlotMode, catch_up_speed, lookahead_goal, next_mode};
+use super::reactive::{SlotMode, catch_up_speed, is_away, lookahead_goal, next_mode};
 use super::spec::ReplaySpec;
 use super::tasks::ReplayTask;
 use crate::sim::components::{Active, DesiredSpeed, Position, Replayed, Velocity};
@@ -38,6 +38,11 @@ pub struct ReplayCrowd {
     pub present: Vec<Option<usize>>,
     /// Whether each slot walks its track or is steered (always on track without `reactive`).
     pub mode: Vec<SlotMode>,
+    /// Steps each slot's reactive walker has been away from the robot (0 on its track).
+    pub away_steps: Vec<u32>,
+    /// The share of its desired speed a steered walker settles at in this world
+    /// ([`super::reactive::steady_speed_share`]); 1 until the world's file sets it.
+    pub speed_share: f64,
     /// Tracks that may enter during the episode, by first sample.
     pending: Vec<usize>,
     /// Next of `pending` to enter.
@@ -63,6 +68,8 @@ impl ReplayCrowd {
             start: 0.0,
             present: vec![None; n],
             mode: vec![SlotMode::OnTrack; n],
+            away_steps: vec![0; n],
+            speed_share: 1.0,
             pending: Vec::new(),
             next: 0,
         }
@@ -128,6 +135,7 @@ pub fn start_replay(world: &mut World, start: f64, max_steps: u32) {
     crowd.start = start;
     crowd.present.iter_mut().for_each(|p| *p = None);
     crowd.mode.iter_mut().for_each(|m| *m = SlotMode::OnTrack);
+    crowd.away_steps.iter_mut().for_each(|a| *a = 0);
     place_crowd(world, crowd, start);
 }
 
@@ -162,6 +170,10 @@ pub struct ReplaySnapshot {
     pub present: Vec<i64>,
     /// Mode of each slot.
     pub mode: Vec<SlotMode>,
+    /// Steps each slot's reactive walker has been away from the robot (absent in snapshots
+    /// written before the rule that rejoins after [`super::reactive::REJOIN_AFTER_S`]: zeros).
+    #[serde(default)]
+    pub away_steps: Vec<u32>,
 }
 
 impl ReplaySnapshot {
@@ -192,6 +204,7 @@ pub fn save_replay(world: &World, task: &ReplayTask) -> Option<ReplaySnapshot> {
             .map(|p| p.map_or(-1, |k| k as i64))
             .collect(),
         mode: c.mode.clone(),
+        away_steps: c.away_steps.clone(),
     })
 }
 
@@ -212,6 +225,8 @@ pub fn restore_replay(world: &mut World, snap: &ReplaySnapshot) {
         .map(|&k| usize::try_from(k).ok())
         .collect();
     crowd.mode.clone_from(&snap.mode);
+    crowd.away_steps.clone_from(&snap.away_steps);
+    crowd.away_steps.resize(crowd.peds.len(), 0);
     let t = crowd.time_at(world.resource::<SimClock>().step);
     for slot in 0..crowd.peds.len() {
         let ped = crowd.peds[slot];
@@ -248,7 +263,20 @@ fn place_crowd(world: &mut World, mut crowd: ReplayCrowd, t: f64) {
         let was = crowd.mode[slot];
         if let (Some(k), Some(reactive)) = (crowd.present[slot], &spec.reactive) {
             let recorded = spec.scene_position(k, t).unwrap_or(own);
-            crowd.mode[slot] = next_mode(was, reactive, spec.body_radius(), robot, own, recorded);
+            let away_s = f64::from(crowd.away_steps[slot]) * crowd.dt;
+            crowd.mode[slot] = next_mode(
+                was,
+                reactive,
+                spec.body_radius(),
+                (robot, own, recorded),
+                away_s,
+            );
+            let away = crowd.mode[slot] == SlotMode::Reactive
+                && was == SlotMode::Reactive
+                && is_away(reactive, robot, own, recorded);
+            crowd.away_steps[slot] = if away { crowd.away_steps[slot] + 1 } else { 0 };
+        } else {
+            crowd.away_steps[slot] = 0;
         }
         let steered = was == SlotMode::Reactive && crowd.mode[slot] == SlotMode::Reactive;
         let (pos, vel) = match crowd.present[slot] {
@@ -283,7 +311,7 @@ fn mark_slot(world: &mut World, crowd: &ReplayCrowd, slot: usize, t: f64, pos: V
         }
         (Some(k), SlotMode::Reactive) => {
             let g = lookahead_goal(spec, k, t);
-            let speed = DesiredSpeed(catch_up_speed(pos, g, spec.scale));
+            let speed = DesiredSpeed(catch_up_speed(pos, g, spec.scale, crowd.speed_share));
             let mut e = world.entity_mut(ped);
             e.insert((Active, speed));
             e.remove::<Replayed>();
