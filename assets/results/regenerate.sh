@@ -34,10 +34,10 @@ for s in 9 10 42 123 456; do
   [ -f "$runs/seed_$s/final/checkpoint.toml" ] ||
     throng train --config "$config" --seed "$s" --out "$runs/seed_$s" "${envs[@]}" "${resume[@]}"
   for c in best final; do
-    throng eval --policy "$runs/seed_$s/$c" --name "seed${s}_$c" --seeds 1,2,3,4,5 "${kin[@]}" "${crowd[@]}" \
+    throng eval --force --policy "$runs/seed_$s/$c" --name "seed${s}_$c" --seeds 1,2,3,4,5 "${kin[@]}" "${crowd[@]}" \
       --out "results/${agent}_val/seed${s}_$c" > /dev/null
     cp "results/${agent}_val/seed${s}_$c/per_seed.csv" "$here/val_seed${s}_$c.csv"
-    throng eval --policy "$runs/seed_$s/$c" --name "seed${s}_$c" --seeds "$s" \
+    throng eval --force --policy "$runs/seed_$s/$c" --name "seed${s}_$c" --seeds "$s" \
       --densities 11,13,15,17,19,21,23 "${kin[@]}" --out "results/${agent}_test/seed${s}_$c" > /dev/null
     cp "results/${agent}_test/seed${s}_$c/per_seed.csv" "$here/test_seed${s}_$c.csv"
   done
@@ -52,7 +52,7 @@ while IFS=, read -r s _ _ chosen; do
 done < "$here/selection.csv"
 if [ "$agent" = pss_social ]; then
   # the default policy (seed 42's checkpoint by the rule) on the paper's full sweep
-  throng eval --policy assets/policies/pss_social/seed_42 --densities 11,13,15,17,19,21,23 \
+  throng eval --force --policy assets/policies/pss_social/seed_42 --densities 11,13,15,17,19,21,23 \
     --out results/pss_social_shipped > /dev/null
   cp results/pss_social_shipped/per_seed.csv "$here/shipped_sweep.csv"
 fi

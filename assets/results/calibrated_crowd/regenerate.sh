@@ -33,17 +33,17 @@ policies() {
   echo "$@"
 }
 # ORCA and SFM on the paper's sweep, among the paper's and the calibrated crowd
-$THRONG eval --policy orca --name ORCA --policy sfm --name SFM \
+$THRONG eval --force --policy orca --name ORCA --policy sfm --name SFM \
   --out results/calibrated_crowd/oracles_paper >/dev/null
 cp results/calibrated_crowd/oracles_paper/per_seed.csv "$OUT/oracles_paper_sweep.csv"
-$THRONG eval --policy orca --name ORCA --policy sfm --name SFM --crowd assets/crowds/ucy_sfm.toml \
+$THRONG eval --force --policy orca --name ORCA --policy sfm --name SFM --crowd assets/crowds/ucy_sfm.toml \
   --out results/calibrated_crowd/oracles_calibrated >/dev/null
 cp results/calibrated_crowd/oracles_calibrated/per_seed.csv "$OUT/oracles_calibrated_sweep.csv"
 # (a') the paper's sweep among the calibrated crowd, each model on its own layout seed
 rm -f "$OUT/calibrated_sweep.csv"
 for a in pss_social:PSS_Social pss_social_ucy:PSS_Social_ucy; do
   for m in 9 10 42 123 456; do
-    $THRONG eval --policy "assets/policies/${a%%:*}/seed_$m" --name "${a#*:}_s$m" --seeds "$m" \
+    $THRONG eval --force --policy "assets/policies/${a%%:*}/seed_$m" --name "${a#*:}_s$m" --seeds "$m" \
       --crowd assets/crowds/ucy_sfm.toml --out "results/calibrated_crowd/sweep/${a%%:*}_$m" >/dev/null
     f="results/calibrated_crowd/sweep/${a%%:*}_$m/per_seed.csv"
     if [ -f "$OUT/calibrated_sweep.csv" ]; then tail -n +2 "$f" >> "$OUT/calibrated_sweep.csv"
@@ -56,7 +56,7 @@ for v in plain reactive; do
   dir=assets/scenarios/real_crowds; [ "$v" = reactive ] && dir=$dir/reactive
   for s in $SCENES; do
     # shellcheck disable=SC2046
-    $THRONG eval $(policies) --scenario "$dir/$s.toml" --seeds 9,10,42,123,456 \
+    $THRONG eval --force $(policies) --scenario "$dir/$s.toml" --seeds 9,10,42,123,456 \
       --episodes "$EPISODES" --out "results/calibrated_crowd/$v/$s" >/dev/null
     f="results/calibrated_crowd/$v/$s/per_seed.csv"
     if [ -f "$OUT/replay_$v.csv" ]; then tail -n +2 "$f" >> "$OUT/replay_$v.csv"

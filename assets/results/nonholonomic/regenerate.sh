@@ -32,7 +32,7 @@ append() { if [ -f "$2" ]; then tail -n +2 "$1/per_seed.csv" >> "$2"; else cp "$
 for k in holonomic unicycle diff_drive; do
   if [ "$k" != holonomic ]; then
     # the holonomic policy cannot drive a base: keep the one-line refusal
-    if throng eval --policy assets/policies/pss_social/seed_42 --kinematics "$k" --episodes 1 \
+    if throng eval --force --policy assets/policies/pss_social/seed_42 --kinematics "$k" --episodes 1 \
         --out "results/nonholonomic/refused" 2> "results_refused.txt"; then
       echo "error: the holonomic PSS_Social ran on $k" >&2; exit 1
     fi
@@ -40,13 +40,13 @@ for k in holonomic unicycle diff_drive; do
     rm -f results_refused.txt
   fi
   out="results/nonholonomic/$k"
-  throng eval --policy orca --name ORCA --policy sfm --name SFM --kinematics "$k" --out "$out/oracles" > /dev/null
+  throng eval --force --policy orca --name ORCA --policy sfm --name SFM --kinematics "$k" --out "$out/oracles" > /dev/null
   rm -f "$here/${k}_per_seed.csv"
   append "$out/oracles" "$here/${k}_per_seed.csv"
   episodes=("$out/oracles/episodes.csv")
   for a in $(learned "$k"); do
     for s in "${seeds[@]}"; do
-      throng eval --policy "assets/policies/${a%%:*}/seed_$s" --name "${a#*:}" --seeds "$s" \
+      throng eval --force --policy "assets/policies/${a%%:*}/seed_$s" --name "${a#*:}" --seeds "$s" \
         --kinematics "$k" --out "$out/${a%%:*}_$s" > /dev/null
       append "$out/${a%%:*}_$s" "$here/${k}_per_seed.csv"
       episodes+=("$out/${a%%:*}_$s/episodes.csv")
@@ -71,7 +71,7 @@ for k in holonomic unicycle diff_drive; do
       for a in $(learned "$k"); do
         for s in "${seeds[@]}"; do policies+=(--policy "assets/policies/${a%%:*}/seed_$s" --name "${a#*:}_s$s"); done
       done
-      throng eval "${policies[@]}" --scenario "$dir/$f.toml" --kinematics "$k" --episodes "$eps" \
+      throng eval --force "${policies[@]}" --scenario "$dir/$f.toml" --kinematics "$k" --episodes "$eps" \
         --out "results/nonholonomic/$set/$k/$f" > /dev/null
       append "results/nonholonomic/$set/$k/$f" "$out"
     done

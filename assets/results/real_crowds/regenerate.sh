@@ -36,7 +36,7 @@ for s in $SCENES; do
       if [ -f "$d/checkpoint.toml" ]; then set -- "$@" --policy "$d" --name "${a#*:}_s$m"; fi
     done
   done
-  $THRONG eval "$@" --scenario "$SCENARIOS/$s.toml" \
+  $THRONG eval --force "$@" --scenario "$SCENARIOS/$s.toml" \
     --seeds 9,10,42,123,456 --episodes "$EPISODES" --out "$OUT/$s"
   # per_seed.csv, summary.md and safe_success.png are shipped; episodes.csv only until summarised
   rm -f "$OUT/$s"/*.svg "$OUT/$s"/outcomes.png "$OUT/$s"/collisions_freezing.png
@@ -48,7 +48,7 @@ if [ -n "$VARIANT" ]; then
   exit 0
 fi
 # for scale: the local density ORCA meets in the paper's own random scenario at its N
-$THRONG eval --policy orca --densities 11,13,15,17,19,21,23 --seeds 9,10,42,123,456 \
+$THRONG eval --force --policy orca --densities 11,13,15,17,19,21,23 --seeds 9,10,42,123,456 \
   --episodes "$EPISODES" --out "$OUT/paper_orca" >/dev/null
 python3 - "$OUT" <<'PY'
 import csv, statistics, sys

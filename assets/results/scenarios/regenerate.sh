@@ -12,7 +12,7 @@ cd "$(dirname "$0")/../../.."
 THRONG=${THRONG:-"cargo run --release --quiet --"}
 OUT=assets/results/scenarios
 for s in doorway corridor_pillars crossing_flows bottleneck_40; do
-  $THRONG eval --policy orca --policy sfm --policy assets/policies/pss_social/seed_42 \
+  $THRONG eval --force --policy orca --policy sfm --policy assets/policies/pss_social/seed_42 \
     --scenario assets/scenarios/$s.toml --seeds 9,10,42,123,456 --episodes 100 \
     --out "$OUT/$s"
   # every shipped training seed of the lidar policies, each on all five layout seeds, named
@@ -25,7 +25,7 @@ for s in doorway corridor_pillars crossing_flows bottleneck_40; do
     done
   done
   if [ $# -gt 0 ]; then
-    $THRONG eval "$@" --scenario assets/scenarios/lidar/$s.toml --seeds 9,10,42,123,456 \
+    $THRONG eval --force "$@" --scenario assets/scenarios/lidar/$s.toml --seeds 9,10,42,123,456 \
       --episodes 100 --out "$OUT/$s/lidar"
   fi
 done

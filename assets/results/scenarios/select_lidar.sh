@@ -27,7 +27,7 @@ for seed in 9 10 42 123 456; do
   [ -f "$RUN/final/checkpoint.toml" ] || { echo "no $RUN/final: seed $seed skipped" >&2; continue; }
   for c in best final; do
     for s in doorway corridor_pillars crossing_flows bottleneck_40; do
-      $THRONG eval --policy "$RUN/$c" --name "lidar_$c" --scenario "assets/scenarios/lidar/$s.toml" \
+      $THRONG eval --force --policy "$RUN/$c" --name "lidar_$c" --scenario "assets/scenarios/lidar/$s.toml" \
         --seeds 1,2,3,4,5 --episodes 100 --out "$TMP/$seed/$c/$s" > /dev/null
     done
   done
