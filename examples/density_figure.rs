@@ -55,8 +55,10 @@ fn main() -> anyhow::Result<()> {
         lines[i].1.push((index[&edge], m, s));
     }
     let fig = BinnedFigure {
-        title: "Real crowds (UCY replays): safe success vs local density".into(),
-        x_desc: "local density, pedestrians within 1 m per m² (scene units)".into(),
+        title: "Real crowds (UCY replays): safe success vs the task's density".into(),
+        x_desc:
+            "task density: recorded crowd within 1 of the start–goal segment, per m² (scene units)"
+                .into(),
         y_desc: "safe success %".into(),
         bins: bins.into_values().collect(),
         lines,

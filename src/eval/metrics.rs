@@ -61,6 +61,9 @@ pub struct EpisodeRecord {
     /// whose centre lies within [`LOCAL_DENSITY_RADIUS`] of the robot's centre, divided by
     /// π·[`LOCAL_DENSITY_RADIUS`]²; 0 for an episode of no steps.
     pub local_density: f64,
+    /// The task's own crowd density, pedestrians per m² (scene units), the same for every
+    /// agent ([`super::task_density`]); 0 where the sweep did not measure it.
+    pub task_density: f64,
 }
 
 impl EpisodeRecord {
@@ -140,6 +143,7 @@ impl EpisodeRecorder {
                 min_obstacle_clearance: f32::INFINITY,
                 social: SocialMetrics::default(),
                 local_density: 0.0,
+                task_density: 0.0,
             },
             near_sum: 0,
             near_steps: 0,
@@ -150,6 +154,12 @@ impl EpisodeRecorder {
     /// snapshot) in a world of `params`; without it they see no pedestrians.
     pub fn with_crowd(mut self, initial: &CrowdSnapshot, params: &WorldParams) -> Self {
         self.social = SocialRecorder::new(initial, params);
+        self
+    }
+
+    /// Records the task's density ([`super::task_density`]).
+    pub fn with_task_density(mut self, density: f64) -> Self {
+        self.rec.task_density = density;
         self
     }
 
@@ -302,6 +312,7 @@ mod tests {
             min_obstacle_clearance: f32::INFINITY,
             social: SocialMetrics::default(),
             local_density: 0.0,
+            task_density: 0.0,
         }
     }
 

@@ -22,6 +22,7 @@ pub mod step_observer;
 pub mod sweep;
 pub mod sweep_outputs;
 pub mod tables;
+pub mod task_density;
 
 pub use baselines::{Baseline, BaselineSpec, OrcaPolicy, SfmPolicy};
 pub use error::EvalError;

@@ -98,6 +98,7 @@ pub fn write_episodes(path: &Path, cells: &[CellResult]) -> Result<(), EvalError
             "jerk_max",
             "path_irregularity",
             "heading_change",
+            "task_density",
             "local_density",
         ]
         .into_iter()
@@ -141,6 +142,7 @@ pub fn write_episodes(path: &Path, cells: &[CellResult]) -> Result<(), EvalError
                     opt(e.social.jerk.max()),
                     opt(e.social.path_irregularity),
                     py_float(e.social.heading_change),
+                    py_float(e.task_density),
                     py_float(e.local_density),
                 ];
                 let i = e.social.impact;

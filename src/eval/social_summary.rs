@@ -270,6 +270,7 @@ mod tests {
                 ..SocialMetrics::default()
             },
             local_density: 0.0,
+            task_density: 0.0,
         }
     }
 

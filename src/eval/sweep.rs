@@ -7,6 +7,7 @@ use super::error::EvalError;
 use super::metrics::{CellMetrics, EpisodeRecord, EpisodeRecorder};
 use super::policy::PolicySpec;
 pub use super::step_observer::StepObserver;
+use super::task_density::task_density;
 use crate::env::{CrowdEnv, EnvConfig};
 use crate::obs::ObsConfig;
 use crate::sim::builtin_scenarios::Scenario;
@@ -219,7 +220,9 @@ pub fn run_episodes(
             .get_resource::<WorldParams>()
             .cloned()
             .unwrap_or_default();
-        let mut rec = EpisodeRecorder::new(e, s.robot_pos, s.goal).with_crowd(s, &params);
+        let mut rec = EpisodeRecorder::new(e, s.robot_pos, s.goal)
+            .with_crowd(s, &params)
+            .with_task_density(task_density(env));
         loop {
             let action = policy.act(env, &obs);
             if let Some(w) = watch.as_mut() {

@@ -411,6 +411,7 @@ mod tests {
             min_obstacle_clearance: f32::INFINITY,
             social: Default::default(),
             local_density: 0.0,
+            task_density: 0.0,
         }
     }
 

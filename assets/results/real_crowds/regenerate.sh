@@ -3,7 +3,8 @@
 # Baseline, PSS_Only_V0, SARL, DS_RNN, LSTM_RL: each of its training seeds, named <Agent>_s<seed>)
 # on the six UCY replay scenarios (assets/scenarios/real_crowds/: recorded crowds, non-reactive,
 # scale 0.5), layout seeds 9,10,42,123,456 x EPISODES episodes each (default 20), then
-# results.csv, summary.md and density_bins.csv (summarise.py: per agent the mean and sample std
+# results.csv, summary.md, density_bins.csv (by the task's density) and
+# density_bins_robot_path.csv (by the robot-path density) (summarise.py: per agent the mean and sample std
 # over its training seeds of the per-seed rates; safe success per local-density bin from the
 # episodes' local_density), then safe_success_by_density.{png,svg} (examples/density_figure.rs),
 # and paper_local_density.csv: the local density ORCA meets in the paper's random scenario per N.

@@ -59,45 +59,53 @@ with open(f"{out}/summary.md", "w") as f:
                 cells.append("–" if r is None else format(scale * r[c], fmt))
             f.write(f"| {a} | " + " | ".join(cells) + " |\n")
 
-# Safe success by local-density bin (episodes.csv's local_density: the mean, over the episode's
-# steps, of the active pedestrians within 1 m of the robot per m², scene units; see
-# src/eval/metrics.rs). All scenes and layout seeds pooled; per (agent, training seed) the share
-# of its episodes in the bin that are safe successes, then the mean and sample std over the
-# training seeds (models with no episode in the bin are left out of that bin).
+# Safe success by density bin, twice: by the task's density (episodes.csv's task_density: the
+# recorded crowd in the corridor of half-width 1 around the straight start–goal segment over the
+# episode's window, per m², scene units; the same for every agent: src/eval/task_density.rs),
+# and by the robot-path density (local_density: the mean, over the episode's steps, of the active
+# pedestrians within 1 m of the robot per m²; it depends on where the agent went). All scenes and
+# layout seeds pooled; per (agent, training seed) the share of its episodes in the bin that are
+# safe successes, then the mean and sample std over the training seeds (models with no episode in
+# the bin are left out of that bin).
 EDGES = [0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5]
 def bin_of(x):
     return max(i for i, e in enumerate(EDGES) if x >= e)
 def label(i):
     return f"{EDGES[i]:g}–{EDGES[i+1]:g}" if i + 1 < len(EDGES) else f"≥{EDGES[i]:g}"
-per = defaultdict(lambda: [0, 0])  # (agent, model, bin) -> [safe, episodes]
-for s in scenes:
-    for r in csv.DictReader(open(f"{out}/{s}/episodes.csv")):
-        k = (re.sub(r"_s\d+$", "", r["agent"]), r["agent"], bin_of(float(r["local_density"])))
-        per[k][0] += r["outcome"] == "safe_success"
-        per[k][1] += 1
-bins_rows = []
-for a in agents:
-    for b in range(len(EDGES)):
-        cells = [(v[0] / v[1], v[1]) for (ag, _, bb), v in per.items() if ag == a and bb == b]
-        if not cells:
-            continue
-        rates = [c[0] for c in cells]
-        bins_rows.append({"agent": a, "bin": label(b), "lo": EDGES[b], "models": len(cells),
-                          "episodes": sum(c[1] for c in cells),
-                          "safe_success_rate": statistics.mean(rates),
-                          "safe_success_rate_std": statistics.stdev(rates) if len(rates) > 1 else 0.0})
-with open(f"{out}/density_bins.csv", "w", newline="") as f:
-    w = csv.DictWriter(f, fieldnames=list(bins_rows[0]), lineterminator="\n")
-    w.writeheader()
-    for r in bins_rows:
-        w.writerow({k: (f"{v:.4f}" if isinstance(v, float) and k.startswith("safe") else v) for k, v in r.items()})
-with open(f"{out}/summary.md", "a") as f:
-    f.write("\n## Safe success % by local density (pedestrians within 1 m of the robot per m², scene units; all scenes)\n\n")
-    f.write("Cells: mean ± std over training seeds (episodes in the bin, all models together).\n\n")
-    f.write("| agent | " + " | ".join(label(b) for b in range(len(EDGES))) + " |\n|---|" + "---|" * len(EDGES) + "\n")
+def binned(column, csv_name, title):
+    per = defaultdict(lambda: [0, 0])  # (agent, model, bin) -> [safe, episodes]
+    for s in scenes:
+        for r in csv.DictReader(open(f"{out}/{s}/episodes.csv")):
+            k = (re.sub(r"_s\d+$", "", r["agent"]), r["agent"], bin_of(float(r[column])))
+            per[k][0] += r["outcome"] == "safe_success"
+            per[k][1] += 1
+    bins_rows = []
     for a in agents:
-        cells = []
         for b in range(len(EDGES)):
-            r = next((r for r in bins_rows if r["agent"] == a and r["bin"] == label(b)), None)
-            cells.append("–" if r is None else f"{100*r['safe_success_rate']:.1f}" + (f" ± {100*r['safe_success_rate_std']:.1f}" if r["models"] > 1 else "") + f" ({r['episodes']})")
-        f.write(f"| {a} | " + " | ".join(cells) + " |\n")
+            cells = [(v[0] / v[1], v[1]) for (ag, _, bb), v in per.items() if ag == a and bb == b]
+            if not cells:
+                continue
+            rates = [c[0] for c in cells]
+            bins_rows.append({"agent": a, "bin": label(b), "lo": EDGES[b], "models": len(cells),
+                              "episodes": sum(c[1] for c in cells),
+                              "safe_success_rate": statistics.mean(rates),
+                              "safe_success_rate_std": statistics.stdev(rates) if len(rates) > 1 else 0.0})
+    with open(f"{out}/{csv_name}", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(bins_rows[0]), lineterminator="\n")
+        w.writeheader()
+        for r in bins_rows:
+            w.writerow({k: (f"{v:.4f}" if isinstance(v, float) and k.startswith("safe") else v) for k, v in r.items()})
+    with open(f"{out}/summary.md", "a") as f:
+        f.write(f"\n## Safe success % by {title}\n\n")
+        f.write("Cells: mean ± std over training seeds (episodes in the bin, all models together).\n\n")
+        f.write("| agent | " + " | ".join(label(b) for b in range(len(EDGES))) + " |\n|---|" + "---|" * len(EDGES) + "\n")
+        for a in agents:
+            cells = []
+            for b in range(len(EDGES)):
+                r = next((r for r in bins_rows if r["agent"] == a and r["bin"] == label(b)), None)
+                cells.append("–" if r is None else f"{100*r['safe_success_rate']:.1f}" + (f" ± {100*r['safe_success_rate_std']:.1f}" if r["models"] > 1 else "") + f" ({r['episodes']})")
+            f.write(f"| {a} | " + " | ".join(cells) + " |\n")
+binned("task_density", "density_bins.csv",
+       "the task's density (the recorded crowd within 1 of the straight start–goal segment over the episode's window, per m², scene units; the same for every agent; all scenes)")
+binned("local_density", "density_bins_robot_path.csv",
+       "robot-path density (pedestrians within 1 m of the robot per m², scene units; depends on where the agent went; all scenes)")

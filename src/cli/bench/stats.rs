@@ -93,6 +93,7 @@ fn episode(e: usize, s: &mut ActionStream) -> EpisodeRecord {
             impact: None,
         },
         local_density: x,
+        task_density: 0.0,
     }
 }
 
