@@ -448,3 +448,27 @@ fn bench_replay_times_the_replay_and_an_sfm_crowd_of_its_size_in_one_run() {
         "{v}"
     );
 }
+
+#[test]
+fn the_task_density_is_the_same_for_every_agent_and_the_robot_path_density_is_not() {
+    use throng::eval::{Baseline, BaselineSpec};
+    // ORCA and SFM on the same reactive cell: their robots go different ways (and the
+    // hand-over moves different people), the recording in the task's corridor does not
+    let path = shipped_scenario("real_crowds/reactive/students003.toml");
+    let file = Arc::new(load_scenario_file(Path::new(&path)).unwrap());
+    let run = |b: Baseline| {
+        let mut e = CrowdEnv::new(EnvConfig::from_file(file.clone()), 9).unwrap();
+        throng::eval::sweep::run_episodes(&BaselineSpec::new(b), &mut e, 6, |_| None, &|| {})
+    };
+    let (orca, sfm) = (run(Baseline::Orca), run(Baseline::Sfm));
+    for (a, b) in orca.iter().zip(&sfm) {
+        assert_eq!(a.task_density, b.task_density, "episode {}", a.episode);
+        assert!(a.task_density > 0.0, "students003 is dense: {a:?}");
+    }
+    assert!(
+        orca.iter()
+            .zip(&sfm)
+            .any(|(a, b)| a.local_density != b.local_density),
+        "the robot-path density depends on the robot"
+    );
+}
