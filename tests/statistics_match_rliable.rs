@@ -24,11 +24,21 @@ fn scores(v: &serde_json::Value) -> Scores {
     Scores::from_runs(&rows)
 }
 
-/// Resampled statistics of 5-run tasks of two-decimal rates take values on a grid (0.002 for a
-/// mean of five), and with 50,000 resamples the 2.5 % and 97.5 % points of two independent runs
-/// land on the same or a neighbouring value: measured, the largest difference over the fixture
-/// is 0.002 (one step; the intervals are 0.03–0.4 wide). The tolerance allows two steps.
-const ENDPOINT_TOLERANCE: f64 = 0.005;
+/// Resampled statistics of 5-run tasks of two-decimal rates take values on a grid, and with
+/// 50,000 resamples the 2.5 % and 97.5 % points of two independently seeded streams (rliable's,
+/// now seeded in tools/rliable_fixture/make_fixture.py, and throng's) land on the same or the
+/// neighbouring grid value. The tolerance is one step of the statistic's grid (plus float
+/// noise): for the aggregates the step of a task mean of five two-decimal rates, 0.002.
+const AGGREGATE_STEP: f64 = 0.002;
+
+/// One step of the grid of a resampled P(X > Y): each task's share of the 5 × 5 run pairs (ties
+/// halved) is a multiple of 1/50, their mean over `tasks` tasks a multiple of 1/(50 · tasks).
+fn improvement_step(tasks: usize) -> f64 {
+    1.0 / (50.0 * tasks as f64)
+}
+
+/// Float noise on top of a grid step.
+const NOISE: f64 = 1e-9;
 
 #[test]
 fn aggregates_and_their_intervals_match_rliable() {
@@ -55,7 +65,7 @@ fn aggregates_and_their_intervals_match_rliable() {
             for (end, g) in [("low", got.low), ("high", got.high)] {
                 let w = want[end].as_f64().unwrap();
                 assert!(
-                    (g - w).abs() <= ENDPOINT_TOLERANCE,
+                    (g - w).abs() <= AGGREGATE_STEP + NOISE,
                     "{name} {stat} {end}: {g} vs rliable {w}"
                 );
             }
@@ -87,9 +97,10 @@ fn probability_of_improvement_and_its_interval_match_rliable() {
         );
         for (end, g) in [("low", got.low), ("high", got.high)] {
             let w = want[end].as_f64().unwrap();
+            let step = improvement_step(x.tasks.len());
             assert!(
-                (g - w).abs() <= ENDPOINT_TOLERANCE,
-                "{key} {end}: {g} vs rliable {w}"
+                (g - w).abs() <= step + NOISE,
+                "{key} {end}: {g} vs rliable {w} (one grid step: {step})"
             );
         }
         checked += 1;

@@ -15,6 +15,8 @@ from rliable import library as rly
 from rliable import metrics
 
 rng = np.random.default_rng(20261220)
+# rliable's bootstrap draws from numpy's global stream: seeded, a regenerated fixture is this one
+np.random.seed(20261220)
 # (runs, tasks) arrays like throng's: 5 seeds × 3 or 4 densities of rates in [0, 1], one with ties.
 cases = {
     "a": np.clip(rng.normal(0.9, 0.05, size=(5, 3)), 0, 1).round(2),
