@@ -4,14 +4,19 @@
 //! models, in the authors' checkpoints when evaluated (`--authors`), and in the authors' CSVs.
 //!
 //! A claim *holds* where the whole interval lies above ½, is *reversed* where it lies below,
-//! and is *not resolved* where it contains ½.
+//! and is *not resolved* where it contains ½. The verdict's interval is a cluster bootstrap over
+//! whole seeds (a seed is one model evaluated at every density, so its scores across the band
+//! are correlated; the stratified bootstrap treats them as independent and gives too many
+//! verdicts); rliable's stratified interval stands beside it for comparability, Holm's
+//! adjustment over a source's eight comparisons gives a second verdict, and a density of the
+//! band where PSS_Social loses on its own is flagged.
 
 use super::paper::{PaperRow, paper_rows};
 use super::paper_agents::{Agent, Condition, Table};
 use super::run::Row;
 use crate::eval::statistics::{
-    BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, Interval, Scores, pair_interval,
-    probability_of_improvement,
+    BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, Interval, Scores, holm, pair_cluster_interval,
+    pair_interval, probability_of_improvement, task_improvement,
 };
 use std::fmt::Write as _;
 use std::ops::RangeInclusive;
@@ -131,6 +136,66 @@ pub fn improvement(
     (p, densities)
 }
 
+/// Significance level of the Holm-adjusted verdicts.
+pub const ALPHA: f64 = 0.05;
+
+/// One claim on one band, from one source of rows.
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    /// P(PSS_Social > other) with its cluster-bootstrap interval (whole seeds): the verdict's.
+    pub cluster: Interval,
+    /// The cluster bootstrap's two-sided p-value of P = ½.
+    pub p: f64,
+    /// rliable's stratified-bootstrap interval, for comparability.
+    pub stratified: Interval,
+    /// Densities of the band where P(PSS_Social > other) on that density alone is below ½.
+    pub reversals: Vec<(usize, f64)>,
+}
+
+/// The comparison of `pss` and `other` over `band`.
+pub fn compare(pss: &[Point], other: &[Point], band: &RangeInclusive<usize>) -> Comparison {
+    let (stratified, densities) = improvement(pss, other, band);
+    let (x, y) = (scores(pss, &densities), scores(other, &densities));
+    let (cluster, p) = if densities.is_empty() {
+        (stratified, f64::NAN)
+    } else {
+        pair_cluster_interval(
+            &x,
+            &y,
+            probability_of_improvement,
+            BOOTSTRAP_RESAMPLES,
+            BOOTSTRAP_SEED,
+            0.5,
+        )
+    };
+    let reversals = densities
+        .iter()
+        .zip(x.tasks.iter().zip(&y.tasks))
+        .filter(|(_, (a, b))| !a.is_empty() && !b.is_empty())
+        .map(|(&n, (a, b))| (n, task_improvement(a, b)))
+        .filter(|&(_, p)| p < 0.5)
+        .collect();
+    Comparison {
+        cluster,
+        p,
+        stratified,
+        reversals,
+    }
+}
+
+/// The verdict of a Holm-adjusted p-value for an estimate of P.
+pub fn holm_verdict(estimate: f64, adjusted_p: f64) -> &'static str {
+    if adjusted_p.is_nan() {
+        "not evaluated"
+    } else if adjusted_p < ALPHA && estimate > 0.5 {
+        "holds"
+    } else if adjusted_p < ALPHA && estimate < 0.5 {
+        "reversed"
+    } else {
+        "not resolved"
+    }
+}
+
 /// `agent`'s points in throng's rows (the paper's observation).
 pub(super) fn throng_points(rows: &[Row], agent: Agent) -> Vec<Point> {
     rows.iter()
@@ -154,17 +219,25 @@ fn paper_points(rows: &[PaperRow], agent: Agent, seeds: &[u64]) -> Vec<Point> {
         .collect()
 }
 
-fn cell(p: &Interval) -> String {
+fn cell(c: &Comparison, adjusted_p: f64) -> String {
+    let p = &c.cluster;
     if p.estimate.is_nan() {
         return "—".into();
     }
-    format!(
-        "{:.2} [{:.2}, {:.2}] {}",
+    let mut text = format!(
+        "{:.2} [{:.2}, {:.2}] {}; Holm: {}; stratified [{:.2}, {:.2}]",
         p.estimate,
         p.low,
         p.high,
-        verdict(p)
-    )
+        verdict(p),
+        holm_verdict(p.estimate, adjusted_p),
+        c.stratified.low,
+        c.stratified.high,
+    );
+    for (n, q) in &c.reversals {
+        let _ = write!(text, "; N = {n}: {q:.2} ⚠");
+    }
+    text
 }
 
 /// The "Claims" section: one row per claim and band, a column per source of rows (each section
@@ -175,10 +248,17 @@ pub fn claims_markdown(sections: &[(&str, &[Row])], seeds: &[u64]) -> String {
     s.push_str(
         "Each comparison the paper draws for PSS_Social, as the probability that a PSS_Social run \
          beats a run of the other agent on safe success, P(X > Y) (rliable's probability of \
-         improvement: runs = seeds, tasks = the band's densities), with its 95 % \
-         stratified-bootstrap interval (50,000 resamples, seeded). A claim **holds** where the \
-         interval lies above 0.5, is **reversed** below it, and is **not resolved** where it \
-         contains 0.5 (docs/evaluation.md defines the statistics).\n\n",
+         improvement: runs = seeds, tasks = the band's densities), with its 95 % interval from a \
+         cluster bootstrap over whole seeds (a seed is one model evaluated at every density, so \
+         its scores across the band move together; 50,000 resamples, seeded). A claim **holds** \
+         where the interval lies above 0.5, is **reversed** below it, and is **not resolved** \
+         where it contains 0.5. Beside it: the verdict after Holm's adjustment of the cluster \
+         bootstrap's p-values over the source's eight comparisons (α = 0.05), rliable's \
+         stratified-bootstrap interval (which treats the densities as independent, so it is \
+         narrower), and ⚠ for a density of the band where PSS_Social loses on its own (its P \
+         below 0.5). A claim not resolved here that holds in the authors' CSVs is no \
+         contradiction: the difference between the two P's is itself uncertain at five seeds \
+         (docs/evaluation.md defines the statistics).\n\n",
     );
     let mut header = String::from("| claim | table | band |");
     let mut rule = String::from("|---|---|---|");
@@ -189,9 +269,41 @@ pub fn claims_markdown(sections: &[(&str, &[Row])], seeds: &[u64]) -> String {
     header.push_str(" the authors' CSVs |");
     rule.push_str("---|");
     let _ = writeln!(s, "{header}\n{rule}");
+    // every source's eight comparisons, then Holm over each source's family
+    let rows_of = |rows: &[Row], a: Agent| throng_points(rows, a);
+    let mut columns: Vec<Vec<Comparison>> = Vec::new();
+    for (_, rows) in sections {
+        let mut col = Vec::new();
+        for c in &CLAIMS {
+            for (_, band) in &BANDS {
+                col.push(compare(
+                    &rows_of(rows, Agent::PssSocial),
+                    &rows_of(rows, c.other),
+                    band,
+                ));
+            }
+        }
+        columns.push(col);
+    }
+    let mut authors = Vec::new();
     for c in &CLAIMS {
         let paper = paper_rows(c.table);
-        for (band_name, band) in &BANDS {
+        for (_, band) in &BANDS {
+            authors.push(compare(
+                &paper_points(&paper, Agent::PssSocial, seeds),
+                &paper_points(&paper, c.other, seeds),
+                band,
+            ));
+        }
+    }
+    columns.push(authors);
+    let adjusted: Vec<Vec<f64>> = columns
+        .iter()
+        .map(|col| holm(&col.iter().map(|c| c.p).collect::<Vec<_>>()))
+        .collect();
+    let mut k = 0;
+    for c in &CLAIMS {
+        for (band_name, _) in &BANDS {
             let _ = write!(
                 s,
                 "| PSS_Social vs {}: {} | {} | {band_name} |",
@@ -199,20 +311,11 @@ pub fn claims_markdown(sections: &[(&str, &[Row])], seeds: &[u64]) -> String {
                 c.statement,
                 c.table_name
             );
-            for (_, rows) in sections {
-                let (p, _) = improvement(
-                    &throng_points(rows, Agent::PssSocial),
-                    &throng_points(rows, c.other),
-                    band,
-                );
-                let _ = write!(s, " {} |", cell(&p));
+            for (col, adj) in columns.iter().zip(&adjusted) {
+                let _ = write!(s, " {} |", cell(&col[k], adj[k]));
             }
-            let (p, _) = improvement(
-                &paper_points(&paper, Agent::PssSocial, seeds),
-                &paper_points(&paper, c.other, seeds),
-                band,
-            );
-            let _ = writeln!(s, " {} |", cell(&p));
+            s.push('\n');
+            k += 1;
         }
     }
     s
@@ -233,6 +336,40 @@ mod tests {
         assert_eq!(verdict(&iv(0.1, 0.45)), "reversed");
         assert_eq!(verdict(&iv(0.4, 0.8)), "not resolved");
         assert_eq!(verdict(&iv(0.5, 0.8)), "not resolved");
+    }
+
+    #[test]
+    fn a_density_where_pss_social_loses_is_flagged_and_holm_is_stricter() {
+        // three seeds: PSS_Social ahead at N = 17 and 21, behind at N = 19
+        let mut pss = Vec::new();
+        let mut oth = Vec::new();
+        for seed in 1..=3u64 {
+            let f = seed as f64 * 0.01;
+            pss.extend([
+                (17, seed, 0.9 + f),
+                (19, seed, 0.2 + f),
+                (21, seed, 0.8 + f),
+            ]);
+            oth.extend([
+                (17, seed, 0.5 + f),
+                (19, seed, 0.6 + f),
+                (21, seed, 0.4 + f),
+            ]);
+        }
+        let c = compare(&pss, &oth, &BANDS[1].1);
+        assert_eq!(c.reversals, [(19, 0.0)]);
+        assert!(c.cluster.estimate > 0.5 && c.cluster.low <= c.cluster.estimate);
+        // eight comparisons with this p: Holm multiplies the smallest by eight
+        let adj = holm(&[c.p; 8]);
+        assert!(adj.iter().all(|&a| a >= c.p), "{adj:?}");
+        assert_eq!(holm_verdict(0.7, 0.2), "not resolved");
+        assert_eq!(holm_verdict(0.7, 0.01), "holds");
+        assert_eq!(holm_verdict(0.2, 0.01), "reversed");
+        let text = cell(&c, adj[0]);
+        assert!(
+            text.contains("Holm: ") && text.contains("N = 19: 0.00 ⚠"),
+            "{text}"
+        );
     }
 
     #[test]

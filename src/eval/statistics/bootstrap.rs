@@ -117,10 +117,123 @@ pub fn pair_interval(
     percentile_interval(estimate, stats)
 }
 
+/// One cluster resample of `s` into `out`: the runs `idx` (a run is one seed, one model
+/// evaluated at every task), the same for every task, so a seed's scores move together.
+fn resample_runs(s: &Scores, idx: &[usize], out: &mut Scores) {
+    for (task, o) in s.tasks.iter().zip(out.tasks.iter_mut()) {
+        for (v, &i) in o.iter_mut().zip(idx) {
+            *v = task[i];
+        }
+    }
+}
+
+/// `statistic(x, y)` with its cluster-bootstrap percentile interval: each resample draws `x`'s
+/// runs once for all its tasks, then `y`'s (whole seeds, where the stratified bootstrap of
+/// [`pair_interval`] draws each task's runs apart and so treats the densities of one model as
+/// independent); and the two-sided bootstrap p-value of `statistic = null`,
+/// ```text
+/// p = min(1, 2 · min(#(θ* ≤ null), #(θ* ≥ null)) / R)
+/// ```
+/// NaN where a task has no runs or an agent's tasks differ in their number of runs.
+pub fn pair_cluster_interval(
+    x: &Scores,
+    y: &Scores,
+    statistic: impl Fn(&Scores, &Scores) -> f64,
+    resamples: usize,
+    seed: u64,
+    null: f64,
+) -> (Interval, f64) {
+    let estimate = statistic(x, y);
+    let runs = |s: &Scores| {
+        let n = s.tasks.first().map_or(0, Vec::len);
+        (n > 0 && s.tasks.iter().all(|t| t.len() == n)).then_some(n)
+    };
+    let (Some(nx), Some(ny)) = (runs(x), runs(y)) else {
+        let nan = Interval {
+            estimate,
+            low: f64::NAN,
+            high: f64::NAN,
+        };
+        return (nan, f64::NAN);
+    };
+    if resamples == 0 {
+        let nan = Interval {
+            estimate,
+            low: f64::NAN,
+            high: f64::NAN,
+        };
+        return (nan, f64::NAN);
+    }
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let (mut rx, mut ry) = (x.clone(), y.clone());
+    let (mut ix, mut iy) = (vec![0; nx], vec![0; ny]);
+    let stats: Vec<f64> = (0..resamples)
+        .map(|_| {
+            ix.iter_mut().for_each(|i| *i = rng.random_range(0..nx));
+            iy.iter_mut().for_each(|i| *i = rng.random_range(0..ny));
+            resample_runs(x, &ix, &mut rx);
+            resample_runs(y, &iy, &mut ry);
+            statistic(&rx, &ry)
+        })
+        .collect();
+    let below = stats.iter().filter(|&&v| v <= null).count();
+    let above = stats.iter().filter(|&&v| v >= null).count();
+    let p = (2.0 * below.min(above) as f64 / resamples as f64).min(1.0);
+    (percentile_interval(estimate, stats), p)
+}
+
+/// Holm's step-down adjustment of `p` (the family's p-values, in any order): the k-th smallest
+/// times (m − k + 1), made non-decreasing, at most 1. NaN p-values stay NaN and do not count.
+pub fn holm(p: &[f64]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..p.len()).filter(|&i| !p[i].is_nan()).collect();
+    order.sort_by(|&a, &b| p[a].total_cmp(&p[b]));
+    let m = order.len();
+    let mut out = vec![f64::NAN; p.len()];
+    let mut running: f64 = 0.0;
+    for (k, &i) in order.iter().enumerate() {
+        running = running.max(((m - k) as f64 * p[i]).min(1.0));
+        out[i] = running;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::eval::statistics::{mean_of_task_means, probability_of_improvement};
+
+    #[test]
+    fn holm_multiplies_the_smallest_by_the_family_and_stays_monotone() {
+        let adj = holm(&[0.01, 0.04, 0.03, f64::NAN, 0.5]);
+        // sorted 0.01, 0.03, 0.04, 0.5 over m = 4: 0.04, 0.09, 0.09 (monotone), 0.5
+        let want = [0.04, 0.09, 0.09, f64::NAN, 0.5];
+        for (a, w) in adj.iter().zip(want) {
+            assert!(a.is_nan() && w.is_nan() || (a - w).abs() < 1e-12, "{adj:?}");
+        }
+    }
+
+    #[test]
+    fn whole_seeds_widen_the_interval_of_correlated_tasks() {
+        // one model per seed, good or bad at every density alike: the tasks are not independent
+        let seeds = |lift: f64| Scores {
+            tasks: (0..6)
+                .map(|_| vec![0.3 + lift, 0.5 + lift, 0.7 + lift, 0.4 + lift, 0.6 + lift])
+                .collect(),
+        };
+        let (x, y) = (seeds(0.05), seeds(0.0));
+        let strat = pair_interval(&x, &y, probability_of_improvement, 4000, 7);
+        let (cluster, p) = pair_cluster_interval(&x, &y, probability_of_improvement, 4000, 7, 0.5);
+        assert_eq!(strat.estimate, cluster.estimate);
+        assert!(
+            cluster.high - cluster.low > 1.5 * (strat.high - strat.low),
+            "cluster {cluster:?} vs stratified {strat:?}"
+        );
+        assert!(p > 0.05, "no real difference: p = {p}");
+        // a clear difference is one: every X run beats every Y run
+        let (hi, lo) = (seeds(1.0), seeds(0.0));
+        let (c, p) = pair_cluster_interval(&hi, &lo, probability_of_improvement, 4000, 7, 0.5);
+        assert!(c.low > 0.5 && p < 0.001, "{c:?} {p}");
+    }
 
     #[test]
     fn quantiles_interpolate_between_order_statistics() {
