@@ -87,10 +87,10 @@ pub fn resolve_policy(
     }
     if value.contains('/') || value.contains('\\') || value.ends_with(".zip") {
         bail!(
-            "--policy {value}: no such file or folder; pass an existing checkpoint folder, a folder of seed_<s>/ checkpoints, an SB3 .zip, orca or sfm"
+            "--policy {value}: no such file or folder; pass an existing checkpoint folder, a folder of seed_<s>/ checkpoints, an SB3 .zip, orca, sfm or mpc"
         );
     }
     bail!(
-        "unknown policy '{value}'; use orca, sfm, a checkpoint folder or an SB3 best_model.zip (or a folder of seed_<s>/ checkpoints)"
+        "unknown policy '{value}'; use orca, sfm, a checkpoint folder or an SB3 best_model.zip (or mpc, or a folder of seed_<s>/ checkpoints)"
     );
 }

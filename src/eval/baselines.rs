@@ -3,6 +3,7 @@
 //! non-holonomic base the velocity each chooses is tracked by [`super::base_tracking`].
 
 use super::base_tracking::tracking_action;
+use super::mpc::MpcPolicy;
 use super::policy::{Policy, PolicySpec};
 use crate::env::CrowdEnv;
 use crate::obs::Observation;
@@ -175,6 +176,8 @@ pub enum Baseline {
     Orca,
     /// [`SfmPolicy`].
     Sfm,
+    /// [`MpcPolicy`]: beyond the paper, a sampling MPC with constant-velocity prediction.
+    Mpc,
 }
 
 impl Baseline {
@@ -183,15 +186,17 @@ impl Baseline {
         match s.to_ascii_lowercase().as_str() {
             "orca" => Some(Self::Orca),
             "sfm" => Some(Self::Sfm),
+            "mpc" => Some(Self::Mpc),
             _ => None,
         }
     }
 
-    /// The `--policy` value that names this baseline (`orca`, `sfm`).
+    /// The `--policy` value that names this baseline (`orca`, `sfm`, `mpc`).
     pub fn key(self) -> &'static str {
         match self {
             Self::Orca => "orca",
             Self::Sfm => "sfm",
+            Self::Mpc => "mpc",
         }
     }
 }
@@ -211,6 +216,7 @@ impl BaselineSpec {
         let name = match kind {
             Baseline::Orca => "ORCA",
             Baseline::Sfm => "SFM",
+            Baseline::Mpc => "MPC",
         };
         Self {
             kind,
@@ -227,6 +233,7 @@ impl PolicySpec for BaselineSpec {
         match self.kind {
             Baseline::Orca => Box::new(OrcaPolicy::default()),
             Baseline::Sfm => Box::new(SfmPolicy::default()),
+            Baseline::Mpc => Box::new(MpcPolicy::default()),
         }
     }
 }

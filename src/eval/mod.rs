@@ -8,6 +8,7 @@ pub mod charts;
 pub mod counterfactual;
 pub mod error;
 pub mod metrics;
+pub mod mpc;
 pub mod output_files;
 pub mod paper_comparison;
 pub mod plots;

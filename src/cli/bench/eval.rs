@@ -1,5 +1,5 @@
-//! `throng bench eval`: the wall time of one policy's paper sweep (ORCA and SFM), against the
-//! reference's.
+//! `throng bench eval`: the wall time of one policy's paper sweep (ORCA, SFM and the MPC robot,
+//! whose env-steps/s are its decisions per second, simulation included), against the reference's.
 
 use crate::cli::args::BenchArgs;
 use std::time::Instant;
@@ -12,7 +12,7 @@ pub fn bench_eval(args: &BenchArgs) -> anyhow::Result<()> {
     use crate::eval::{Baseline, BaselineSpec, PolicySpec, SweepConfig, run_sweep};
     let cfg = SweepConfig::default();
     let mut rows = serde_json::Map::new();
-    for kind in [Baseline::Orca, Baseline::Sfm] {
+    for kind in [Baseline::Orca, Baseline::Sfm, Baseline::Mpc] {
         let spec = BaselineSpec::new(kind);
         let name = spec.name.clone();
         let specs: Vec<Box<dyn PolicySpec>> = vec![Box::new(spec)];
