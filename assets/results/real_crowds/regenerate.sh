@@ -1,5 +1,6 @@
 #!/bin/sh
-# Regenerates assets/results/real_crowds/: ORCA, SFM and every shipped learned agent (PSS_Social,
+# Regenerates assets/results/real_crowds/: ORCA, SFM, the MPC robot (plain and reactive replays)
+# and every shipped learned agent (PSS_Social,
 # Baseline, PSS_Only_V0, SARL, DS_RNN, LSTM_RL: each of its training seeds, named <Agent>_s<seed>)
 # on the six UCY replay scenarios (assets/scenarios/real_crowds/: recorded crowds, non-reactive,
 # scale 0.5), layout seeds 9,10,42,123,456 x EPISODES episodes each (default 20), then
@@ -31,6 +32,8 @@ case "$VARIANT" in
 esac
 for s in $SCENES; do
   set -- --policy orca --name ORCA --policy sfm --name SFM
+  # the sampling-MPC robot beside the oracles, on the plain and the reactive replays
+  case "$VARIANT" in ""|reactive) set -- "$@" --policy mpc --name MPC ;; esac
   for a in $AGENTS; do
     for m in 9 10 42 123 456; do
       d=assets/policies/${a%%:*}/seed_$m
