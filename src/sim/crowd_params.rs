@@ -59,6 +59,53 @@ pub struct SfmCrowd {
     pub repulsion_range: f64,
     /// Largest force norm.
     pub force_clip: f64,
+    /// How the pedestrians respond to the robot, apart from each other (absent: the robot
+    /// repels as any pedestrian does, with `repulsion` and `repulsion_range`). Not fitted:
+    /// `throng calibrate`'s sets leave it out, and a file adds it by hand
+    /// (`assets/crowds/ucy_sfm_paper_robot.toml`: the fitted crowd, the paper's response).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<RobotResponse>,
+}
+
+/// The SFM repulsion a pedestrian feels from the robot, apart from its neighbours':
+/// `A_r·exp(−r/B_r)` in place of `A·exp(−r/B)` for the robot's term (docs/realism.md §7).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotResponse {
+    /// A_r, amplitude.
+    pub repulsion: f64,
+    /// B_r, length, scene units.
+    pub range: f64,
+}
+
+impl RobotResponse {
+    /// The paper's: the robot repels as the paper's pedestrians do (A = 3, B = 0.4).
+    pub fn paper() -> Self {
+        Self {
+            repulsion: 3.0,
+            range: 0.4,
+        }
+    }
+
+    /// Refuses a value outside `repulsion` [0, 50], `range` [0.01, 2].
+    ///
+    /// # Errors
+    /// The value, named with its range.
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.repulsion.is_finite() && (0.0..=50.0).contains(&self.repulsion)) {
+            return Err(format!(
+                "sfm.robot.repulsion = {} is outside [0, 50]",
+                self.repulsion
+            ));
+        }
+        if !(self.range.is_finite() && (0.01..=2.0).contains(&self.range)) {
+            return Err(format!(
+                "sfm.robot.range = {} is outside [0.01, 2]",
+                self.range
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// ORCA's free parameters for pedestrians (docs/reference-mode.md §11.1 settings).
@@ -133,6 +180,9 @@ impl CrowdParams {
     /// # Errors
     /// The first parameter out of bounds, named with its bounds.
     pub fn check(&self) -> Result<(), String> {
+        if let Self::Sfm(SfmCrowd { robot: Some(r), .. }) = self {
+            r.check()?;
+        }
         for (name, v) in self.named_values() {
             let (lo, hi) = bounds(name);
             if !(v.is_finite() && v >= lo && v <= hi) {

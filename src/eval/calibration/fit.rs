@@ -123,6 +123,7 @@ pub fn decode(model: PedestrianModel, x: &[f64]) -> CrowdParams {
             repulsion: v[2],
             repulsion_range: v[3],
             force_clip: v[4],
+            robot: None,
         }),
         PedestrianModel::Orca => CrowdParams::Orca(OrcaCrowd {
             desired_speed: SpeedRule::Observed(v[0]),

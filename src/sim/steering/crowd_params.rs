@@ -27,6 +27,7 @@ impl SfmCrowd {
             repulsion: p.repulsion,
             repulsion_range: p.repulsion_range,
             force_clip: p.force_clip,
+            robot: None,
         }
     }
 
@@ -42,6 +43,7 @@ impl SfmCrowd {
             repulsion: self.repulsion,
             repulsion_range: self.repulsion_range,
             force_clip: self.force_clip,
+            robot: self.robot,
             ..base.clone()
         }
     }

@@ -1,6 +1,7 @@
 //! The reference social force model (docs/reference-mode.md §3, `_sfm_core_numba`), used by every pedestrian and
 //! by the SFM robot baseline: the forces, each an equation of §3.
 
+use crate::sim::crowd_params::RobotResponse;
 use crate::sim::obstacles::Obstacle;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -30,6 +31,9 @@ pub struct SfmParams {
     /// 24 m drops only terms below 1e-26 (no bit changes); file scenarios use 3 m, dropping
     /// terms below A·exp(−7.5) ≈ 1.7 mN, so large crowds skip most `exp` calls.
     pub pair_cutoff: f64,
+    /// A pedestrian's own response to the robot (agent 0), beyond the paper; `None` (the
+    /// reference): the robot repels as any agent does.
+    pub robot: Option<RobotResponse>,
 }
 
 impl Default for SfmParams {
@@ -45,6 +49,7 @@ impl Default for SfmParams {
             wall_range: 0.4,
             force_clip: 2.0,
             pair_cutoff: 60.0 * 0.4,
+            robot: None,
         }
     }
 }
@@ -64,6 +69,7 @@ pub struct SfmAgent {
 /// ```text
 /// e_i = (g_i − p_i)/|g_i − p_i|                          (or g_i − p_i when |g_i − p_i| ≤ 1e-6)
 /// F_i = (v0·e_i − v_i)/τ + Σ_{j≠i, r_ij ≥ 1e-6} A·exp(−r_ij/B)·(p_i − p_j)/r_ij + F_wall
+///   (beyond the paper, with `robot` set: A_r, B_r for j = 0, the robot)
 /// F_wall,x = −A_w·exp(−max(W − x, 1e-6)/B) if x > W − m;  +A_w·exp(−max(x + W, 1e-6)/B) if x < −W + m
 /// |F_i| ≤ 2   (clipped by norm)
 /// ```
@@ -92,7 +98,12 @@ pub fn social_force_unclipped(i: usize, agents: &[SfmAgent], params: &SfmParams)
         }
         let r = (r_vec.x * r_vec.x + r_vec.y * r_vec.y).sqrt();
         if r >= 1e-6 {
-            let mag = params.repulsion * (-r / params.repulsion_range).exp();
+            // agent 0 is the robot: a pedestrian's own response to it, where one is set
+            let (a, b) = match params.robot {
+                Some(rr) if j == 0 => (rr.repulsion, rr.range),
+                _ => (params.repulsion, params.repulsion_range),
+            };
+            let mag = a * (-r / b).exp();
             f += mag * r_vec / r;
         }
     }
@@ -218,6 +229,61 @@ pub fn pedestrian_force(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_robot_response_changes_only_the_robots_term() {
+        // agent 0 the robot, 1 a pedestrian heading past it, 2 another pedestrian
+        let agents = [
+            SfmAgent {
+                pos: DVec2::new(0.0, 0.0),
+                vel: DVec2::ZERO,
+                goal: DVec2::ZERO,
+            },
+            SfmAgent {
+                pos: DVec2::new(0.3, 0.1),
+                vel: DVec2::ZERO,
+                goal: DVec2::new(1.0, 0.1),
+            },
+            SfmAgent {
+                pos: DVec2::new(0.3, 0.6),
+                vel: DVec2::ZERO,
+                goal: DVec2::new(1.0, 0.6),
+            },
+        ];
+        let paper = SfmParams::default();
+        // a short-ranged crowd (the fitted B ≈ 0.06) with the paper's response to the robot
+        let short = SfmParams {
+            repulsion_range: 0.06,
+            ..paper.clone()
+        };
+        let kept = SfmParams {
+            robot: Some(RobotResponse::paper()),
+            ..short.clone()
+        };
+        let push = |p: &SfmParams, i| social_force_unclipped(i, &agents, p);
+        // the paper's response set explicitly is the paper's SFM, bit for bit
+        let same = SfmParams {
+            robot: Some(RobotResponse::paper()),
+            ..paper.clone()
+        };
+        assert_eq!(push(&same, 1), push(&paper, 1));
+        // the short crowd barely feels the robot at 0.32; with the paper's response it does
+        assert!(
+            push(&kept, 1).x - push(&short, 1).x > 0.5,
+            "{:?} {:?}",
+            push(&kept, 1),
+            push(&short, 1)
+        );
+        // the robot's own force (i = 0) is the short crowd's: it is not a pedestrian
+        assert_eq!(push(&kept, 0), push(&short, 0));
+        // and a pedestrian's push from another pedestrian is the crowd's own: agent 2 differs
+        // from the short crowd by the robot's term alone
+        let d = agents[2].pos - agents[0].pos;
+        let r = d.length();
+        let robot_term = |a: f64, b: f64| a * (-r / b).exp() * d / r;
+        let want = push(&short, 2) - robot_term(3.0, 0.06) + robot_term(3.0, 0.4);
+        assert!((push(&kept, 2) - want).length() < 1e-12);
+    }
 
     fn lone(pos: DVec2, vel: DVec2, goal: DVec2) -> Vec<SfmAgent> {
         vec![SfmAgent { pos, vel, goal }]
