@@ -4,7 +4,8 @@
 
 mod common;
 
-use common::cli::{assert_one_line, fresh_dir, stderr, throng, throng_ok};
+use common::cli::{assert_one_line, fresh_dir, stderr, throng, throng_ok, train};
+use std::path::Path;
 
 const SMALL: [&str; 6] = ["--densities", "11", "--seeds", "42", "--episodes", "2"];
 
@@ -152,19 +153,8 @@ fn a_budget_below_one_update_is_said_before_training() {
         "{}/assets/configs/pss_social.toml",
         env!("CARGO_MANIFEST_DIR")
     );
-    let out = throng(&[
-        "train",
-        "--config",
-        &cfg,
-        "--seed",
-        "1",
-        "--timesteps",
-        "1000",
-        "--n-envs",
-        "2",
-        "--out",
-        run.to_str().unwrap(),
-    ]);
+    let small = ["--timesteps", "1000", "--n-envs", "2"];
+    let out = train(Path::new(&cfg), &run, 1, &small);
     assert!(out.status.success(), "{}", stderr(&out));
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
@@ -176,20 +166,12 @@ fn a_budget_below_one_update_is_said_before_training() {
     // piped, the bar gives way to a line per update
     assert!(stdout.contains("update 1 | 4096 steps"), "{stdout}");
     // resuming the finished run says there is nothing left, instead of heading for 12 M
-    let again = throng(&[
-        "train",
-        "--config",
-        &cfg,
-        "--seed",
-        "1",
-        "--timesteps",
-        "1000",
-        "--n-envs",
-        "2",
-        "--resume",
-        "--out",
-        run.to_str().unwrap(),
-    ]);
+    let again = train(
+        Path::new(&cfg),
+        &run,
+        1,
+        &[&small[..], &["--resume"]].concat(),
+    );
     let said = String::from_utf8_lossy(&again.stdout);
     assert!(
         said.contains("the run is at 4096 transitions, already --timesteps (1000)"),

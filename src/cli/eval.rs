@@ -8,7 +8,7 @@ use super::output_dir::prepare_output;
 use super::policy_args::policy_specs;
 use super::scenario_arg::resolve_scenario;
 use crate::agents::default_policy;
-use crate::eval::output_files::{FolderClaim, folder_claim, mark_folder};
+use crate::eval::output_files::{FolderClaim, folder_claim, mark_folder, plain_name};
 use crate::eval::paper_comparison::paper_comparison_markdown;
 use crate::eval::plots::write_plots;
 use crate::eval::policy::PolicySpec;
@@ -180,16 +180,5 @@ fn default_out(policies: &[String], specs: &[Box<dyn PolicySpec>], cfg: &SweepCo
     if cfg.obs.slots.k_cap != ObsConfig::default().slots.k_cap {
         parts.push(format!("k{}", cfg.obs.slots.k_cap));
     }
-    let name: String = parts
-        .join("_")
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    PathBuf::from("results").join(name)
+    PathBuf::from("results").join(plain_name(&parts.join("_")))
 }

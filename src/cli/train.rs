@@ -182,15 +182,7 @@ fn log_update(rec: &rerun::RecordingStream, u: &crate::rl::train::UpdateRecord) 
 fn budget_notes(cfg: &RunConfig, timesteps: Option<u64>, resume: bool, out: &Path) -> Vec<String> {
     let p = &cfg.ppo;
     // a config that training refuses gets its one error line, not notes first
-    if [
-        p.n_envs,
-        p.n_steps,
-        p.batch_size,
-        p.n_epochs,
-        p.update_shards,
-    ]
-    .contains(&0)
-    {
+    if !p.sizes_are_set() {
         return Vec::new();
     }
     let per_update = (p.n_envs * p.n_steps) as u64;

@@ -81,6 +81,20 @@ pub(crate) fn flush_csv<W: std::io::Write>(
     })
 }
 
+/// `name` as a plain file or folder name: every character other than an ASCII letter, a digit,
+/// `-` and `_` written as `_`.
+pub fn plain_name(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
 /// The file in a results folder that names the command which wrote it.
 pub const RUN_MARKER: &str = ".throng-run";
 

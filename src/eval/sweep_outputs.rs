@@ -31,13 +31,11 @@ pub fn sweep_header(cfg: &SweepConfig, command: &str) -> String {
     )
 }
 
-/// The robot base a sweep runs: `--kinematics`, else the file's, else the paper's holonomic.
+/// The robot base a sweep runs, as its envs are built (`--kinematics`, else the file's, else
+/// the paper's holonomic).
 fn base_of(cfg: &SweepConfig) -> KinematicsKind {
-    match (cfg.kinematics, &cfg.file) {
-        (Some(k), _) => k.kind(),
-        (None, Some(f)) => f.robot.kinematics.kind(),
-        (None, None) => KinematicsKind::Holonomic,
-    }
+    let n = cfg.densities.first().copied().unwrap_or(0);
+    cfg.env_config(n).kinematics.kind()
 }
 
 /// The protocol a sweep ran under, in one line: scenario, robot base, crowd, K-cap and slot

@@ -264,6 +264,15 @@ pub fn signed_area2(points: &[Vec2]) -> f32 {
         .sum()
 }
 
+/// The query bodies of a file's obstacle shapes, indexed as listed.
+pub fn obstacle_bodies(shapes: &[ObstacleShape]) -> Vec<Obstacle> {
+    shapes
+        .iter()
+        .enumerate()
+        .map(|(i, s)| Obstacle::new(i, s.clone()))
+        .collect()
+}
+
 /// Spawns one entity per obstacle.
 pub fn spawn_obstacles(world: &mut World, obstacles: &[ObstacleShape]) {
     for (index, shape) in obstacles.iter().enumerate() {

@@ -60,6 +60,21 @@ pub enum Learner {
     Burn,
 }
 
+impl PpoConfig {
+    /// Whether every size training divides by is at least 1 (`n_envs`, `n_steps`,
+    /// `batch_size`, `n_epochs`, `update_shards`); training refuses a config where one is 0.
+    pub fn sizes_are_set(&self) -> bool {
+        ![
+            self.n_envs,
+            self.n_steps,
+            self.batch_size,
+            self.n_epochs,
+            self.update_shards,
+        ]
+        .contains(&0)
+    }
+}
+
 impl Default for PpoConfig {
     fn default() -> Self {
         Self {

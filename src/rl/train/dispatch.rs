@@ -23,15 +23,7 @@ pub fn train(
     on_progress: &mut dyn FnMut(&Progress),
 ) -> Result<TrainSummary, TrainError> {
     let p = &cfg.ppo;
-    if [
-        p.n_envs,
-        p.n_steps,
-        p.batch_size,
-        p.n_epochs,
-        p.update_shards,
-    ]
-    .contains(&0)
-    {
+    if !p.sizes_are_set() {
         return Err(TrainError::Config(
             "[ppo] n_envs, n_steps, batch_size, n_epochs and update_shards must be at least 1"
                 .into(),

@@ -8,7 +8,7 @@ use super::sampling::draw_file_task;
 use super::sampling::{SamplingFailure, goal_is_free, sample_placement};
 use super::schema::*;
 use crate::sim::crowd_params::load_crowd_params;
-use crate::sim::obstacles::{Obstacle, ObstacleShape, signed_area2};
+use crate::sim::obstacles::{ObstacleShape, obstacle_bodies, signed_area2};
 use crate::sim::pedestrian_model::PedestrianModel;
 use crate::sim::recorded_crowds::tasks::{DEFAULT_DISTANCE, step_limit};
 use crate::sim::recorded_crowds::{ReactiveSpec, ReplaySpec, load_recording};
@@ -110,11 +110,7 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
     if arena.walls {
         obstacles.extend(arena.wall_segments());
     }
-    let bodies: Vec<Obstacle> = obstacles
-        .iter()
-        .enumerate()
-        .map(|(i, s)| Obstacle::new(i, s.clone()))
-        .collect();
+    let bodies = obstacle_bodies(&obstacles);
     let mut regions = BTreeMap::new();
     for (name, r) in &raw.regions {
         regions.insert(name.clone(), region(&cx, name, r, &arena)?);
@@ -734,12 +730,7 @@ fn trial_tasks(cx: &Ctx, file: &ScenarioFile) -> Res<()> {
 /// of points; `None` without obstacles.
 fn largest_cover(file: &ScenarioFile) -> Option<(usize, f64)> {
     const N: usize = 64;
-    let obstacles: Vec<Obstacle> = file
-        .obstacles
-        .iter()
-        .enumerate()
-        .map(|(i, o)| Obstacle::new(i, o.clone()))
-        .collect();
+    let obstacles = obstacle_bodies(&file.obstacles);
     let size = file.arena.max - file.arena.min;
     let mut counts = vec![0usize; obstacles.len()];
     for i in 0..N {
@@ -770,12 +761,7 @@ pub fn walkway_warning(file: &ScenarioFile) -> Option<String> {
     if file.obstacles.is_empty() {
         return None;
     }
-    let obstacles: Vec<Obstacle> = file
-        .obstacles
-        .iter()
-        .enumerate()
-        .map(|(i, o)| Obstacle::new(i, o.clone()))
-        .collect();
+    let obstacles = obstacle_bodies(&file.obstacles);
     let (mut rows, mut inside) = (0usize, vec![0usize; obstacles.len()]);
     for track in &spec.recording.tracks {
         for &p in &track.points {

@@ -145,17 +145,10 @@ pub fn episode_file_name(policy: &str, density: usize, seed: u64, episode: usize
     let last = std::path::Path::new(policy.trim_end_matches('/'))
         .file_stem()
         .map_or_else(|| policy.to_string(), |s| s.to_string_lossy().into_owned());
-    let name: String = last
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    format!("{name}_n{density}_s{seed}_e{episode}.rrd")
+    format!(
+        "{}_n{density}_s{seed}_e{episode}.rrd",
+        crate::eval::output_files::plain_name(&last)
+    )
 }
 
 #[cfg(test)]
