@@ -138,6 +138,18 @@ pub struct TrainConfig {
     /// A scenario file's envs keep the file's own `[crowd] params`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub crowd: Option<String>,
+    /// Several pedestrian sets for the built-in scenarios' crowds, one per env round-robin: the
+    /// built-in envs, in env order, take entry 0, 1, …, 0, 1, … (`"paper"`: the paper's
+    /// constants; else a `throng.crowd/1` file's path, relative to the working directory), so
+    /// every rollout mixes episodes among every set (docs/navigator.md). Empty: `crowd` alone.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub crowds: Vec<String>,
+    /// A protocol profile every training env runs under (`throng.protocol/1`, e.g.
+    /// `assets/protocols/holonomic_1p75.toml`: the speed cap of a real base, its collision and
+    /// goal rules; docs/evaluation.md "Protocol profiles"), its path relative to the working
+    /// directory; `None`: the paper's rules.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub protocol: Option<String>,
 }
 
 /// When the best-checkpoint rule of docs/reference-mode.md §10.5 looks at the rolling safe success.
@@ -204,6 +216,8 @@ impl Default for TrainConfig {
             best_check: BestCheck::Interval,
             kinematics: crate::sim::kinematics::Kinematics::Holonomic,
             crowd: None,
+            crowds: Vec::new(),
+            protocol: None,
         }
     }
 }

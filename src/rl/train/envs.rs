@@ -6,8 +6,9 @@ use crate::obs::{BASE_STATE_DIM, OBS_DIM};
 use crate::rl::config::run::RunConfig;
 use crate::rl::networks::architecture::Architecture;
 use crate::rl::train::error::TrainError;
-use crate::sim::crowd_params::load_crowd_params;
+use crate::sim::crowd_params::{CrowdParams, load_crowd_params};
 use crate::sim::kinematics::KinematicsKind;
+use crate::sim::protocol::load_protocol;
 use crate::sim::rng::RngMode;
 use std::sync::Arc;
 
@@ -24,41 +25,44 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
     let rng: RngMode = t.rng.parse().map_err(TrainError::Config)?;
     let scenarios =
         training_mix(&t.scenario_mix, cfg.ppo.n_envs).map_err(|cause| TrainError::Env { cause })?;
-    let crowd = match &t.crowd {
+    let crowds = builtin_crowds(t, &scenarios)?;
+    let protocol = match &t.protocol {
         None => None,
-        Some(path) => {
-            if !scenarios
-                .iter()
-                .any(|s| matches!(s, MixScenario::Builtin(_)))
-            {
-                return Err(TrainError::Config(format!(
-                    "train.crowd = \"{path}\" applies to the built-in scenarios, but train.scenario_mix has only scenario files; name the set in each file as [crowd] params, or remove train.crowd"
-                )));
-            }
-            let params = load_crowd_params(std::path::Path::new(path))
-                .map_err(|e| TrainError::Config(format!("train.crowd: {e}")))?;
-            Some(Arc::new(params))
-        }
+        Some(path) => Some(Arc::new(
+            load_protocol(std::path::Path::new(path))
+                .map_err(|e| TrainError::Config(format!("train.protocol: {e}")))?,
+        )),
     };
+    let mut builtin = 0usize;
     let configs: Vec<EnvConfig> = scenarios
         .into_iter()
         .map(|sc| match sc {
-            MixScenario::Builtin(sc) => EnvConfig {
-                n_slots: t.n_slots,
-                // NOTE: an empty crowd has nothing to randomise.
-                density: (t.max_active > 0).then_some((t.min_active, t.max_active)),
-                reward: cfg.reward.clone(),
-                rng,
-                kinematics: t.kinematics,
-                ..EnvConfig::training(sc)
+            MixScenario::Builtin(sc) => {
+                // NOTE: round-robin over the built-in envs (`train.crowds`); one set or none
+                // otherwise.
+                let crowd = match crowds.len() {
+                    0 => None,
+                    n => crowds[builtin % n].clone(),
+                };
+                builtin += 1;
+                EnvConfig {
+                    n_slots: t.n_slots,
+                    // NOTE: an empty crowd has nothing to randomise.
+                    density: (t.max_active > 0).then_some((t.min_active, t.max_active)),
+                    reward: cfg.reward.clone(),
+                    rng,
+                    kinematics: t.kinematics,
+                    ..EnvConfig::training(sc)
+                }
+                .with_crowd(crowd)
             }
-            .with_crowd(crowd.clone()),
             MixScenario::File(f) => EnvConfig {
                 reward: cfg.reward.clone(),
                 rng,
                 ..EnvConfig::from_file(f)
             },
         })
+        .map(|c| c.with_protocol(protocol.clone()))
         .collect();
     let configs: Vec<EnvConfig> = configs
         .into_iter()
@@ -118,6 +122,56 @@ pub fn training_env_configs(cfg: &RunConfig) -> Result<Vec<EnvConfig>, TrainErro
         )));
     }
     Ok(configs)
+}
+
+/// The pedestrian set of each built-in env in turn (`train.crowd`: one; `train.crowds`: a
+/// round-robin list, `"paper"` for the paper's constants); empty when neither is set. Each file
+/// is loaded once.
+fn builtin_crowds(
+    t: &crate::rl::config::ppo::TrainConfig,
+    scenarios: &[MixScenario],
+) -> Result<Vec<Option<Arc<CrowdParams>>>, TrainError> {
+    let names: Vec<&str> = match (&t.crowd, t.crowds.as_slice()) {
+        (None, []) => return Ok(Vec::new()),
+        (Some(_), [_, ..]) => {
+            return Err(TrainError::Config(
+                "train.crowd and train.crowds are both set; keep one (train.crowds = [\"paper\", \"FILE\", …] holds several sets, train.crowd one)".into(),
+            ));
+        }
+        (Some(path), []) => vec![path.as_str()],
+        (None, list) => list.iter().map(String::as_str).collect(),
+    };
+    let key = if t.crowd.is_some() {
+        "train.crowd"
+    } else {
+        "train.crowds"
+    };
+    if !scenarios
+        .iter()
+        .any(|s| matches!(s, MixScenario::Builtin(_)))
+    {
+        return Err(TrainError::Config(format!(
+            "{key} applies to the built-in scenarios, but train.scenario_mix has only scenario files; name the set in each file as [crowd] params, or remove {key}"
+        )));
+    }
+    let mut loaded: Vec<(&str, Option<Arc<CrowdParams>>)> = Vec::new();
+    for name in names {
+        if let Some((_, p)) = loaded.iter().find(|(n, _)| *n == name) {
+            let p = p.clone();
+            loaded.push((name, p));
+            continue;
+        }
+        let params = if name == "paper" && t.crowd.is_none() {
+            None
+        } else {
+            Some(Arc::new(
+                load_crowd_params(std::path::Path::new(name))
+                    .map_err(|e| TrainError::Config(format!("{key}: {e}")))?,
+            ))
+        };
+        loaded.push((name, params));
+    }
+    Ok(loaded.into_iter().map(|(_, p)| p).collect())
 }
 
 /// `115 observation values`, `147 observation values (115 + 32 lidar rays)` or, for a
