@@ -473,3 +473,52 @@ fn resuming_a_paper_frame_run_in_the_ego_frame_is_refused() {
         "{e}"
     );
 }
+
+/// The first step's velocity of a robot at rest pushed by `action`, and its goal direction.
+fn first_push(frame: ObsFrame, action: [f32; 5]) -> (Vec2, Vec2) {
+    use throng::env::{CrowdEnv, EnvConfig};
+    use throng::sim::builtin_scenarios::Scenario;
+    let mut cfg = EnvConfig::evaluation(Scenario::Random, 0);
+    cfg.obs.frame = frame;
+    let mut env = CrowdEnv::new(cfg, 11).unwrap();
+    env.reset(None);
+    let snap = env.snapshot();
+    let e = (snap.goal - snap.robot_pos).normalize();
+    assert_eq!(snap.robot_vel, Vec2::ZERO);
+    env.step(&action);
+    (env.snapshot().robot_vel, e)
+}
+
+#[test]
+fn an_ego_policy_pushes_in_the_goal_frame_and_an_oracle_in_the_world() {
+    // native (0, 0, 1, 0, 0): the force's +x; (0, 0, 0, 0, 1): its +y
+    let plus_x = [-1.0, -1.0, 1.0, -1.0, -1.0];
+    let plus_y = [-1.0, -1.0, -1.0, -1.0, 1.0];
+    let cos = |a: Vec2, b: Vec2| a.dot(b) / (a.length() * b.length());
+    let (v, e) = first_push(ObsFrame::Ego, plus_x);
+    assert!(
+        cos(v, e) > 0.9999,
+        "ego +x moves toward the goal: v {v}, e {e}"
+    );
+    let (v, e) = first_push(ObsFrame::Ego, plus_y);
+    let left = Vec2::new(-e.y, e.x);
+    assert!(
+        cos(v, left) > 0.9999,
+        "ego +y moves to the goal's left: v {v}, left {left}"
+    );
+    // the paper's frame: the world's axes, whatever the goal's direction
+    let (v, e) = first_push(ObsFrame::Paper, plus_x);
+    assert!(
+        cos(v, Vec2::X) > 0.9999 && cos(v, e) < 0.999,
+        "v {v}, e {e}"
+    );
+    // an oracle steps in the world in either frame
+    use throng::env::{CrowdEnv, EnvConfig};
+    use throng::sim::builtin_scenarios::Scenario;
+    let mut cfg = EnvConfig::evaluation(Scenario::Random, 0);
+    cfg.obs.frame = ObsFrame::Ego;
+    let mut env = CrowdEnv::new(cfg, 11).unwrap();
+    env.reset(None);
+    env.step_world(&plus_x);
+    assert!(cos(env.snapshot().robot_vel, Vec2::X) > 0.9999);
+}

@@ -366,14 +366,44 @@ impl CrowdEnv {
     }
 
     /// Steps with a policy action in [−1, 1]⁵ (f32, as the reference's policies send; values
-    /// outside are clipped by the native mapping). Does not auto-reset.
+    /// outside are clipped by the native mapping), read in the observation's frame: in the
+    /// paper's frame the world's, bit for bit; in the ego frame (docs/training.md "The ego
+    /// frame") the holonomic robot's force `(f_x, f_y)` points along the goal and to its left,
+    /// `f_x·e + f_y·e⊥` in the world, so a learned policy acts in the frame it observes. A base's
+    /// (v, ω) command is its own frame's already. Oracles, which plan in the world, use
+    /// [`CrowdEnv::step_world`]. Does not auto-reset.
     pub fn step(&mut self, action: &[f32; 5]) -> Step {
+        let native = native_action(action);
+        let sensitivity = self.world.resource::<WorldParams>().sensitivity;
+        let force = self.action_to_world(action_force(&native, sensitivity));
+        self.step_command(RobotCommand { native, force })
+    }
+
+    /// [`CrowdEnv::step`] with the action in the world frame whatever the observation's frame
+    /// (the ORCA, SFM and MPC oracles' actions); the same as `step` in the paper's frame.
+    pub fn step_world(&mut self, action: &[f32; 5]) -> Step {
         let native = native_action(action);
         let sensitivity = self.world.resource::<WorldParams>().sensitivity;
         self.step_command(RobotCommand {
             native,
             force: action_force(&native, sensitivity),
         })
+    }
+
+    /// A holonomic robot's action force given in the observation's frame, in the world (the
+    /// goal frame of the robot's current position and goal, as its latest observation).
+    fn action_to_world(&self, force: glam::DVec2) -> glam::DVec2 {
+        if !self.config.kinematics.is_holonomic() {
+            return force;
+        }
+        let snap = self.snapshot();
+        match obs::FrameRotation::of(self.config.obs.frame, snap.robot_pos, snap.goal).axis() {
+            None => force,
+            Some(e) => {
+                let e = e.as_dvec2();
+                glam::DVec2::new(e.x * force.x - e.y * force.y, e.y * force.x + e.x * force.y)
+            }
+        }
     }
 
     fn step_command(&mut self, command: RobotCommand) -> Step {

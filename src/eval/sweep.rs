@@ -249,6 +249,8 @@ pub fn run_episodes(
     progress: &(dyn Fn() + Sync),
 ) -> Vec<EpisodeRecord> {
     let mut policy = spec.build_for_seed(env.layout_seed());
+    // a learned policy (it has a training frame) acts in its observation's frame
+    let learned = spec.obs_frame().is_some();
     let mut out = Vec::with_capacity(episodes);
     for e in 0..episodes {
         let mut obs = env.reset(None);
@@ -271,7 +273,12 @@ pub fn run_episodes(
             if let Some(w) = watch.as_mut() {
                 w.on_action(env, policy.as_ref(), &action);
             }
-            let step = env.step(&action);
+            // NOTE: a learned policy acts in the frame it observes; an oracle in the world.
+            let step = if learned {
+                env.step(&action)
+            } else {
+                env.step_world(&action)
+            };
             let robot = env.snapshot().robot_pos;
             rec.record(&action, &step, robot);
             rec.record_base(&step, env.robot_base());
