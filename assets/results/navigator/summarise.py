@@ -1,0 +1,154 @@
+"""Summarises assets/results/navigator/ (regenerate.sh): results.csv, summary.md and
+operating_range.png from the eval folders' per_seed.csv.
+
+A run is one model seed of a learned agent (on its own layout seed) or one layout seed of an
+oracle; its score on a scene is its safe success rate over the seed's episodes. P(X > Y) on one
+scene is rliable's probability of improvement on one task (docs/evaluation.md "Interval
+estimates": the Mann-Whitney statistic over n_x n_y, ties half), its 95 % interval the percentile
+interval of a stratified bootstrap (each agent's runs resampled with replacement), 20,000
+resamples from numpy's PCG64 seeded with 0, so the same CSVs give the same intervals.
+
+    python3 assets/results/navigator/summarise.py assets/results/navigator SCENE...
+"""
+import csv
+import glob
+import os
+import sys
+
+import numpy as np
+
+out = sys.argv[1]
+scenes = sys.argv[2:]
+NAV = "PSS_Nav"
+ORDER = ["PSS_Nav", "PSS_Nav_crowds", "PSS_Nav_range", "PSS_Nav_ego", "PSS_Social", "ORCA", "MPC"]
+
+
+def read(folder):
+    """{agent: {density: [safe success per run]}} from a folder's per_seed.csv."""
+    d = {}
+    path = os.path.join(folder, "per_seed.csv")
+    if not os.path.exists(path):
+        return d
+    for r in csv.DictReader(open(path)):
+        d.setdefault(r["agent"], {}).setdefault(int(r["density"]), []).append(
+            float(r["safe_success_rate"])
+        )
+    return d
+
+
+def merged(kind):
+    """The ego and paper runs of one evaluation folder, merged by agent."""
+    d = {}
+    for frame in ("ego", "paper"):
+        d.update(read(os.path.join(out, f"heldout_{frame}", *kind)) if isinstance(kind, tuple)
+                 else read(os.path.join(out, f"{kind.format(frame=frame)}")))
+    return d
+
+
+def p_improve(x, y):
+    x, y = np.asarray(x)[:, None], np.asarray(y)[None, :]
+    return float(((x > y) + 0.5 * (x == y)).mean())
+
+
+def interval(x, y, reps=20000):
+    rng = np.random.Generator(np.random.PCG64(0))
+    x, y = np.asarray(x), np.asarray(y)
+    xs = x[rng.integers(0, len(x), (reps, len(x)))]
+    ys = y[rng.integers(0, len(y), (reps, len(y)))]
+    p = ((xs[:, :, None] > ys[:, None, :]) + 0.5 * (xs[:, :, None] == ys[:, None, :])).mean(axis=(1, 2))
+    return float(np.percentile(p, 2.5)), float(np.percentile(p, 97.5))
+
+
+def ordered(agents):
+    return [a for a in ORDER if a in agents] + sorted(a for a in agents if a not in ORDER)
+
+
+def fmt(v):
+    m = 100 * np.mean(v)
+    return f"{m:.1f} ± {100 * np.std(v, ddof=1):.1f}" if len(v) > 1 and np.std(v) > 0 else f"{m:.1f}"
+
+
+rows = []
+lines = ["# The navigator: test results", "",
+         "Made by `sh assets/results/navigator/regenerate.sh` (THRONG_BIWI_DIR for ETH and Hotel), "
+         "every agent under `assets/protocols/holonomic_1p75.toml` (1.75 m/s cap, a collision ends "
+         "the episode). Safe success % (mean ± sample std over runs: a learned agent's five model "
+         "seeds, an oracle's five layout seeds). Checkpoints were chosen on validation data only "
+         "(select.sh, selection_*.csv).", ""]
+# held-out scenes
+for v in ("plain", "reactive"):
+    tab = {s: merged((v, s)) for s in scenes}
+    agents = ordered({a for t in tab.values() for a in t})
+    lines += [f"## Held-out scenes, {v} replays", "", "| agent | " + " | ".join(scenes) + " |",
+              "|---|" + "---|" * len(scenes)]
+    for a in agents:
+        cells = []
+        for s in scenes:
+            runs = [x for xs in tab[s].get(a, {}).values() for x in xs]
+            cells.append(fmt(runs) if runs else "–")
+            if runs:
+                rows.append([f"heldout_{v}", s, a, len(runs), np.mean(runs), np.std(runs, ddof=1) if len(runs) > 1 else 0.0])
+        lines.append(f"| {a} | " + " | ".join(cells) + " |")
+    for other in ("ORCA", "PSS_Social"):
+        cells = []
+        for s in scenes:
+            x = [r for xs in tab[s].get(NAV, {}).values() for r in xs]
+            y = [r for xs in tab[s].get(other, {}).values() for r in xs]
+            if x and y:
+                lo, hi = interval(x, y)
+                p = p_improve(x, y)
+                verdict = "above" if lo > 0.5 else ("below" if hi < 0.5 else "unresolved")
+                cells.append(f"{p:.2f} [{lo:.2f}, {hi:.2f}] {verdict}")
+            else:
+                cells.append("–")
+        lines.append(f"| P({NAV} > {other}) | " + " | ".join(cells) + " |")
+    lines.append("")
+# operating range
+rng_tab = {}
+for frame in ("ego", "paper"):
+    for a, by in read(os.path.join(out, f"operating_range_{frame}", "random")).items():
+        rng_tab.setdefault(a, {}).update(by)
+    for n in (23, 27, 30):
+        for a, by in read(os.path.join(out, f"operating_range_{frame}", f"file_{n}")).items():
+            rng_tab.setdefault(a, {})[f"file {n}"] = [x for xs in by.values() for x in xs]
+if rng_tab:
+    cols = sorted({k for by in rng_tab.values() for k in by}, key=lambda k: (isinstance(k, str), k if isinstance(k, int) else int(k.split()[1])))
+    lines += ["## Operating range: safe success % against N (the paper's random scenario; `file n`: the paper's arena as a file)", "",
+              "| agent | " + " | ".join(str(c) for c in cols) + " |", "|---|" + "---|" * len(cols)]
+    for a in ordered(rng_tab):
+        lines.append(f"| {a} | " + " | ".join(fmt(rng_tab[a][c]) if c in rng_tab[a] else "–" for c in cols) + " |")
+        for c in cols:
+            if c in rng_tab[a]:
+                rows.append(["operating_range", c, a, len(rng_tab[a][c]), np.mean(rng_tab[a][c]),
+                             np.std(rng_tab[a][c], ddof=1) if len(rng_tab[a][c]) > 1 else 0.0])
+    lines.append("")
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for a in ordered(rng_tab):
+            ns = [c for c in cols if isinstance(c, int) and c in rng_tab[a]]
+            m = np.array([100 * np.mean(rng_tab[a][n]) for n in ns])
+            s = np.array([100 * np.std(rng_tab[a][n], ddof=1) if len(rng_tab[a][n]) > 1 else 0 for n in ns])
+            ax.plot(ns, m, marker="o", ms=3, label=a)
+            ax.fill_between(ns, m - s, m + s, alpha=0.15)
+        ax.set_xlabel("pedestrians N (the paper's random scenario)")
+        ax.set_ylabel("safe success % (mean ± std over runs)")
+        ax.set_ylim(0, 102)
+        ax.set_title("Operating range under holonomic_1p75")
+        ax.legend(fontsize=7, ncol=2)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "operating_range.png"), dpi=120)
+    except ImportError:
+        print("matplotlib missing: operating_range.png not drawn", file=sys.stderr)
+with open(os.path.join(out, "results.csv.tmp"), "w", newline="") as f:
+    w = csv.writer(f)
+    w.writerow(["table", "scene_or_n", "agent", "runs", "safe_success_mean", "safe_success_std"])
+    for r in rows:
+        w.writerow(r[:4] + [f"{r[4]:.4f}", f"{r[5]:.4f}"])
+os.replace(os.path.join(out, "results.csv.tmp"), os.path.join(out, "results.csv"))
+with open(os.path.join(out, "summary.md.tmp"), "w") as f:
+    f.write("\n".join(lines) + "\n")
+os.replace(os.path.join(out, "summary.md.tmp"), os.path.join(out, "summary.md"))
+print("\n".join(lines))
