@@ -6,8 +6,17 @@
 use glam::DVec2;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use throng::eval::calibration::fit::{FitSpec, decode, fit, leave_one_out, objective};
-use throng::eval::realism::prediction::{predict_window, scene_windows, score_windows};
+use throng::eval::calibration::ablation::{METRICS, ablate};
+use throng::eval::calibration::fit::{
+    FitSpec, Objective, decode, dimensions, fit, leave_one_out, objective, on_bounds,
+    scene_objective,
+};
+use throng::eval::calibration::fit::{start_params, with_value};
+use throng::eval::realism::prediction::{
+    PredictionScore, WindowScore, predict_window, scene_windows, score_windows, shares_within,
+};
+use throng::eval::realism::report::{CrowdComparison, compare_crowd};
+use throng::eval::realism::scenes::parse_scene_list;
 use throng::eval::realism::walker::sfm_free_speed;
 use throng::eval::realism::windows::PresenceIndex;
 use throng::eval::realism::{DataDirs, Predictor, Scene, check_scene, load_scene, score_scene};
@@ -182,14 +191,15 @@ fn leave_one_out_never_fits_on_the_scene_it_scores() {
 
 #[test]
 fn the_same_seed_gives_the_same_fit() {
-    let zara1 = load_scene("zara1", &dirs()).unwrap();
+    // a training recording: no fit, not even a test's, sees a test scene
+    let uni = load_scene("uni_examples", &dirs()).unwrap();
     let spec = |seed| FitSpec {
-        stride: 40,
+        stride: 20,
         ..quick_spec(seed)
     };
-    let a = fit(&[&zara1], &spec(11)).unwrap();
-    let b = fit(&[&zara1], &spec(11)).unwrap();
-    let c = fit(&[&zara1], &spec(12)).unwrap();
+    let a = fit(&[&uni], &spec(11)).unwrap();
+    let b = fit(&[&uni], &spec(11)).unwrap();
+    let c = fit(&[&uni], &spec(12)).unwrap();
     assert_eq!(a, b);
     assert_ne!(a.params, c.params);
     assert_eq!(a.evaluations, 12);
@@ -314,6 +324,66 @@ fn bad_flags_and_files_are_one_error_line() {
             ],
             "at least two scenes",
         ),
+        (
+            vec![
+                "calibrate",
+                "--model",
+                "sfm",
+                "--scenes",
+                "train,zara1",
+                "--out",
+                out,
+            ],
+            "scene zara1 is a test scene",
+        ),
+        (
+            vec![
+                "calibrate",
+                "--model",
+                "sfm",
+                "--ship-on",
+                "students003",
+                "--out",
+                out,
+            ],
+            "scene students003 is a test scene",
+        ),
+        (
+            vec![
+                "calibrate",
+                "--model",
+                "sfm",
+                "--objective",
+                "ade",
+                "--out",
+                out,
+            ],
+            "unknown objective 'ade'",
+        ),
+        (
+            vec![
+                "realism",
+                "--model",
+                "cv",
+                "--scenes",
+                "univ,students003",
+                "--out",
+                out,
+            ],
+            "both hold students003.txt",
+        ),
+        (
+            vec![
+                "realism",
+                "--model",
+                "cv",
+                "--scenes",
+                "students002",
+                "--out",
+                out,
+            ],
+            "unknown scene 'students002'",
+        ),
     ];
     for (args, needle) in cases {
         let (ok, _, err) = throng(&args);
@@ -402,4 +472,194 @@ fn scores_do_not_depend_on_the_thread_count() {
             .install(|| score_windows(&zara1.recordings, &windows, &predictor, 0.2))
     };
     assert_eq!(on(1), on(3));
+}
+
+#[test]
+fn the_scene_list_names_single_recordings_and_the_train_and_test_groups() {
+    let names = |v: &[&str]| parse_scene_list(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+    assert_eq!(
+        names(&["train"]).unwrap(),
+        ["students001", "crowds_zara03", "uni_examples"]
+    );
+    assert_eq!(
+        names(&["test"]).unwrap(),
+        [
+            "biwi_eth",
+            "biwi_hotel",
+            "crowds_zara01",
+            "crowds_zara02",
+            "students003"
+        ]
+    );
+    // the training and test recordings are disjoint, and univ holds a training file
+    assert!(names(&["train", "test"]).is_ok());
+    assert!(
+        names(&["train", "univ"])
+            .unwrap_err()
+            .to_string()
+            .contains("students001.txt")
+    );
+    let uni = load_scene("uni_examples", &dirs()).unwrap();
+    assert_eq!(uni.recordings.len(), 1);
+    assert!(uni.recordings[0].tracks.len() > 10);
+}
+
+/// A window score whose prediction and recorded future came `p` and `r` metres from a neighbour.
+fn closest(p: f64, r: f64) -> WindowScore {
+    WindowScore {
+        predicted_min_m: p,
+        recorded_min_m: r,
+        ..WindowScore::default()
+    }
+}
+
+#[test]
+fn collision_shares_count_windows_strictly_closer_than_each_distance() {
+    let scores = [
+        closest(0.1, 0.5),
+        closest(0.3, 0.7),
+        closest(0.45, 0.44),
+        closest(f64::INFINITY, 0.19),
+    ];
+    assert_eq!(shares_within(&scores, 0.2), (0.25, 0.25));
+    // 0.45 is not closer than 0.45
+    assert_eq!(shares_within(&scores, 0.45), (0.5, 0.5));
+    assert_eq!(shares_within(&scores, 0.6), (0.75, 0.75));
+    assert_eq!(shares_within(&[], 0.6), (0.0, 0.0));
+}
+
+#[test]
+fn the_interaction_objective_adds_each_term_at_its_stated_weight() {
+    let s = PredictionScore {
+        windows: 10,
+        ade: 0.5,
+        collision_share: 0.10,
+        recorded_collision_share: 0.02,
+        shares_at: [(0.10, 0.02), (0.20, 0.25), (0.50, 0.40)],
+        ..PredictionScore::default()
+    };
+    let c = CrowdComparison {
+        w1_nearest: 0.2,
+        ks_energy: 0.1,
+        // the speed and the energy's W1 are reported, not fitted
+        w1_speed: 9.0,
+        w1_energy: 9.0,
+        ..CrowdComparison::default()
+    };
+    // 0.5 + 1·0.2 + 1·0.1 + 2·(0.08 + 0.05 + 0.10)
+    let j = scene_objective(Objective::Interaction, 2.0, &s, Some(&c));
+    assert!((j - 1.26).abs() < 1e-12, "{j}");
+    // the first pass's: 0.5 + 2·0.08, blind to the crowd and to the wider distances
+    let old = scene_objective(Objective::AdeCollision, 2.0, &s, Some(&c));
+    assert!((old - 0.66).abs() < 1e-12, "{old}");
+    let wider = PredictionScore {
+        shares_at: [(0.10, 0.02), (0.60, 0.25), (0.50, 0.40)],
+        ..s.clone()
+    };
+    assert_eq!(
+        scene_objective(Objective::AdeCollision, 2.0, &wider, None),
+        old
+    );
+    let jw = scene_objective(Objective::Interaction, 2.0, &wider, Some(&c));
+    assert!((jw - j - 2.0 * 0.30).abs() < 1e-12, "{jw}");
+    // a crowd that keeps its neighbours 0.3 m farther than people costs 0.3 m
+    let far = CrowdComparison {
+        w1_nearest: 0.5,
+        ..c.clone()
+    };
+    let jf = scene_objective(Objective::Interaction, 2.0, &s, Some(&far));
+    assert!((jf - j - 0.3).abs() < 1e-12);
+    // without a simulated crowd the interaction objective has nothing to compare: the penalty
+    assert_eq!(scene_objective(Objective::Interaction, 2.0, &s, None), 1e6);
+}
+
+#[test]
+fn the_interaction_objective_on_a_recording_is_its_terms_measured_apart() {
+    let uni = load_scene("uni_examples", &dirs()).unwrap();
+    let windows = scene_windows(&uni.recordings, 20);
+    let params = decode(PedestrianModel::Sfm, &[0.3, -0.5, 0.2, -1.0, 0.0]);
+    let spec = FitSpec {
+        objective: Objective::Interaction,
+        stride: 20,
+        ..quick_spec(1)
+    };
+    let with = vec![(&uni, windows.clone())];
+    let j = objective(&with, &params, &spec);
+    let predictor = Predictor::Model {
+        params: params.clone(),
+        scale: 0.5,
+    };
+    let s = score_windows(&uni.recordings, &windows, &predictor, 0.2);
+    let c = compare_crowd(&uni, &predictor).unwrap();
+    let gaps: f64 = s.shares_at.iter().map(|(p, r)| (p - r).abs()).sum();
+    let want = s.ade + c.w1_nearest + c.ks_energy + 2.0 * gaps;
+    assert!((j - want).abs() < 1e-12, "{j} vs {want}");
+    // the crowd terms are really there: a model crowd is not the recording
+    assert!(c.w1_nearest > 0.0 && c.ks_energy > 0.0, "{c:?}");
+    assert!(j > s.ade + 2.0 * (s.collision_share - s.recorded_collision_share).abs());
+    // the 0.2 m share is the one the old objective used
+    assert_eq!(
+        s.shares_at[0],
+        (s.collision_share, s.recorded_collision_share)
+    );
+}
+
+#[test]
+fn a_fitted_value_on_its_search_bound_is_flagged() {
+    for model in [
+        PedestrianModel::Sfm,
+        PedestrianModel::Orca,
+        PedestrianModel::Ttc,
+    ] {
+        // the box's middle: nothing on a bound
+        assert!(on_bounds(&decode(model, &[0.0; 5])).is_empty(), "{model:?}");
+        // far out on the logistic: every parameter on a bound
+        let low = on_bounds(&decode(model, &[-20.0; 5]));
+        assert_eq!(low.len(), 5, "{model:?} {low:?}");
+        assert!(low.iter().all(|n| n.ends_with("=lo")));
+        let high = on_bounds(&decode(model, &[20.0, 0.0, 0.0, 0.0, 0.0]));
+        assert_eq!(high, ["desired_speed.observed=hi"], "{model:?}");
+    }
+    // the second pass's box reaches below the first pass's binding B of 0.05 units
+    let b = dimensions(PedestrianModel::Sfm)[3];
+    assert_eq!(b.name, "repulsion_range");
+    assert!(b.lo <= 0.005 && b.hi >= 1.5);
+}
+
+#[test]
+fn an_ablation_sets_one_parameter_back_at_a_time_and_measures_every_metric() {
+    let uni = load_scene("uni_examples", &dirs()).unwrap();
+    let start = start_params(PedestrianModel::Sfm);
+    // a set that differs from the defaults in A only
+    let fitted = with_value(&start, "repulsion", 12.0);
+    let rows = ablate(std::slice::from_ref(&uni), &fitted, 0.5, 0.2);
+    let names: Vec<&str> = rows.iter().map(|r| r.parameter).collect();
+    assert_eq!(
+        names,
+        [
+            "desired_speed.observed",
+            "tau",
+            "repulsion",
+            "repulsion_range",
+            "force_clip"
+        ]
+    );
+    for r in &rows {
+        assert_eq!(r.with_fit.len(), METRICS.len());
+        if r.parameter == "repulsion" {
+            // A back to 3: the paper's set with the observed speed, scored afresh
+            assert_eq!((r.fitted, r.default), (12.0, 3.0));
+            assert_ne!(r.ablated, r.with_fit, "A changed nothing");
+            let back = Predictor::Model {
+                params: start.clone(),
+                scale: 0.5,
+            };
+            let direct = score_scene(&uni, "x", &back, 0.2, true);
+            assert_eq!(r.ablated[0], direct.prediction.ade);
+            assert_eq!(r.ablated[6], direct.crowd.unwrap().w1_nearest);
+        } else {
+            // already at its default: setting it back changes nothing
+            assert_eq!(r.ablated, r.with_fit, "{}", r.parameter);
+        }
+    }
 }

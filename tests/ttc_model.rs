@@ -266,3 +266,67 @@ fn a_scenario_files_crowd_params_set_gives_the_world_its_constants() {
         assert!(env.snapshot().ped_pos.iter().all(|p| p.is_finite()));
     }
 }
+
+/// One TTC pedestrian walking from (−2, 0) toward (2.5, 0) past the obstacle `obstacle` (TOML).
+fn walk_past(obstacle: &str) -> (f32, Vec2) {
+    let text = format!(
+        r#"
+schema = "throng.scenario/1"
+name = "ttc_obstacle"
+max_steps = 200
+[arena]
+min = [-3.0, -2.0]
+max = [3.0, 2.0]
+[[obstacle]]
+{obstacle}
+[region.w]
+kind = "circle"
+center = [-2.0, 0.0]
+radius = 0.001
+[region.wg]
+kind = "circle"
+center = [2.5, 0.0]
+radius = 0.001
+[robot]
+start = [0.0, -1.8]
+goal = [0.5, -1.8]
+[[ped_group]]
+name = "east"
+count = 1
+model = "ttc"
+spawn = {{ region = "w" }}
+goal = {{ region = "wg" }}
+"#
+    );
+    let file = Arc::new(parse_scenario(&text, Path::new("ttc_obstacle.toml")).unwrap());
+    let bodies = file.obstacle_bodies().to_vec();
+    let mut env = CrowdEnv::new(EnvConfig::from_file(file), 3).unwrap();
+    env.reset(None);
+    let mut clearance = f32::INFINITY;
+    for _ in 0..150 {
+        env.step(&[0.0; 5]);
+        let p = env.snapshot().ped_pos[0];
+        let c = bodies
+            .iter()
+            .map(|o| o.clearance(p, 0.15))
+            .fold(f32::INFINITY, f32::min);
+        clearance = clearance.min(c);
+    }
+    (clearance, env.snapshot().ped_pos[0])
+}
+
+#[test]
+fn a_ttc_walker_keeps_off_static_obstacles() {
+    // a pillar just off its line: it walks around it without touching and goes on to its goal
+    let (clearance, end) = walk_past("kind = \"circle\"\ncenter = [0.0, 0.05]\nradius = 0.3");
+    assert!(clearance > 0.0, "touched the pillar: clearance {clearance}");
+    assert!(end.x > 2.0, "did not get past: {end}");
+    // a wall across its way: it stops short of it instead of pressing into it
+    let (clearance, end) =
+        walk_past("kind = \"box\"\ncenter = [0.5, 0.0]\nhalf_extents = [0.1, 1.0]");
+    assert!(
+        clearance > 0.0,
+        "pressed into the wall: clearance {clearance}"
+    );
+    assert!(end.x < 0.4, "{end}");
+}

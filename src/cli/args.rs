@@ -44,7 +44,7 @@ pub struct RealismArgs {
     /// A crowd parameter file (`throng.crowd/1`, e.g. assets/crowds/ucy_sfm.toml) in place of the paper's settings.
     #[arg(long)]
     pub params: Option<std::path::PathBuf>,
-    /// Test sets: eth, hotel, univ, zara1, zara2 or all.
+    /// Scenes: eth, hotel, univ, zara1, zara2, all (those five), test (their five test recordings), train (students001, crowds_zara03, uni_examples) or a file stem.
     #[arg(long, value_delimiter = ',', default_values_t = ["all".to_string()])]
     pub scenes: Vec<String>,
     /// Data and units shared with `calibrate`.
@@ -59,6 +59,9 @@ pub struct RealismArgs {
     /// Skip the whole-crowd distributions (prediction and collisions only).
     #[arg(long)]
     pub no_distributions: bool,
+    /// Also score --params with each fitted parameter back to its default in turn (ablation.csv, ablation.md).
+    #[arg(long)]
+    pub ablate: bool,
 }
 
 /// The recorded data and units of `realism` and `calibrate`.
@@ -81,12 +84,18 @@ pub struct CalibrateArgs {
     /// The model to fit: sfm, orca or ttc.
     #[arg(long)]
     pub model: String,
-    /// Scenes taking part: each is held out once and fitted on the others (eth, hotel, univ, zara1, zara2 or all).
-    #[arg(long, value_delimiter = ',', default_values_t = ["all".to_string()])]
+    /// Scenes taking part: each is held out once and fitted on the others (train = students001, crowds_zara03, uni_examples; or file stems).
+    #[arg(long, value_delimiter = ',', default_values_t = ["train".to_string()])]
     pub scenes: Vec<String>,
-    /// Also fit once on these scenes together and write the set as <out>/<name>.toml (e.g. univ,zara1,zara2).
+    /// Also fit once on these scenes together and write the set as <out>/<name>.toml (e.g. train).
     #[arg(long, value_delimiter = ',')]
     pub ship_on: Vec<String>,
+    /// What the fit minimises: interaction (ADE + nearest-neighbour W1 + energy KS + collision gaps at 0.2/0.45/0.6 m) or ade_collision (ADE + the gap at --collision-distance).
+    #[arg(long, default_value = "interaction")]
+    pub objective: String,
+    /// Allow fitting on the five test scenes (eth, hotel, univ, zara1, zara2 and their files): only to regenerate the first pass's in-sample sets.
+    #[arg(long)]
+    pub fit_on_test_scenes: bool,
     /// File stem of the shipped set (default: ucy_<model>).
     #[arg(long)]
     pub ship_name: Option<String>,

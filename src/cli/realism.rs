@@ -3,7 +3,11 @@
 
 use super::args::{CalibrateArgs, RealismArgs};
 use super::output_dir::prepare_output;
+use crate::eval::calibration::ablation::{ablate, ablation_csv, ablation_table};
+use crate::eval::calibration::fit::Objective;
 use crate::eval::calibration::{self, Calibration, FitSpec};
+use crate::eval::output_files::write_text;
+use crate::eval::realism::scenes::{TRAINING_FILES, is_test_scene};
 use crate::eval::realism::{
     DataDirs, Predictor, RealismError, Scene, SceneResult, check_scene, load_scene,
     parse_scene_list, score_scene, write_results,
@@ -127,6 +131,12 @@ fn predictor(args: &RealismArgs) -> Result<(String, Predictor), RealismError> {
 pub fn run(args: RealismArgs) -> anyhow::Result<()> {
     check_data(&args.data)?;
     let (name, predictor) = predictor(&args)?;
+    if args.ablate && (args.params.is_none() || args.no_distributions) {
+        return Err(RealismError::Input(
+            "--ablate sets each parameter of a fitted set back to its default and scores every metric; pass --params FILE and leave out --no-distributions".into(),
+        )
+        .into());
+    }
     let names = parse_scene_list(&args.scenes)?;
     let dirs = data_dirs(args.data.biwi_dir.clone());
     let scenes = names
@@ -156,6 +166,13 @@ pub fn run(args: RealismArgs) -> anyhow::Result<()> {
         results.push(r);
     }
     write_results(&args.out, &results, args.plot)?;
+    if args.ablate
+        && let Predictor::Model { params, scale } = &predictor
+    {
+        let rows = ablate(&scenes, params, *scale, args.data.collision_distance);
+        write_text(&args.out.join("ablation.csv"), &ablation_csv(&name, &rows))?;
+        write_text(&args.out.join("ablation.md"), &ablation_table(&name, &rows))?;
+    }
     print!("{}", crate::eval::realism::report::summary_table(&results));
     eprintln!(
         "{} scenes in {:.1} s; wrote {}",
@@ -198,6 +215,16 @@ pub fn calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     } else {
         parse_scene_list(&args.ship_on)?
     };
+    let objective: Objective = args.objective.parse().map_err(RealismError::Input)?;
+    if !args.fit_on_test_scenes
+        && let Some(t) = names.iter().chain(&ship_names).find(|n| is_test_scene(n))
+    {
+        return Err(RealismError::Input(format!(
+            "scene {t} is a test scene (biwi_eth, biwi_hotel, crowds_zara01, crowds_zara02, students003 and the sets holding them), which no fit may see; fit on {} (--scenes train), or pass --fit-on-test-scenes to regenerate the first pass's in-sample sets",
+            TRAINING_FILES.join(", ")
+        ))
+        .into());
+    }
     if let Some(n) = &args.ship_name {
         check_ship_name(n, &args.model, &names)?;
     }
@@ -215,6 +242,7 @@ pub fn calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
         population: args.population,
         stride: args.stride,
         collision_m: args.data.collision_distance,
+        objective,
         ..FitSpec::standard(model, args.seed, args.data.scale)
     };
     let scenes: Vec<Scene> = loaded

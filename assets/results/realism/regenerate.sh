@@ -7,6 +7,10 @@
 # is copied to assets/crowds/), then REPORT.md from the summaries.
 #   THRONG_BIWI_DIR=/path/to/biwi sh assets/results/realism/regenerate.sh   (from the repository root)
 # ETH and Hotel need biwi_eth.txt and biwi_hotel.txt (assets/recorded_crowds/README.md).
+# The first pass: these fits see the test scenes (in-sample; docs/realism.md §4.1), and were
+# made in the first pass's search box (commit 50d0dfe); refitting today uses the wider box of
+# the second pass, so SKIP_FIT=1 keeps the committed calibrate_<model>/ as they were made.
+# The second pass is regenerate_train.sh.
 # THRONG selects the binary (default: cargo run --release).
 set -eu
 cd "$(dirname "$0")/../../.."
@@ -18,7 +22,7 @@ export THRONG_BIWI_DIR
 for m in sfm orca; do
   [ -n "${SKIP_FIT:-}" ] && continue
   $THRONG calibrate --model $m --scenes all --ship-on univ,zara1,zara2 --seed 1 \
-    --out "$OUT/calibrate_$m" >/dev/null
+    --objective ade_collision --fit-on-test-scenes --out "$OUT/calibrate_$m" >/dev/null
 done
 for m in sfm orca; do cp "$OUT/calibrate_$m/ucy_$m.toml" assets/crowds/; done
 $THRONG realism --model cv --scenes all --out "$OUT/cv" >/dev/null

@@ -3,17 +3,22 @@
 //! whole real line into its search box by a logistic (so no candidate is ever out of bounds or
 //! NaN), leave-one-scene-out: fit on four scenes, score on the fifth.
 //!
-//! The objective, fixed before any held-out score was seen, is the mean over the fitting scenes
-//! of
+//! Two objectives ([`Objective`]), each fixed before any held-out score was seen, the mean over
+//! the fitting scenes of
 //! ```text
-//! J_s(θ) = ADE_s(θ) + w · |C_s(θ) − C_s^rec|        (w = 2 m)
+//! ade_collision:  J_s(θ) = ADE_s(θ) + w · |C_s(θ) − C_s^rec|        (w = 2 m, C at 0.2 m)
+//! interaction:    J_s(θ) = ADE_s(θ) + w_nn · W1(NN_s(θ), NN_s^rec) + w_e · KS(E_s(θ), E_s^rec)
+//!                          + w_c · Σ_{d ∈ {0.2, 0.45, 0.6} m} |C_s(θ; d) − C_s^rec(d)|
+//!                 (w_nn = 1, w_e = 1 m, w_c = 2 m)
 //! ```
-//! the prediction error plus the gap between the model's collision share with the replayed
-//! neighbours and the recording's own, on every `stride`-th window.
+//! ADE and the collision shares on every `stride`-th window; the nearest-neighbour distance
+//! (NN) and time-to-collision interaction energy (E, Karamouzas, Skinner & Guy 2014)
+//! distributions from the whole crowd simulated (docs/realism.md §3, §4).
 
 use super::cma_es;
 use crate::eval::realism::error::RealismError;
-use crate::eval::realism::prediction::{Predictor, score_windows};
+use crate::eval::realism::prediction::{PredictionScore, Predictor, score_windows};
+use crate::eval::realism::report::{CrowdComparison, compare_crowd};
 use crate::eval::realism::scenes::Scene;
 use crate::eval::realism::windows::Window;
 use crate::sim::crowd_params::{CrowdParams, OrcaCrowd, SfmCrowd, SpeedRule, TtcCrowd};
@@ -21,6 +26,68 @@ use crate::sim::pedestrian_model::PedestrianModel;
 
 /// Objective value of a candidate whose simulation did not give a finite score.
 const PENALTY: f64 = 1e6;
+
+/// What a fit minimises (docs/realism.md §4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Objective {
+    /// ADE plus the gap in collision share at the collision distance (the first pass's).
+    AdeCollision,
+    /// ADE plus the distances of the nearest-neighbour and interaction-energy distributions
+    /// and the collision-share gaps at 0.2, 0.45 and 0.6 m.
+    Interaction,
+}
+
+impl Objective {
+    /// The name `--objective` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::AdeCollision => "ade_collision",
+            Self::Interaction => "interaction",
+        }
+    }
+}
+
+impl std::str::FromStr for Objective {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "ade_collision" => Ok(Self::AdeCollision),
+            "interaction" => Ok(Self::Interaction),
+            _ => Err(format!(
+                "unknown objective '{}'; pass --objective ade_collision or interaction",
+                s.escape_debug()
+            )),
+        }
+    }
+}
+
+/// w_nn of the interaction objective: metres of ADE per metre of nearest-neighbour W1.
+pub const W_NEAREST: f64 = 1.0;
+/// w_e: metres of ADE per unit of the interaction energy's KS distance.
+pub const W_ENERGY: f64 = 1.0;
+/// w_c: metres of ADE per unit of collision-share gap, at each of the three distances.
+pub const W_COLLISION: f64 = 2.0;
+
+/// One scene's objective term from its prediction score and (for [`Objective::Interaction`])
+/// its whole-crowd comparison; `weight` is the old objective's w. A missing comparison under
+/// the interaction objective costs [`PENALTY`].
+pub fn scene_objective(
+    objective: Objective,
+    weight: f64,
+    s: &PredictionScore,
+    crowd: Option<&CrowdComparison>,
+) -> f64 {
+    match objective {
+        Objective::AdeCollision => {
+            s.ade + weight * (s.collision_share - s.recorded_collision_share).abs()
+        }
+        Objective::Interaction => {
+            let Some(c) = crowd else { return PENALTY };
+            let gaps: f64 = s.shares_at.iter().map(|(p, r)| (p - r).abs()).sum();
+            s.ade + W_NEAREST * c.w1_nearest + W_ENERGY * c.ks_energy + W_COLLISION * gaps
+        }
+    }
+}
 
 /// The settings of a fit.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,6 +108,8 @@ pub struct FitSpec {
     pub weight: f64,
     /// Scene units per metre.
     pub scale: f64,
+    /// What the fit minimises.
+    pub objective: Objective,
 }
 
 impl FitSpec {
@@ -55,6 +124,7 @@ impl FitSpec {
             collision_m: 0.2,
             weight: 2.0,
             scale,
+            objective: Objective::AdeCollision,
         }
     }
 }
@@ -84,32 +154,57 @@ pub struct Dimension {
 }
 
 /// The search box of a model's parameters (scene units). The desired speed follows the
-/// observed speed, with the factor fitted.
+/// observed speed, with the factor fitted. The second pass's box (docs/realism.md §4) reaches
+/// the file bounds of [`crate::sim::crowd_params::bounds`] (B down to 0.005 units, A up to 50),
+/// so that a fitted value on a bound says the model itself runs out, not the box.
 pub fn dimensions(model: PedestrianModel) -> [Dimension; 5] {
     let d = |name, lo, hi| Dimension { name, lo, hi };
     match model {
         PedestrianModel::Sfm => [
-            d("desired_speed.observed", 0.5, 2.0),
-            d("tau", 0.1, 3.0),
-            d("repulsion", 0.0, 10.0),
-            d("repulsion_range", 0.05, 1.5),
-            d("force_clip", 0.2, 10.0),
+            d("desired_speed.observed", 0.3, 3.0),
+            d("tau", 0.05, 5.0),
+            d("repulsion", 0.0, 50.0),
+            d("repulsion_range", 0.005, 3.0),
+            d("force_clip", 0.1, 20.0),
         ],
         PedestrianModel::Orca => [
-            d("desired_speed.observed", 0.5, 2.0),
-            d("time_horizon", 0.1, 10.0),
-            d("neighbor_dist", 0.2, 10.0),
-            d("radius", 0.0, 0.4),
-            d("max_speed", 0.2, 3.0),
+            d("desired_speed.observed", 0.3, 3.0),
+            d("time_horizon", 0.05, 20.0),
+            d("neighbor_dist", 0.1, 20.0),
+            d("radius", 0.0, 1.0),
+            d("max_speed", 0.05, 5.0),
         ],
         PedestrianModel::Ttc => [
-            d("desired_speed.observed", 0.5, 2.0),
-            d("k", 0.01, 5.0),
-            d("tau0", 0.3, 10.0),
-            d("xi", 0.1, 3.0),
-            d("radius", 0.0, 0.4),
+            d("desired_speed.observed", 0.3, 3.0),
+            d("k", 0.001, 20.0),
+            d("tau0", 0.1, 30.0),
+            d("xi", 0.05, 5.0),
+            d("radius", 0.0, 1.0),
         ],
     }
+}
+
+/// The share of its box's width within which a fitted value counts as on a bound.
+pub const ON_BOUND_SHARE: f64 = 0.002;
+
+/// The fitted parameters of `params` that lie within [`ON_BOUND_SHARE`] of their box's width
+/// of a bound, as `name=lo` or `name=hi`.
+pub fn on_bounds(params: &CrowdParams) -> Vec<String> {
+    let values = params.named_values();
+    dimensions(params.model())
+        .iter()
+        .filter_map(|d| {
+            let v = values.iter().find(|(n, _)| *n == d.name)?.1;
+            let margin = ON_BOUND_SHARE * (d.hi - d.lo);
+            if v <= d.lo + margin {
+                Some(format!("{}=lo", d.name))
+            } else if v >= d.hi - margin {
+                Some(format!("{}=hi", d.name))
+            } else {
+                None
+            }
+        })
+        .collect()
 }
 
 /// Parameters from a point of the search space: each coordinate mapped into its box by
@@ -151,11 +246,12 @@ pub fn decode(model: PedestrianModel, x: &[f64]) -> CrowdParams {
     }
 }
 
-/// The search-space point of the paper's parameters (the inverse of [`decode`], each value
-/// pulled 1% inside its box), with the desired speed following the observed speed at 1/0.8:
-/// throng's dynamics settle a free walker at 0.8·v0, so it keeps its observed speed.
-pub fn start_point(model: PedestrianModel) -> Vec<f64> {
-    let paper = match model {
+/// The set a search starts from, and an ablation sets a parameter back to: the paper's
+/// parameters with the desired speed following the observed speed, at 1/0.8 for SFM and ORCA
+/// (throng's dynamics settle a free walker at 0.8·v0, so it keeps its observed speed) and at 1
+/// for TTC (its action undoes the damping: a free walker keeps v0 itself).
+pub fn start_params(model: PedestrianModel) -> CrowdParams {
+    match model {
         PedestrianModel::Sfm => CrowdParams::Sfm(SfmCrowd {
             desired_speed: SpeedRule::Observed(1.25),
             ..SfmCrowd::paper()
@@ -164,13 +260,50 @@ pub fn start_point(model: PedestrianModel) -> Vec<f64> {
             desired_speed: SpeedRule::Observed(1.25),
             ..OrcaCrowd::paper()
         }),
-        // its action undoes the damping: a free walker keeps v0 itself
         PedestrianModel::Ttc => CrowdParams::Ttc(TtcCrowd {
             desired_speed: SpeedRule::Observed(1.0),
             ..TtcCrowd::paper()
         }),
-    };
-    let values = paper.named_values();
+    }
+}
+
+/// `params` with the fitted parameter `name` (a [`dimensions`] name) set to `value`; other
+/// names leave it unchanged.
+pub fn with_value(params: &CrowdParams, name: &str, value: f64) -> CrowdParams {
+    let mut p = params.clone();
+    match &mut p {
+        CrowdParams::Sfm(s) => match name {
+            "desired_speed.observed" => s.desired_speed = SpeedRule::Observed(value),
+            "tau" => s.tau = value,
+            "repulsion" => s.repulsion = value,
+            "repulsion_range" => s.repulsion_range = value,
+            "force_clip" => s.force_clip = value,
+            _ => {}
+        },
+        CrowdParams::Orca(o) => match name {
+            "desired_speed.observed" => o.desired_speed = SpeedRule::Observed(value),
+            "time_horizon" => o.time_horizon = value,
+            "neighbor_dist" => o.neighbor_dist = value,
+            "radius" => o.radius = value,
+            "max_speed" => o.max_speed = value,
+            _ => {}
+        },
+        CrowdParams::Ttc(t) => match name {
+            "desired_speed.observed" => t.desired_speed = SpeedRule::Observed(value),
+            "k" => t.k = value,
+            "tau0" => t.tau0 = value,
+            "xi" => t.xi = value,
+            "radius" => t.radius = value,
+            _ => {}
+        },
+    }
+    p
+}
+
+/// The search-space point of [`start_params`] (the inverse of [`decode`], each value pulled
+/// 1% inside its box).
+pub fn start_point(model: PedestrianModel) -> Vec<f64> {
+    let values = start_params(model).named_values();
     dimensions(model)
         .iter()
         .map(|d| {
@@ -185,7 +318,7 @@ pub fn start_point(model: PedestrianModel) -> Vec<f64> {
 }
 
 /// The objective on `scenes` (each with the windows it is scored on): the mean of
-/// [`FitSpec`]'s J_s. A candidate whose parameters fail their check, or whose score is not
+/// [`scene_objective`] over them. A candidate whose parameters fail their check, or whose score is not
 /// finite, gets [`PENALTY`].
 pub fn objective(scenes: &[(&Scene, Vec<Window>)], params: &CrowdParams, spec: &FitSpec) -> f64 {
     if params.check().is_err() || scenes.is_empty() {
@@ -198,7 +331,11 @@ pub fn objective(scenes: &[(&Scene, Vec<Window>)], params: &CrowdParams, spec: &
     let mut sum = 0.0;
     for (scene, windows) in scenes {
         let s = score_windows(&scene.recordings, windows, &predictor, spec.collision_m);
-        sum += s.ade + spec.weight * (s.collision_share - s.recorded_collision_share).abs();
+        let crowd = match spec.objective {
+            Objective::AdeCollision => None,
+            Objective::Interaction => compare_crowd(scene, &predictor),
+        };
+        sum += scene_objective(spec.objective, spec.weight, &s, crowd.as_ref());
     }
     let j = sum / scenes.len() as f64;
     if j.is_finite() { j } else { PENALTY }

@@ -3,8 +3,10 @@
 //!
 //! - [`cma_es`]: the optimiser;
 //! - [`fit`]: the search box, the objective and the fit of one set of scenes;
-//! - [`run`]: every fold of a leave-one-scene-out calibration, its fitted sets and reports.
+//! - [`run`]: every fold of a leave-one-scene-out calibration, its fitted sets and reports;
+//! - [`ablation`]: each fitted parameter back to its default in turn, and what changes.
 
+pub mod ablation;
 pub mod cma_es;
 pub mod fit;
 pub mod run;

@@ -3,7 +3,7 @@
 //! on all the shipping scenes; each fitted set written as a `throng.crowd/1` file, with
 //! `fits.csv`, `heldout.csv` and `summary.md`.
 
-use super::fit::{Fit, FitSpec, dimensions, fit, leave_one_out};
+use super::fit::{Fit, FitSpec, dimensions, fit, leave_one_out, on_bounds};
 use crate::eval::output_files::write_text;
 use crate::eval::realism::error::RealismError;
 use crate::eval::realism::prediction::Predictor;
@@ -31,20 +31,26 @@ pub struct Calibration<'a> {
 }
 
 /// One line of `fits.csv`: the held-out scene (`none` for the shipped fit), the scenes fitted
-/// on, the fitted values, the objective, the evaluations and the seconds.
+/// on, the fitted values, the objective, the evaluations, the seconds and the parameters on a
+/// bound of the search box (`;`-separated, empty when none).
 fn fit_row(held_out: &str, f: &Fit, seconds: f64) -> String {
-    let values: Vec<String> = f
-        .params
-        .named_values()
+    // the fitted values only, in the header's order (a TTC set also holds unfitted constants)
+    let all = f.params.named_values();
+    let values: Vec<String> = dimensions(f.params.model())
         .iter()
-        .map(|(_, v)| format!("{v:.6}"))
+        .map(|d| {
+            all.iter()
+                .find(|(n, _)| *n == d.name)
+                .map_or(String::new(), |(_, v)| format!("{v:.6}"))
+        })
         .collect();
     format!(
-        "{held_out},{},{},{:.6},{},{seconds:.1}\n",
+        "{held_out},{},{},{:.6},{},{seconds:.1},{}\n",
         f.fitted_on.join("+"),
         values.join(","),
         f.objective,
-        f.evaluations
+        f.evaluations,
+        on_bounds(&f.params).join(";")
     )
 }
 
@@ -56,14 +62,14 @@ pub fn calibrate(c: &Calibration<'_>) -> Result<String, RealismError> {
     let spec = &c.spec;
     let dims = dimensions(spec.model);
     let mut fits_csv = format!(
-        "held_out,fitted_on,{},objective,evaluations,seconds\n",
+        "held_out,fitted_on,{},objective,evaluations,seconds,on_bound\n",
         dims.map(|d| d.name).join(",")
     );
     let mut held_csv = String::from(
-        "held_out,model,windows,ade_m,fde_m,collision_share,recorded_collision_share\n",
+        "held_out,model,windows,ade_m,fde_m,collision_share,recorded_collision_share,w1_speed_mps,w1_nearest_m,ks_energy\n",
     );
     let mut table = String::from(
-        "| held out | model | ADE m | FDE m | collisions % | recorded % |\n|---|---|---|---|---|---|\n",
+        "| held out | model | ADE m | FDE m | collisions % | recorded % | W1 speed m/s | W1 NN m | KS energy |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     let fits = leave_one_out(c.scenes, |training| {
         let t = Instant::now();
@@ -98,19 +104,46 @@ pub fn calibrate(c: &Calibration<'_>) -> Result<String, RealismError> {
             (c.model_name, predictor(&CrowdParams::paper(spec.model))),
             ("fitted", predictor(&f.params)),
         ] {
-            let r = score_scene(scene, label, &p, spec.collision_m, false).prediction;
+            let scored = score_scene(scene, label, &p, spec.collision_m, true);
+            let r = scored.prediction;
+            let simulated = scored.crowd.is_some();
+            let c = scored.crowd.unwrap_or_default();
+            let dist = |v: f64| {
+                if !simulated {
+                    String::new()
+                } else {
+                    format!("{v:.6}")
+                }
+            };
             let _ = writeln!(
                 held_csv,
-                "{held_out},{label},{},{:.6},{:.6},{:.6},{:.6}",
-                r.windows, r.ade, r.fde, r.collision_share, r.recorded_collision_share
+                "{held_out},{label},{},{:.6},{:.6},{:.6},{:.6},{},{},{}",
+                r.windows,
+                r.ade,
+                r.fde,
+                r.collision_share,
+                r.recorded_collision_share,
+                dist(c.w1_speed),
+                dist(c.w1_nearest),
+                dist(c.ks_energy)
             );
+            let cell = |v: f64| {
+                if !simulated {
+                    "–".to_string()
+                } else {
+                    format!("{v:.3}")
+                }
+            };
             let _ = writeln!(
                 table,
-                "| {held_out} | {label} | {:.3} | {:.3} | {:.1} | {:.1} |",
+                "| {held_out} | {label} | {:.3} | {:.3} | {:.1} | {:.1} | {} | {} | {} |",
                 r.ade,
                 r.fde,
                 100.0 * r.collision_share,
-                100.0 * r.recorded_collision_share
+                100.0 * r.recorded_collision_share,
+                cell(c.w1_speed),
+                cell(c.w1_nearest),
+                cell(c.ks_energy)
             );
         }
         eprintln!(

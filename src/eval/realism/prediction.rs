@@ -48,6 +48,27 @@ pub struct WindowScore {
     pub predicted_collision: bool,
     /// Whether the recorded future did.
     pub recorded_collision: bool,
+    /// The prediction's least centre distance to a replayed neighbour over the predicted
+    /// rows, m (infinite with no neighbour).
+    pub predicted_min_m: f64,
+    /// The recorded future's, m.
+    pub recorded_min_m: f64,
+}
+
+/// The collision distances every realism result reports a share at, m (docs/realism.md §2):
+/// Trajnet++'s 0.2 m, and 0.45 and 0.6 m (two of throng's bodies, 0.3 m each, nearly and fully
+/// touching).
+pub const COLLISION_DISTANCES_M: [f64; 3] = [0.2, 0.45, 0.6];
+
+/// The share of `scores` whose prediction, and whose recorded future, came closer than `d`
+/// metres to a replayed neighbour: `(predicted, recorded)`.
+pub fn shares_within(scores: &[WindowScore], d: f64) -> (f64, f64) {
+    if scores.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = scores.len() as f64;
+    let count = |f: fn(&WindowScore) -> f64| scores.iter().filter(|s| f(s) < d).count() as f64 / n;
+    (count(|s| s.predicted_min_m), count(|s| s.recorded_min_m))
 }
 
 /// A scene's scores.
@@ -63,6 +84,8 @@ pub struct PredictionScore {
     pub collision_share: f64,
     /// The same share for the recorded futures.
     pub recorded_collision_share: f64,
+    /// `(predicted, recorded)` shares within each of [`COLLISION_DISTANCES_M`].
+    pub shares_at: [(f64, f64); 3],
 }
 
 /// Average displacement error over the predicted rows:
@@ -110,8 +133,18 @@ pub fn score_windows(
     predictor: &Predictor,
     collision_m: f64,
 ) -> PredictionScore {
+    summarise(&window_scores(recordings, windows, predictor, collision_m))
+}
+
+/// Every window's score, in window order (parallel over windows).
+pub fn window_scores(
+    recordings: &[Recording],
+    windows: &[Window],
+    predictor: &Predictor,
+    collision_m: f64,
+) -> Vec<WindowScore> {
     let index: Vec<PresenceIndex> = recordings.iter().map(PresenceIndex::new).collect();
-    let scores: Vec<WindowScore> = windows
+    windows
         .par_iter()
         .map(|w| {
             score_window(
@@ -122,8 +155,7 @@ pub fn score_windows(
                 collision_m,
             )
         })
-        .collect();
-    summarise(&scores)
+        .collect()
 }
 
 /// Means and shares of window scores.
@@ -140,6 +172,7 @@ pub fn summarise(scores: &[WindowScore]) -> PredictionScore {
         fde: scores.iter().map(|s| s.fde).sum::<f64>() / nf,
         collision_share: share(|s| s.predicted_collision),
         recorded_collision_share: share(|s| s.recorded_collision),
+        shares_at: COLLISION_DISTANCES_M.map(|d| shares_within(scores, d)),
     }
 }
 
@@ -190,20 +223,24 @@ pub fn score_window(
         index.overlapping(rec, w.track, track.times[lo], row_times[PREDICTED_ROWS - 1]);
     let predicted = predict_window(rec, index, w, predictor);
     let (ade, fde) = ade_fde(&predicted, truth);
-    let near = |path: &[DVec2]| {
-        path.iter().zip(row_times).any(|(p, &t)| {
-            neighbours.iter().any(|&k| {
-                rec.tracks[k]
-                    .position_at(t)
-                    .is_some_and(|q| q.distance(*p) < collision_m)
+    let closest = |path: &[DVec2]| {
+        path.iter()
+            .zip(row_times)
+            .flat_map(|(p, &t)| {
+                neighbours
+                    .iter()
+                    .filter_map(move |&k| rec.tracks[k].position_at(t).map(|q| q.distance(*p)))
             })
-        })
+            .fold(f64::INFINITY, f64::min)
     };
+    let (predicted_min_m, recorded_min_m) = (closest(&predicted), closest(truth));
     WindowScore {
         ade,
         fde,
-        predicted_collision: near(&predicted),
-        recorded_collision: near(truth),
+        predicted_collision: predicted_min_m < collision_m,
+        recorded_collision: recorded_min_m < collision_m,
+        predicted_min_m,
+        recorded_min_m,
     }
 }
 

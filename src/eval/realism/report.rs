@@ -110,15 +110,20 @@ pub fn score_scene(
 }
 
 /// Header of `realism.csv`.
-pub const CSV_HEADER: &str = "model,scene,row_period_s,horizon_s,windows,ade_m,fde_m,collision_share,recorded_collision_share,w1_speed_mps,ks_speed,w1_nearest_m,ks_nearest,w1_energy,ks_energy";
+pub const CSV_HEADER: &str = "model,scene,row_period_s,horizon_s,windows,ade_m,fde_m,collision_share,recorded_collision_share,w1_speed_mps,ks_speed,w1_nearest_m,ks_nearest,w1_energy,ks_energy,collision_share_020,recorded_collision_share_020,collision_share_045,recorded_collision_share_045,collision_share_060,recorded_collision_share_060";
 
 /// One `realism.csv` row.
 pub fn csv_row(r: &SceneResult) -> String {
     let p = &r.prediction;
     let c = r.crowd.as_ref();
     let opt = |f: fn(&CrowdComparison) -> f64| c.map_or(String::new(), |c| format!("{:.6}", f(c)));
+    let shares: Vec<String> = p
+        .shares_at
+        .iter()
+        .map(|(a, b)| format!("{a:.6},{b:.6}"))
+        .collect();
     format!(
-        "{},{},{:.6},{:.3},{},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{},{}",
+        "{},{},{:.6},{:.3},{},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{},{},{}",
         r.model,
         r.scene,
         r.row_period_s,
@@ -134,6 +139,7 @@ pub fn csv_row(r: &SceneResult) -> String {
         opt(|c| c.ks_nearest),
         opt(|c| c.w1_energy),
         opt(|c| c.ks_energy),
+        shares.join(","),
     )
 }
 

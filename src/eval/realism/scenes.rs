@@ -17,10 +17,51 @@ pub const SCENES: [(&str, &[&str]); 5] = [
     ("zara2", &["crowds_zara02.txt"]),
 ];
 
+/// Every recording as a scene of its own, named by its file stem.
+pub const FILE_SCENES: [&str; 8] = [
+    "biwi_eth",
+    "biwi_hotel",
+    "students001",
+    "students003",
+    "crowds_zara01",
+    "crowds_zara02",
+    "crowds_zara03",
+    "uni_examples",
+];
+
+/// The five standard test scenes, one recording each (`--scenes test`): for scoring only,
+/// never fitted, selected or tuned on (docs/realism.md §4).
+pub const TEST_FILES: [&str; 5] = [
+    "biwi_eth",
+    "biwi_hotel",
+    "crowds_zara01",
+    "crowds_zara02",
+    "students003",
+];
+
+/// The training recordings (`--scenes train`): the only ones a fit may see.
+pub const TRAINING_FILES: [&str; 3] = ["students001", "crowds_zara03", "uni_examples"];
+
+/// The files of a scene name: a test set of [`SCENES`] or one recording of [`FILE_SCENES`].
+pub fn scene_files(name: &str) -> Option<Vec<String>> {
+    if let Some((_, files)) = SCENES.iter().find(|s| s.0 == name) {
+        return Some(files.iter().map(|f| (*f).to_string()).collect());
+    }
+    FILE_SCENES
+        .contains(&name)
+        .then(|| vec![format!("{name}.txt")])
+}
+
+/// Whether a scene holds any recording of the five test scenes (the field's test sets and
+/// their files: `students001` is in `univ`).
+pub fn is_test_scene(name: &str) -> bool {
+    SCENES.iter().any(|s| s.0 == name) || TEST_FILES.contains(&name)
+}
+
 /// One test set: its name and its recordings.
 #[derive(Clone, Debug)]
 pub struct Scene {
-    /// `eth`, `hotel`, `univ`, `zara1` or `zara2`.
+    /// `eth`, `hotel`, `univ`, `zara1`, `zara2` or a file stem of [`FILE_SCENES`].
     pub name: String,
     /// Its recordings (two for Univ).
     pub recordings: Vec<Recording>,
@@ -47,28 +88,42 @@ impl DataDirs {
 
 /// Whether a scene's files are BIWI ones (not shipped).
 pub fn needs_biwi(name: &str) -> bool {
-    matches!(name, "eth" | "hotel")
+    matches!(name, "eth" | "hotel" | "biwi_eth" | "biwi_hotel")
 }
 
-/// The scene names of a comma list (`all` = the five).
+/// The names `--scenes` knows, for an error line.
+fn known_names() -> String {
+    format!(
+        "{}, {}, all (the five test sets), test ({}) or train ({})",
+        SCENES.map(|s| s.0).join(", "),
+        FILE_SCENES.join(", "),
+        TEST_FILES.join(", "),
+        TRAINING_FILES.join(", ")
+    )
+}
+
+/// The scene names of a comma list: `all` = the five test sets (eth, hotel, univ, zara1,
+/// zara2), `test` = their five test recordings one scene each, `train` = the three training
+/// recordings; a file stem names one recording.
 ///
 /// # Errors
-/// An unknown name or an empty list.
+/// An unknown name, a name given twice, or an empty list.
 pub fn parse_scene_list(list: &[String]) -> Result<Vec<String>, RealismError> {
-    let known = || SCENES.map(|s| s.0).join(", ");
     let mut out: Vec<String> = Vec::new();
     for s in list {
         let s = s.trim();
-        let add: Vec<String> = if s == "all" {
-            SCENES.iter().map(|x| x.0.to_string()).collect()
-        } else if SCENES.iter().any(|x| x.0 == s) {
-            vec![s.to_string()]
-        } else {
-            return Err(RealismError::Input(format!(
-                "unknown scene '{}'; use {} or all",
-                s.escape_debug(),
-                known()
-            )));
+        let add: Vec<String> = match s {
+            "all" => SCENES.iter().map(|x| x.0.to_string()).collect(),
+            "test" => TEST_FILES.iter().map(|x| (*x).to_string()).collect(),
+            "train" => TRAINING_FILES.iter().map(|x| (*x).to_string()).collect(),
+            _ if scene_files(s).is_some() => vec![s.to_string()],
+            _ => {
+                return Err(RealismError::Input(format!(
+                    "unknown scene '{}'; use {}",
+                    s.escape_debug(),
+                    known_names()
+                )));
+            }
         };
         // a repeated scene would be held out and fitted on at once, or counted twice
         for a in add {
@@ -83,8 +138,25 @@ pub fn parse_scene_list(list: &[String]) -> Result<Vec<String>, RealismError> {
     if out.is_empty() {
         return Err(RealismError::Input(format!(
             "the scene list is empty; pass e.g. --scenes {}",
-            known()
+            SCENES.map(|s| s.0).join(",")
         )));
+    }
+    // a recording named twice, once alone and once in a test set (students003 and univ)
+    let files: Vec<(String, String)> = out
+        .iter()
+        .flat_map(|n| {
+            scene_files(n)
+                .unwrap_or_default()
+                .into_iter()
+                .map(move |f| (n.clone(), f))
+        })
+        .collect();
+    for (i, (a, f)) in files.iter().enumerate() {
+        if let Some((b, _)) = files[..i].iter().find(|(_, g)| g == f) {
+            return Err(RealismError::Input(format!(
+                "scenes {b} and {a} both hold {f}; name each recording once"
+            )));
+        }
     }
     Ok(out)
 }
@@ -94,13 +166,18 @@ pub fn parse_scene_list(list: &[String]) -> Result<Vec<String>, RealismError> {
 /// # Errors
 /// An unknown name, a BIWI scene without a BIWI folder, a missing or altered file.
 pub fn load_scene(name: &str, dirs: &DataDirs) -> Result<Scene, RealismError> {
-    let Some((_, files)) = SCENES.iter().find(|s| s.0 == name) else {
-        return Err(RealismError::Input(format!("unknown scene '{name}'")));
+    let Some(files) = scene_files(name) else {
+        return Err(RealismError::Input(format!(
+            "unknown scene '{}'; use {}",
+            name.escape_debug(),
+            known_names()
+        )));
     };
     let dir = if needs_biwi(name) {
         dirs.biwi.clone().ok_or_else(|| {
             RealismError::Input(format!(
-                "scene {name} needs biwi_eth.txt and biwi_hotel.txt, which throng does not ship; pass --biwi-dir DIR or set THRONG_BIWI_DIR (see assets/recorded_crowds/README.md), or leave {name} out of --scenes"
+                "scene {name} needs {}, which throng does not ship; pass --biwi-dir DIR or set THRONG_BIWI_DIR (see assets/recorded_crowds/README.md), or leave {name} out of --scenes",
+                files.join(" and ")
             ))
         })?
     } else {
@@ -120,7 +197,7 @@ pub fn load_scene(name: &str, dirs: &DataDirs) -> Result<Scene, RealismError> {
     }
     let recordings = files
         .iter()
-        .map(|f| load_recording(&dir.join(f)).map_err(RealismError::Recording))
+        .map(|f| load_recording(&dir.join(f.as_str())).map_err(RealismError::Recording))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Scene {
         name: name.to_string(),

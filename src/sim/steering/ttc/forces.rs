@@ -114,7 +114,13 @@ pub fn interaction_energy(tau: f64, p: &TtcParams) -> f64 {
 /// with `w, v, a, b, c` of [`time_to_collision`]. Zero (`None`) beyond the cut-off: no
 /// collision course, or τ > `max_ttc`.
 pub fn avoidance_force(w: DVec2, v: DVec2, p: &TtcParams) -> Option<DVec2> {
-    let t = ttc_terms(w, v, 2.0 * p.radius)?;
+    avoidance_force_at(w, v, 2.0 * p.radius, p)
+}
+
+/// [`avoidance_force`] for a contact distance `r` of its own: `2·radius` between two agents,
+/// `radius` between an agent and an obstacle's closest surface point.
+fn avoidance_force_at(w: DVec2, v: DVec2, r: f64, p: &TtcParams) -> Option<DVec2> {
+    let t = ttc_terms(w, v, r)?;
     if t.tau > p.max_ttc {
         return None;
     }
@@ -122,6 +128,19 @@ pub fn avoidance_force(w: DVec2, v: DVec2, p: &TtcParams) -> Option<DVec2> {
     let mag = -p.k * (-t.tau / p.tau0).exp() / (t.a * t.tau.powf(EXPONENT))
         * (EXPONENT / t.tau + 1.0 / p.tau0);
     Some(mag * grad)
+}
+
+/// The avoidance force on an agent at `x` moving with `v` from a static obstacle whose closest
+/// surface point is `q`: the surface point taken as a motionless neighbour of radius 0, so that
+/// the contact distance is the agent's own radius,
+/// ```text
+/// F_o = F(w = q − x, v = v_i, r = radius)    (the energy gradient of avoidance_force)
+/// ```
+/// the closest-point treatment of obstacles common in time-to-collision crowds (the paper
+/// models pedestrians only). Zero (`None`) beyond the same cut-offs: not approaching the point,
+/// or τ > `max_ttc`.
+pub fn obstacle_avoidance_force(x: DVec2, v: DVec2, q: DVec2, p: &TtcParams) -> Option<DVec2> {
+    avoidance_force_at(q - x, v, p.radius, p)
 }
 
 /// The paper's driving force toward the goal (Eq. 3's first term):
@@ -140,6 +159,19 @@ pub fn driving_force(v_pref: DVec2, v: DVec2, p: &TtcParams) -> DVec2 {
 /// ```
 /// A neighbour beyond the cut-off adds nothing, so the result is bit for bit that without it.
 pub fn ttc_acceleration(i: usize, agents: &[TtcAgent], v_pref: DVec2, p: &TtcParams) -> DVec2 {
+    ttc_acceleration_among(i, agents, &[], v_pref, p)
+}
+
+/// [`ttc_acceleration`] with static obstacles: `surface` holds the closest surface point of
+/// every obstacle near agent `i`, each adding its [`obstacle_avoidance_force`] (points beyond
+/// the neighbour horizon add nothing) before the clamp.
+pub fn ttc_acceleration_among(
+    i: usize,
+    agents: &[TtcAgent],
+    surface: &[DVec2],
+    v_pref: DVec2,
+    p: &TtcParams,
+) -> DVec2 {
     let me = agents[i];
     let mut f = driving_force(v_pref, me.vel, p);
     let horizon_sq = p.neighbor_dist * p.neighbor_dist;
@@ -150,6 +182,14 @@ pub fn ttc_acceleration(i: usize, agents: &[TtcAgent], v_pref: DVec2, p: &TtcPar
         }
         if let Some(fij) = avoidance_force(w, me.vel - other.vel, p) {
             f += fij;
+        }
+    }
+    for &q in surface {
+        if (q - me.pos).length_squared() >= horizon_sq {
+            continue;
+        }
+        if let Some(fo) = obstacle_avoidance_force(me.pos, me.vel, q, p) {
+            f += fo;
         }
     }
     let norm = f.length();
@@ -193,6 +233,33 @@ mod tests {
         );
         // it pushes i away from j's side (j is at +y) and brakes it
         assert!(f.y < 0.0 && f.x < 0.0, "{f}");
+    }
+
+    #[test]
+    fn an_obstacle_ahead_pushes_back_and_one_alongside_or_behind_does_not() {
+        let p = TtcParams::default();
+        let (x, v) = (DVec2::ZERO, DVec2::new(0.5, 0.0));
+        // a wall point 1 unit ahead: contact at (1 − 0.15)/0.5 = 1.7 s, force against the motion
+        let f = obstacle_avoidance_force(x, v, DVec2::new(1.0, 0.0), &p).unwrap();
+        assert!(f.x < 0.0 && f.y.abs() < 1e-12, "{f}");
+        // the same as a motionless neighbour of radius 0 (contact distance one radius)
+        let q = TtcParams {
+            radius: p.radius / 2.0,
+            ..p.clone()
+        };
+        assert_eq!(Some(f), avoidance_force(DVec2::new(1.0, 0.0), v, &q));
+        // alongside (0.5 to the side, walking parallel), behind, or too far ahead: nothing
+        assert!(obstacle_avoidance_force(x, v, DVec2::new(0.0, 0.5), &p).is_none());
+        assert!(obstacle_avoidance_force(x, v, DVec2::new(-1.0, 0.0), &p).is_none());
+        assert!(obstacle_avoidance_force(x, v, DVec2::new(3.0, 0.0), &p).is_none());
+        let agents = [TtcAgent { pos: x, vel: v }];
+        let alone = ttc_acceleration(0, &agents, v, &p);
+        assert_eq!(
+            ttc_acceleration_among(0, &agents, &[DVec2::new(3.0, 0.0)], v, &p),
+            alone
+        );
+        let near = ttc_acceleration_among(0, &agents, &[DVec2::new(1.0, 0.0)], v, &p);
+        assert!(near.x < alone.x, "{near} vs {alone}");
     }
 
     #[test]

@@ -8,7 +8,7 @@ pub mod forces;
 pub mod steer;
 
 pub use forces::{
-    TtcAgent, TtcParams, avoidance_force, driving_force, interaction_energy, time_to_collision,
-    ttc_acceleration,
+    TtcAgent, TtcParams, avoidance_force, driving_force, interaction_energy,
+    obstacle_avoidance_force, time_to_collision, ttc_acceleration, ttc_acceleration_among,
 };
-pub use steer::{acceleration_to_native_action, steer_pedestrians_ttc};
+pub use steer::{acceleration_to_native_action, steer_pedestrians_ttc, surface_points};

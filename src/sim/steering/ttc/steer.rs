@@ -1,10 +1,11 @@
 //! The anticipatory model as the world's steering system: every TTC pedestrian's native action
 //! from [`ttc_acceleration`] on the pre-step state (docs/realism.md §8).
 
-use super::forces::{TtcAgent, TtcParams, ttc_acceleration};
+use super::forces::{TtcAgent, TtcParams, ttc_acceleration_among};
 use crate::sim::components::{
     Active, AgentIndex, DesiredSpeed, Goal, NativeAction, Pedestrian, Position, Replayed, Velocity,
 };
+use crate::sim::obstacles::Obstacle;
 use crate::sim::pedestrian_model::PedestrianModel;
 use crate::sim::resources::WorldParams;
 use crate::sim::routes::Route;
@@ -42,16 +43,33 @@ pub fn preferred_velocity(pos: DVec2, goal: DVec2, v0: f64, dt: f64) -> DVec2 {
     }
 }
 
+/// The closest surface point of every obstacle whose bounding box lies within `horizon` of
+/// `x` (file order), for [`ttc_acceleration_among`].
+pub fn surface_points(x: DVec2, obstacles: &[&Obstacle], horizon: f64, into: &mut Vec<DVec2>) {
+    into.clear();
+    let xf = x.as_vec2();
+    for o in obstacles {
+        if f64::from(o.distance_lower_bound(xf)) >= horizon {
+            continue;
+        }
+        into.push(o.project(xf).point.as_dvec2());
+    }
+}
+
 /// Sets the native action of every pedestrian the anticipatory model steers (all of them under
 /// [`PedestrianModel::Ttc`], a file group's with `model = "ttc"`) from its acceleration among
-/// the robot and every active pedestrian; inactive ones get the zero action.
+/// the robot, every active pedestrian and the static obstacles (a scenario file's, their
+/// closest surface points); inactive ones get the zero action. Without obstacles nothing is
+/// added, so the arithmetic is that of the pedestrians alone.
 #[expect(
     clippy::type_complexity,
+    clippy::too_many_arguments,
     reason = "a system's queries and resources are its signature"
 )]
 pub fn steer_pedestrians_ttc(
     params: Option<Res<TtcParams>>,
     world: Res<WorldParams>,
+    obstacles: Query<&Obstacle>,
     agents: Query<(
         &AgentIndex,
         &Position,
@@ -66,8 +84,11 @@ pub fn steer_pedestrians_ttc(
         (With<Pedestrian>, Without<Replayed>),
     >,
     mut scratch: Local<Vec<(usize, TtcAgent, DVec2)>>,
+    mut surface: Local<Vec<DVec2>>,
     models: ModelChoice,
 ) {
+    let mut obstacle_list: Vec<&Obstacle> = obstacles.iter().collect();
+    obstacle_list.sort_by_key(|o| o.index);
     let default_params = TtcParams::default();
     let p = params.as_deref().unwrap_or(&default_params);
     scratch.clear();
@@ -97,7 +118,8 @@ pub fn steer_pedestrians_ttc(
         }
         action.0 = match (active, scratch.iter().position(|(i, _, _)| *i == idx.0)) {
             (true, Some(k)) => {
-                let a = ttc_acceleration(k, &solve, scratch[k].2, p);
+                surface_points(solve[k].pos, &obstacle_list, p.neighbor_dist, &mut surface);
+                let a = ttc_acceleration_among(k, &solve, &surface, scratch[k].2, p);
                 acceleration_to_native_action(a, solve[k].vel.as_vec2(), &world)
             }
             _ => [0.0; 5],
