@@ -84,7 +84,8 @@ for k, what in [(0, "ADE"), (1, "FDE"), (2, "collision gap"), (3, "W1 speed"), (
                 (5, "KS energy")]:
     cand = [(v[k], s) for s, v in means.items() if v[k] is not None]
     best = min(cand)
-    p(f"- lowest mean {what}: {names[best[1]]} ({best[0]:.3f})")
+    shown = f"{100 * best[0]:.1f} points" if k == 2 else f"{best[0]:.3f}"
+    p(f"- lowest mean {what}: {names[best[1]]} ({shown})")
 
 p("")
 p("## The fits, per leave-one-out fold over the training recordings")
@@ -107,7 +108,9 @@ p("")
 p("## Ablations: each fitted parameter back to its default, mean change over the five test scenes")
 p("")
 p("The default is the search's start: the paper's value, and the speed factor that keeps the")
-p("observed speed (1.25 SFM/ORCA, 1.0 TTC). Positive = the metric grows (worse for every one).")
+p("observed speed (1.25 SFM/ORCA, 1.0 TTC). Δ = ablated − fitted: for ADE, FDE and the three")
+p("distribution distances a positive Δ is worse; a collision share is to be read against the")
+p("recording's own (the tables above).")
 for s, label in SETS:
     a = os.path.join(H, s, "ablation.md")
     if os.path.exists(a):
