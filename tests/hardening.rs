@@ -110,7 +110,10 @@ fn a_ship_name_is_a_plain_file_stem_checked_first() {
         ("../escaped", "a file stem"),
         ("", "a file stem"),
         (".hidden", "a file stem"),
-        ("sfm_without_zara1", "leave-one-out fit without zara1"),
+        (
+            "sfm_without_uni_examples",
+            "leave-one-out fit without uni_examples",
+        ),
     ] {
         refused(
             &[
@@ -118,9 +121,9 @@ fn a_ship_name_is_a_plain_file_stem_checked_first() {
                 "--model",
                 "sfm",
                 "--scenes",
-                "zara1,zara2",
+                "uni_examples,crowds_zara03",
                 "--ship-on",
-                "zara1,zara2",
+                "uni_examples,crowds_zara03",
                 "--ship-name",
                 name,
                 "--generations",
