@@ -663,3 +663,34 @@ fn an_ablation_sets_one_parameter_back_at_a_time_and_measures_every_metric() {
         }
     }
 }
+
+#[test]
+fn the_shipped_second_pass_sets_saw_only_the_training_recordings() {
+    for set in ["sfm", "sfm_ade_collision", "orca", "ttc"] {
+        let path = root().join(format!("assets/crowds/train_{set}.toml"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.contains("on students001, crowds_zara03, uni_examples\""),
+            "{set}: {text}"
+        );
+        let p = throng::sim::crowd_params::load_crowd_params(&path).unwrap();
+        assert!(on_bounds(&p).is_empty(), "{set}: {:?}", on_bounds(&p));
+        // the set is the calibration's fit on all three (its `none` row)
+        let fits = std::fs::read_to_string(root().join(format!(
+            "assets/results/realism/calibrate_train_{set}/fits.csv"
+        )))
+        .unwrap();
+        let row: Vec<&str> = fits
+            .lines()
+            .find(|l| l.starts_with("none,"))
+            .unwrap()
+            .split(',')
+            .collect();
+        let values = p.named_values();
+        for (k, d) in dimensions(p.model()).iter().enumerate() {
+            let v = values.iter().find(|(n, _)| *n == d.name).unwrap().1;
+            let want: f64 = row[2 + k].parse().unwrap();
+            assert!((v - want).abs() < 1e-6, "{set} {}: {v} vs {want}", d.name);
+        }
+    }
+}
