@@ -101,4 +101,37 @@ pub enum EnvError {
         /// What is wrong, naming the value.
         reason: String,
     },
+    /// A robot count outside 1..=8.
+    #[error("{robots} robots requested; use 1 ≤ --robots ≤ {max}")]
+    RobotCount {
+        /// Requested robots.
+        robots: usize,
+        /// The limit (8).
+        max: usize,
+    },
+    /// Several robots in a configuration that supports only one.
+    #[error(
+        "{robots} robots need {what}; use --robots 1 for this configuration, or change it (docs/multi-robot.md)"
+    )]
+    RobotsUnsupported {
+        /// Requested robots.
+        robots: usize,
+        /// What several robots need.
+        what: &'static str,
+    },
+    /// A step's actions do not name each robot still in the episode exactly once.
+    #[error(
+        "{problem} robot_{robot}; give one action for each robot still in the episode (robot_0 … robot_{last})"
+    )]
+    BadRobotAction {
+        /// The robot named.
+        robot: usize,
+        /// What is wrong: "no action for", "an action for the finished", "an action for the unknown", "two actions for".
+        problem: &'static str,
+        /// The last robot index.
+        last: usize,
+    },
+    /// A step after every robot has finished.
+    #[error("every robot has finished this episode; call reset before stepping again")]
+    EpisodeOver,
 }

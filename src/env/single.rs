@@ -36,19 +36,19 @@ pub const PARKED_ROBOT: glam::Vec2 = glam::Vec2::new(-100.0, -100.0);
 
 /// A single crowd-navigation environment (docs/reference-mode.md §1–§8).
 pub struct CrowdEnv {
-    world: World,
-    step_schedule: Schedule,
-    observe_schedule: Schedule,
-    entities: SimEntities,
-    config: EnvConfig,
-    rng: EnvRng,
-    rng_seed: u64,
-    active: usize,
-    episode_collisions: usize,
-    episode_obstacle_collisions: usize,
-    replay_task: Option<sim::recorded_crowds::ReplayTask>,
+    pub(super) world: World,
+    pub(super) step_schedule: Schedule,
+    pub(super) observe_schedule: Schedule,
+    pub(super) entities: SimEntities,
+    pub(super) config: EnvConfig,
+    pub(super) rng: EnvRng,
+    pub(super) rng_seed: u64,
+    pub(super) active: usize,
+    pub(super) episode_collisions: usize,
+    pub(super) episode_obstacle_collisions: usize,
+    pub(super) replay_task: Option<sim::recorded_crowds::ReplayTask>,
     /// Replay episodes started since the last seeded reset (a task list's row index).
-    task_index: usize,
+    pub(super) task_index: usize,
 }
 
 /// Everything that defines a [`CrowdEnv`] mid-episode, for exact checkpoints (`--resume`).
@@ -240,14 +240,7 @@ impl CrowdEnv {
             sim::routes::apply_routes(&mut self.world, &self.entities, &fl, radius);
             return self.start_episode(active);
         }
-        let active = match self.config.density {
-            Some((min, max)) => {
-                let lo = min.max(1) as i64;
-                let hi = max.min(n_slots) as i64 + 1;
-                self.rng.randint(lo, hi) as usize
-            }
-            None => n_slots,
-        };
+        let active = self.draw_active_count();
         let layout = self.config.scenario.placement(active, &mut self.rng);
         let parked: Vec<_> = (active..n_slots)
             .map(|slot| parking_spot(slot, &mut self.rng))
@@ -257,9 +250,28 @@ impl CrowdEnv {
         self.start_episode(active)
     }
 
+    /// The episode's active pedestrian count: drawn from the density range when there is one
+    /// (one draw), else every slot.
+    pub(super) fn draw_active_count(&mut self) -> usize {
+        let n_slots = self.config.n_slots;
+        match self.config.density {
+            Some((min, max)) => {
+                let lo = min.max(1) as i64;
+                let hi = max.min(n_slots) as i64 + 1;
+                self.rng.randint(lo, hi) as usize
+            }
+            None => n_slots,
+        }
+    }
+
     /// A protocol's time limit for an episode of its own limit `own` steps from `start` to
     /// `goal` (`--protocol`; without one, or with the task's limit, `own`: the paper's).
-    fn apply_time_limit(&mut self, own: u32, start: glam::Vec2, goal: glam::Vec2) -> u32 {
+    pub(super) fn apply_time_limit(
+        &mut self,
+        own: u32,
+        start: glam::Vec2,
+        goal: glam::Vec2,
+    ) -> u32 {
         let steps = match &self.config.protocol {
             None => own,
             Some(_) => {
@@ -356,7 +368,7 @@ impl CrowdEnv {
         self.start_episode(active)
     }
 
-    fn start_episode(&mut self, active: usize) -> Observation {
+    pub(super) fn start_episode(&mut self, active: usize) -> Observation {
         self.active = active;
         self.episode_collisions = 0;
         self.episode_obstacle_collisions = 0;

@@ -32,6 +32,7 @@ pub mod contact;
 pub mod crowd_params;
 mod defaults;
 mod file_world;
+pub mod fleet;
 pub mod kinematics;
 pub mod math;
 pub mod obstacles;

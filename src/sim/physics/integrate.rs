@@ -55,12 +55,15 @@ pub fn integrate_step(p: Vec2, v: Vec2, force: DVec2, params: &WorldParams) -> (
     (p, v)
 }
 
-/// A protocol's speed cap on the holonomic robot (`--protocol`, `sim::protocol`): its velocity
+/// The robot, or one of several ([`crate::sim::fleet`]).
+type AnyRobot = Or<(With<Robot>, With<crate::sim::fleet::FleetRobot>)>;
+
+/// A protocol's speed cap on each holonomic robot (`--protocol`, `sim::protocol`): its velocity
 /// after the step scaled back onto the cap where it is faster; nothing without a cap (the
 /// paper's protocol).
 pub fn cap_robot_speed(
     rules: Option<Res<ProtocolRules>>,
-    mut robot: Query<&mut Velocity, (With<Robot>, Without<BaseState>)>,
+    mut robot: Query<&mut Velocity, (AnyRobot, Without<BaseState>)>,
 ) {
     let Some(cap) = rules.and_then(|r| r.speed_cap) else {
         return;

@@ -1,0 +1,290 @@
+//! Several robots in one crowd (docs/multi-robot.md): one robot is the single env, the
+//! pedestrians avoid every robot, robot–robot contacts are counted apart, each robot ends on
+//! its own and is parked, bad input is one clear error.
+
+use glam::Vec2;
+use throng::env::multi::{RobotBody, robot_view};
+use throng::env::{CrowdEnv, EnvConfig, EnvError, MultiCrowdEnv, MultiStep};
+use throng::obs::{ObsConfig, observe};
+use throng::sim::builtin_scenarios::Scenario;
+use throng::sim::components::{Active, Position};
+use throng::sim::pedestrian_model::PedestrianModel;
+
+/// A greedy go-to-goal action: full throttle toward the goal, slowing inside 1 m.
+fn toward_goal(b: &RobotBody) -> [f32; 5] {
+    let d = b.goal - b.pos;
+    let u = d.normalize_or_zero() * d.length().min(1.0);
+    [
+        -1.0,
+        -1.0 + 2.0 * (-u.x).max(0.0),
+        -1.0 + 2.0 * u.x.max(0.0),
+        -1.0 + 2.0 * (-u.y).max(0.0),
+        -1.0 + 2.0 * u.y.max(0.0),
+    ]
+}
+
+/// No force: every native component 0.5.
+const STAND: [f32; 5] = [0.0; 5];
+
+fn live_actions(
+    env: &MultiCrowdEnv,
+    act: impl Fn(&RobotBody) -> [f32; 5],
+) -> Vec<(usize, [f32; 5])> {
+    (0..env.robots())
+        .filter(|&k| env.live()[k])
+        .map(|k| (k, act(&env.body(k))))
+        .collect()
+}
+
+#[test]
+fn one_robot_is_the_single_env() {
+    let config = EnvConfig::evaluation(Scenario::Random, 11);
+    let mut single = CrowdEnv::new(config.clone(), 5).unwrap();
+    let mut multi = MultiCrowdEnv::new(config, 1, 5).unwrap();
+    for episode in 0..2 {
+        let seed = (episode == 0).then_some(42);
+        assert_eq!(multi.reset(seed), vec![single.reset(seed)]);
+        loop {
+            let a = toward_goal(&multi.body(0));
+            let want = single.step(&a);
+            let got = multi.step(&[(0, a)]).unwrap();
+            assert_eq!(got.robots[0].step, want);
+            if want.done() {
+                assert!(got.all_done);
+                break;
+            }
+        }
+    }
+}
+
+/// Two runs from the same reset differ only in robot 1's first action (its velocity after
+/// step 1, its position after step 2); the pedestrians' steering reads robot 1 as it is, so
+/// after step 3 a pedestrian too far from robot 1 for any contact force must move differently.
+#[test]
+fn pedestrians_steer_around_every_robot() {
+    for model in [
+        PedestrianModel::Sfm,
+        PedestrianModel::Orca,
+        PedestrianModel::Ttc,
+    ] {
+        let config = EnvConfig {
+            pedestrians: model,
+            ..EnvConfig::evaluation(Scenario::Random, 11)
+        };
+        let run = |robot1: [f32; 5]| {
+            let mut env = MultiCrowdEnv::new(config.clone(), 2, 9).unwrap();
+            env.reset(Some(3));
+            env.step(&[(0, STAND), (1, robot1)]).unwrap();
+            env.step(&[(0, STAND), (1, STAND)]).unwrap();
+            env.step(&[(0, STAND), (1, STAND)]).unwrap();
+            (env.single().snapshot().clone(), env.body(1).pos)
+        };
+        let (still, r1_still) = run(STAND);
+        let (moved, r1_moved) = run([-1.0, -1.0, 1.0, -1.0, 1.0]);
+        assert_ne!(r1_still, r1_moved, "{model:?}: robot 1 moved");
+        let reacted = (0..still.ped_pos.len()).filter(|&j| {
+            still.ped_active[j]
+                && still.ped_pos[j].distance(r1_still) > 0.6
+                && moved.ped_pos[j].distance(r1_moved) > 0.6
+                && still.ped_vel[j] != moved.ped_vel[j]
+        });
+        assert!(
+            reacted.count() > 0,
+            "{model:?}: no pedestrian reacted to robot 1"
+        );
+    }
+}
+
+#[test]
+fn robot_contacts_are_counted_apart_and_seen_from_both_sides() {
+    // the circle sends every agent to its antipode: two greedy robots meet at the centre
+    let mut met = 0;
+    for seed in 0..6 {
+        let mut env =
+            MultiCrowdEnv::new(EnvConfig::evaluation(Scenario::Circle, 1), 2, seed).unwrap();
+        env.reset(Some(seed));
+        for _ in 0..100 {
+            let step = env.step(&live_actions(&env, toward_goal)).unwrap();
+            for r in &step.robots {
+                assert_eq!(
+                    r.step.reward.collisions,
+                    r.step.info.collisions + r.robot_collisions
+                );
+                assert_eq!(r.robot_collisions, r.touching_robots.len());
+                assert!(!r.touching_robots.contains(&r.robot));
+            }
+            if let [a, b] = &step.robots[..] {
+                assert_eq!(
+                    a.touching_robots.contains(&1),
+                    b.touching_robots.contains(&0)
+                );
+                assert_eq!(a.min_robot_dist, b.min_robot_dist);
+                if a.robot_collisions > 0 {
+                    met += 1;
+                    assert!(a.min_robot_dist < 0.3);
+                    assert!(a.step.reward.extrinsic.collision < 0.0);
+                }
+            }
+            if step.all_done {
+                break;
+            }
+        }
+    }
+    assert!(met > 0, "the robots never touched at the circle's centre");
+}
+
+fn first_finisher(step: &MultiStep) -> Option<usize> {
+    step.robots.iter().find(|r| r.done()).map(|r| r.robot)
+}
+
+#[test]
+fn a_finished_robot_is_parked_unseen_and_the_others_go_on() {
+    let config = EnvConfig::evaluation(Scenario::Random, 3);
+    let mut env = MultiCrowdEnv::new(config, 3, 1).unwrap();
+    env.reset(Some(4));
+    // robot 0 drives to its goal, robots 1 and 2 stand
+    let act = |b: &RobotBody| if b.index == 0 { toward_goal(b) } else { STAND };
+    let mut finished_at = None;
+    for _ in 0..100 {
+        let step = env.step(&live_actions(&env, act)).unwrap();
+        if let Some(k) = first_finisher(&step) {
+            assert_eq!(k, 0);
+            assert!(step.robots[0].step.terminated && step.robots[0].step.info.dist_to_goal < 0.2);
+            finished_at = Some(step.robots[0].step.info.episode_steps);
+            break;
+        }
+    }
+    let t0 = finished_at.expect("robot 0 reached its goal");
+    assert_eq!(env.live(), &[false, true, true]);
+    // parked: out of the arena, inactive
+    let robot0 = env
+        .single()
+        .world()
+        .iter_entities()
+        .find(|e| e.contains::<throng::sim::components::Robot>())
+        .unwrap();
+    assert!(robot0.get::<Position>().unwrap().0.x <= -100.0);
+    assert!(!robot0.contains::<Active>());
+    // it no longer acts …
+    let err = env.step(&[(0, STAND), (1, STAND), (2, STAND)]).unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with("an action for the finished robot_0;"),
+        "{err}"
+    );
+    // … nor is it observed: robot 1 sees the crowd and robot 2 only
+    let step = env.step(&[(1, STAND), (2, STAND)]).unwrap();
+    assert_eq!(
+        step.robots.iter().map(|r| r.robot).collect::<Vec<_>>(),
+        vec![1, 2]
+    );
+    let (b1, b2) = (env.body(1), env.body(2));
+    let crowd = env.single().snapshot().clone();
+    let seen = observe(&robot_view(&crowd, &b1, &[b1, b2]), &ObsConfig::default());
+    assert_eq!(step.robots[0].step.obs, seen);
+    assert!(step.robots[0].min_robot_dist == b1.pos.distance(b2.pos));
+    // the others run to the step limit; the episode ends when the last has finished
+    let mut last = step;
+    while !last.all_done {
+        last = env.step(&live_actions(&env, |_| STAND)).unwrap();
+    }
+    assert!(
+        last.robots
+            .iter()
+            .all(|r| r.step.truncated && !r.step.terminated)
+    );
+    assert_eq!(last.robots[0].step.info.episode_steps, 100);
+    assert!(t0 < 100);
+    assert!(matches!(env.step(&[]), Err(EnvError::EpisodeOver)));
+    // a reset brings every robot back
+    let obs = env.reset(None);
+    assert_eq!(obs.len(), 3);
+    assert_eq!(env.live(), &[true, true, true]);
+    assert!(env.body(0).pos.abs().max_element() <= 2.0);
+}
+
+#[test]
+fn same_seed_same_episodes_with_eight_robots_in_twenty_one_pedestrians() {
+    let run = || {
+        let mut env =
+            MultiCrowdEnv::new(EnvConfig::evaluation(Scenario::Random, 21), 8, 2).unwrap();
+        let mut digest = Vec::new();
+        for obs in env.reset(Some(7)) {
+            assert!(obs.iter().all(|x| x.is_finite()));
+            digest.extend(obs.map(f32::to_bits));
+        }
+        let mut steps = 0;
+        loop {
+            let step = env.step(&live_actions(&env, toward_goal)).unwrap();
+            steps += 1;
+            for r in &step.robots {
+                assert!(r.step.obs.iter().all(|x| x.is_finite()));
+                digest.push(r.step.reward.training(1.0, 0.0).to_bits() as u32);
+                digest.extend(r.step.obs.map(f32::to_bits));
+            }
+            if step.all_done {
+                break;
+            }
+        }
+        assert!(steps <= 100);
+        digest
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn eight_robots_start_apart() {
+    for scenario in [Scenario::Random, Scenario::Corridor, Scenario::Intersection] {
+        let mut env = MultiCrowdEnv::new(EnvConfig::evaluation(scenario, 5), 4, 0).unwrap();
+        env.reset(Some(1));
+        let starts: Vec<Vec2> = (0..4).map(|k| env.body(k).pos).collect();
+        for a in 0..4 {
+            for b in 0..a {
+                assert!(
+                    starts[a] != starts[b],
+                    "{scenario}: robots {a} and {b} share a start"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_robot_counts_and_configurations_are_one_line_errors() {
+    let config = EnvConfig::evaluation(Scenario::Random, 5);
+    for k in [0, 9] {
+        let err = MultiCrowdEnv::new(config.clone(), k, 0)
+            .err()
+            .unwrap()
+            .to_string();
+        assert_eq!(err, format!("{k} robots requested; use 1 ≤ --robots ≤ 8"));
+    }
+    let lidar = EnvConfig {
+        obs: ObsConfig {
+            lidar: Some(throng::obs::LidarConfig {
+                rays: 8,
+                range: 3.0,
+            }),
+            ..ObsConfig::default()
+        },
+        ..config.clone()
+    };
+    let err = MultiCrowdEnv::new(lidar, 2, 0).err().unwrap().to_string();
+    assert!(
+        err.starts_with("2 robots need an observation without a lidar;"),
+        "{err}"
+    );
+    assert!(!err.contains('\n'));
+    let mut env = MultiCrowdEnv::new(config, 2, 0).unwrap();
+    env.reset(Some(0));
+    let err = env.step(&[(0, STAND)]).unwrap_err().to_string();
+    assert!(err.starts_with("no action for robot_1;"), "{err}");
+    let err = env
+        .step(&[(0, STAND), (1, STAND), (5, STAND)])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("an action for the unknown robot_5;"),
+        "{err}"
+    );
+}
