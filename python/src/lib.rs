@@ -5,6 +5,7 @@
 mod arrays;
 mod config;
 mod info;
+mod multi;
 
 use arrays::{Numpy, read_actions};
 use config::{EnvArgs, single_config, vec_configs};
@@ -358,7 +359,9 @@ impl NativeVecEnv {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeCrowdEnv>()?;
     m.add_class::<NativeVecEnv>()?;
+    m.add_class::<multi::NativeMultiEnv>()?;
     m.add("OBS_DIM", OBS_DIM)?;
+    m.add("MAX_ROBOTS", throng::sim::fleet::MAX_ROBOTS)?;
     m.add("MAX_NPCS", throng::sim::builtin_scenarios::MAX_PEDESTRIANS)?;
     Ok(())
 }

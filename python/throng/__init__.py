@@ -60,7 +60,7 @@ from gymnasium import spaces
 
 from . import _native
 
-__all__ = ["CrowdEnv", "VecEnv", "OBS_DIM", "MAX_NPCS"]
+__all__ = ["CrowdEnv", "VecEnv", "ParallelEnv", "OBS_DIM", "MAX_NPCS", "MAX_ROBOTS"]
 
 OBS_DIM: int = _native.OBS_DIM
 MAX_NPCS: int = _native.MAX_NPCS
@@ -515,3 +515,6 @@ class VecEnv:
 
 if "throng/Crowd-v0" not in gym.registry:
     gym.register(id="throng/Crowd-v0", entry_point="throng:CrowdEnv")
+
+
+from .parallel import MAX_ROBOTS, ParallelEnv  # noqa: E402  (uses the helpers above)
