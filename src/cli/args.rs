@@ -322,6 +322,11 @@ pub struct EvalArgs {
     /// (pedestrians' extra path and delay, social work; about doubles the sweep's time).
     #[arg(long)]
     pub counterfactual: bool,
+    /// Robots in each crowd, 1..=8 (docs/multi-robot.md): every robot driven by its own
+    /// instance of the policy; K ≥ 2 writes per-robot and team metrics
+    /// (multi_robot_summary.md) instead of the paper's tables.
+    #[arg(long, default_value_t = 1)]
+    pub robots: usize,
     /// Failure selection and output (with --record-failures).
     #[command(flatten)]
     pub triage: TriageArgs,

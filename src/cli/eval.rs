@@ -63,6 +63,13 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         protocol: args.sweep.env.protocol()?,
     };
     cfg.validate()?;
+    if args.robots != 1 {
+        let out = args
+            .out
+            .clone()
+            .unwrap_or_else(|| default_out(&policies, &specs, &cfg));
+        return super::eval_robots::run(&args, out, &specs, &cfg);
+    }
     // before --out exists: a policy that cannot run here leaves nothing behind
     for spec in &specs {
         cfg.check_policy(spec.as_ref())?;

@@ -7,6 +7,7 @@ pub mod bench;
 pub mod crowd_sizes;
 pub mod dispatch;
 pub mod eval;
+pub mod eval_robots;
 pub mod failure_triage;
 pub mod flag_list;
 pub mod import_sb3;

@@ -9,7 +9,7 @@ use crate::env::CrowdEnv;
 use crate::obs::Observation;
 use crate::sim::obstacles::ObstacleShape;
 use crate::sim::physics::{action_force, integrate_step};
-use crate::sim::resources::WorldParams;
+use crate::sim::resources::{CrowdSnapshot, WorldParams};
 use crate::sim::steering::{
     ObstacleForceParams, OrcaAgent, OrcaObstacles, OrcaParams, SfmAgent, SfmParams, clip_force,
     force_to_native_action, obstacles_force, orca_velocity, orca_velocity_with_obstacles,
@@ -36,7 +36,30 @@ pub struct OrcaPolicy {
 
 impl Policy for OrcaPolicy {
     fn act(&mut self, env: &CrowdEnv, _obs: &Observation) -> [f32; 5] {
-        let s = env.snapshot();
+        self.act_on(env, env.snapshot())
+    }
+
+    fn act_in_view(
+        &mut self,
+        env: &CrowdEnv,
+        view: &CrowdSnapshot,
+        _obs: &Observation,
+    ) -> [f32; 5] {
+        self.act_on(env, view)
+    }
+
+    fn reset(&mut self) {
+        self.last_velocity = None;
+    }
+
+    fn chosen_velocity(&self) -> Option<Vec2> {
+        self.last_velocity
+    }
+}
+
+impl OrcaPolicy {
+    /// The action for the robot of snapshot `s` (the env's robot, or one of several).
+    fn act_on(&mut self, env: &CrowdEnv, s: &CrowdSnapshot) -> [f32; 5] {
         let to_goal = s.goal - s.robot_pos;
         let d = to_goal.length();
         let pref = if d > 1e-5 {
@@ -92,14 +115,6 @@ impl Policy for OrcaPolicy {
         // REFERENCE: 2n − 1 in f64, sent as an f32 array (the CSV rows match only this way).
         n.map(|x| (2.0 * x - 1.0) as f32)
     }
-
-    fn reset(&mut self) {
-        self.last_velocity = None;
-    }
-
-    fn chosen_velocity(&self) -> Option<Vec2> {
-        self.last_velocity
-    }
 }
 
 /// The SFM robot (docs/reference-mode.md §11.2): the pedestrians' own social force on the robot with its real
@@ -114,7 +129,22 @@ pub struct SfmPolicy {
 
 impl Policy for SfmPolicy {
     fn act(&mut self, env: &CrowdEnv, _obs: &Observation) -> [f32; 5] {
-        let s = env.snapshot();
+        self.act_on(env, env.snapshot())
+    }
+
+    fn act_in_view(
+        &mut self,
+        env: &CrowdEnv,
+        view: &CrowdSnapshot,
+        _obs: &Observation,
+    ) -> [f32; 5] {
+        self.act_on(env, view)
+    }
+}
+
+impl SfmPolicy {
+    /// The action for the robot of snapshot `s` (the env's robot, or one of several).
+    fn act_on(&mut self, env: &CrowdEnv, s: &CrowdSnapshot) -> [f32; 5] {
         let mut agents = vec![SfmAgent {
             pos: s.robot_pos.as_dvec2(),
             vel: s.robot_vel.as_dvec2(),
@@ -228,6 +258,10 @@ impl BaselineSpec {
 impl PolicySpec for BaselineSpec {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn acts_among_robots(&self) -> bool {
+        // ORCA and the SFM read the robot's own view; the MPC reads the single robot's world
+        self.kind != Baseline::Mpc
     }
     fn build(&self) -> Box<dyn Policy> {
         match self.kind {

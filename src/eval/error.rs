@@ -7,6 +7,14 @@ use std::path::PathBuf;
 #[non_exhaustive]
 #[derive(Debug, thiserror::Error)]
 pub enum EvalError {
+    /// A policy that reads the world as the single robot, asked to drive one of several.
+    #[error(
+        "{policy} reads the world as the single robot and cannot drive one of several; use a learned policy, orca or sfm with --robots"
+    )]
+    PolicyAmongRobots {
+        /// The policy's name.
+        policy: String,
+    },
     /// `--densities` was empty.
     #[error("the density list is empty; pass e.g. --densities 11,13,15")]
     NoDensities,

@@ -9,6 +9,7 @@ pub mod counterfactual;
 pub mod error;
 pub mod metrics;
 pub mod mpc;
+pub mod multi_robot;
 pub mod output_files;
 pub mod paper_comparison;
 pub mod plots;

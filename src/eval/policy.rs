@@ -12,6 +12,18 @@ pub trait Policy: Send {
     /// The action in [−1, 1]⁵ (f32, as the reference sends) for the current state. `obs` is the
     /// raw observation; `env` gives oracle policies the world state.
     fn act(&mut self, env: &CrowdEnv, obs: &Observation) -> [f32; 5];
+    /// The action of one robot of several (docs/multi-robot.md) from `view`, what that robot
+    /// observes of the world (the crowd and the other robots as agents), and its observation.
+    /// Learned policies read only `obs` (the default); the ORCA and SFM oracles read `view`.
+    fn act_in_view(
+        &mut self,
+        env: &CrowdEnv,
+        view: &crate::sim::resources::CrowdSnapshot,
+        obs: &Observation,
+    ) -> [f32; 5] {
+        let _ = view;
+        self.act(env, obs)
+    }
     /// The velocity the policy aimed for with its latest action (m/s, world frame), for
     /// policies that plan in velocity space (ORCA); `None` for the others.
     fn chosen_velocity(&self) -> Option<glam::Vec2> {
@@ -51,6 +63,11 @@ pub trait PolicySpec: Send + Sync {
     /// docs/training.md "The ego frame"); `None` for oracle policies, which read the world.
     fn obs_frame(&self) -> Option<crate::obs::ObsFrame> {
         None
+    }
+    /// Whether it can drive one robot of several ([`Policy::act_in_view`]): learned policies
+    /// and the ORCA and SFM oracles can; an oracle reading the world as the single robot cannot.
+    fn acts_among_robots(&self) -> bool {
+        self.obs_dim().is_some()
     }
     /// The robot base it drives: a learned policy's training base; `None` for oracle
     /// policies, which drive any base (docs/kinematics.md §4).

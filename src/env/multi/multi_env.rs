@@ -322,6 +322,13 @@ impl MultiCrowdEnv {
         out
     }
 
+    /// What robot `k` observes now ([`robot_view`]: the crowd, then the other robots still
+    /// in the episode), for oracle policies that read the world as the robot they drive.
+    pub fn view(&self, k: usize) -> CrowdSnapshot {
+        let crowd = self.env.snapshot();
+        robot_view(crowd, &self.body(k), &self.live_bodies())
+    }
+
     /// The bodies of the robots still in the episode, by index.
     fn live_bodies(&self) -> Vec<RobotBody> {
         (0..self.robots)
