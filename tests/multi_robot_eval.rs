@@ -129,3 +129,46 @@ fn eval_robots_rejects_bad_input_in_one_line_before_any_file() {
         assert!(!std::path::Path::new(out).exists(), "{full:?} wrote {out}");
     }
 }
+
+#[test]
+fn bench_robots_reports_every_robot_count_beside_the_single_env() {
+    let run = throng(&[
+        "bench",
+        "robots",
+        "--densities",
+        "5",
+        "--robots",
+        "1,3",
+        "--seconds",
+        "0.01",
+        "--json",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let rows = v["robots"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for (row, k) in rows.iter().zip([1, 3]) {
+        assert_eq!(row["robots"], k);
+        assert_eq!(row["n"], 5);
+        let env = row["env_steps_per_s"].as_f64().unwrap();
+        let robots = row["robot_steps_per_s"].as_f64().unwrap();
+        // robots that finished sit out: between one and K robot-steps per env-step
+        assert!(
+            robots >= env * 0.999 && robots <= env * k as f64 * 1.001,
+            "{row}"
+        );
+        assert!(row["single_robot_env_steps_per_s"].as_f64().unwrap() > 0.0);
+    }
+    let bad = throng(&["bench", "robots", "--robots", "9", "--seconds", "0.01"]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success());
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("9 robots requested; use 1 ≤ --robots ≤ 8"),
+        "{err}"
+    );
+}

@@ -450,6 +450,9 @@ pub struct BenchArgs {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Robot counts for `bench robots`, each 1..=8.
+    #[arg(long, value_delimiter = ',', default_values_t = [1usize, 2, 4, 8])]
+    pub robots: Vec<usize>,
     /// `bench env`: a scenario file whose crowd is resized to each of `--densities` (default:
     /// the paper's random scenario).
     #[arg(long)]
@@ -546,4 +549,8 @@ pub enum BenchTarget {
     /// `throng realism` per model (cv, the paper's SFM and ORCA) on the test sets at hand: every
     /// prediction window and the whole-crowd distributions.
     Realism,
+    /// Several robots in one crowd (docs/multi-robot.md): env-steps/s and robot-steps/s at each
+    /// `--robots` K (default 1, 2, 4, 8) and `--densities` N, one thread, beside the
+    /// single-robot env in the same run.
+    Robots,
 }

@@ -5,6 +5,7 @@ use super::eval::bench_eval;
 use super::realism::bench_realism;
 use super::record::bench_record;
 use super::replay::bench_replay;
+use super::robots::bench_robots;
 use super::stats::bench_stats;
 use super::train::bench_train;
 use crate::cli::args::{BenchArgs, BenchTarget};
@@ -22,5 +23,6 @@ pub fn run(args: BenchArgs) -> anyhow::Result<()> {
         BenchTarget::Replay => bench_replay(&args),
         BenchTarget::Stats => bench_stats(&args),
         BenchTarget::Realism => bench_realism(&args),
+        BenchTarget::Robots => bench_robots(&args),
     }
 }
