@@ -374,6 +374,10 @@ pub struct RecordArgs {
     /// named {policy}_n{N}_s{seed}_e{ep}.rrd.
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
+    /// Robots in the crowd, 1..=8 (docs/multi-robot.md): each driven by its own instance of
+    /// the policy, each drawn with its own colour, goal, trail and zones.
+    #[arg(long, default_value_t = 1)]
+    pub robots: usize,
 }
 
 fn parse_density(s: &str) -> Result<usize, String> {

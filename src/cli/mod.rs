@@ -16,6 +16,7 @@ pub mod output_dir;
 pub mod policy_args;
 pub mod realism;
 pub mod record;
+pub mod record_robots;
 pub mod reproduce;
 pub mod scenario_arg;
 pub mod slurm_plan;

@@ -67,6 +67,14 @@ pub fn run(args: RecordArgs) -> anyhow::Result<()> {
     cfg.check_policy(spec.as_ref())
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let density = cfg.densities[0];
+    if args.robots != 1 {
+        let wanted = super::record_robots::Wanted {
+            key: &key,
+            density,
+            episodes: &episodes,
+        };
+        return super::record_robots::run(&args, spec.as_ref(), &cfg, &wanted);
+    }
     let target = target(args.out.as_deref(), episodes.len())?;
     let folder = match &target {
         Target::File(p) => p

@@ -230,6 +230,7 @@ impl MultiCrowdEnv {
         MultiStep {
             robots: vec![RobotStep {
                 robot: 0,
+                pos: self.env.snapshot().robot_pos,
                 step,
                 robot_collisions: 0,
                 touching_robots: Vec::new(),
@@ -306,6 +307,7 @@ impl MultiCrowdEnv {
             };
             out.push(RobotStep {
                 robot: k,
+                pos: me.pos,
                 step: Step {
                     obs,
                     reward,

@@ -8,6 +8,8 @@ use crate::env::episode::Step;
 pub struct RobotStep {
     /// Robot index, 0..K.
     pub robot: usize,
+    /// Its position after the step (before a finished robot is parked), m.
+    pub pos: glam::Vec2,
     /// Observation, reward terms, termination, truncation and the pedestrian facts. The reward
     /// terms' `collisions` (the collision penalty's count) holds pedestrians and robots.
     pub step: Step,

@@ -10,6 +10,8 @@ pub mod team_episode;
 pub mod team_sweep;
 pub mod team_tables;
 
-pub use team_episode::{RobotEpisode, TeamEpisode, run_team_episodes};
+pub use team_episode::{
+    RobotEpisode, TeamEpisode, TeamWatcher, run_team_episodes, run_team_episodes_watched,
+};
 pub use team_sweep::{TeamCell, run_team_sweep};
 pub use team_tables::{TeamSummaryRow, team_summary, write_team_tables};

@@ -1,7 +1,7 @@
 //! One episode of K robots: each robot's actions from its own policy instance, and how each
 //! robot's part ended.
 
-use crate::env::{MultiCrowdEnv, Outcome};
+use crate::env::{MultiCrowdEnv, MultiStep, Outcome};
 use crate::eval::policy::{Policy, PolicySpec};
 
 /// How one robot's part of an episode ended.
@@ -54,12 +54,29 @@ pub fn run_team_episodes(
     episodes: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Vec<TeamEpisode> {
+    run_team_episodes_watched(spec, env, seed, episodes, progress, &mut |_, _, _| {})
+}
+
+/// What [`run_team_episodes_watched`] shows its watcher: the episode, the env, and the step
+/// just taken (`None` right after the reset).
+pub type TeamWatcher<'a> = dyn FnMut(usize, &MultiCrowdEnv, Option<&MultiStep>) + 'a;
+
+/// [`run_team_episodes`], calling `watch` after each reset and each step (for recordings).
+pub fn run_team_episodes_watched(
+    spec: &dyn PolicySpec,
+    env: &mut MultiCrowdEnv,
+    seed: u64,
+    episodes: usize,
+    progress: &(dyn Fn() + Sync),
+    watch: &mut TeamWatcher<'_>,
+) -> Vec<TeamEpisode> {
     let k = env.robots();
     let mut policies: Vec<Box<dyn Policy>> = (0..k).map(|_| spec.build_for_seed(seed)).collect();
     let mut out = Vec::with_capacity(episodes);
     for episode in 0..episodes {
         let mut obs = env.reset(None);
         policies.iter_mut().for_each(|p| p.reset());
+        watch(episode, env, None);
         let mut ends: Vec<Option<RobotEpisode>> = vec![None; k];
         let mut robot_collisions = vec![0usize; k];
         loop {
@@ -73,6 +90,7 @@ pub fn run_team_episodes(
             let step = env
                 .step(&actions)
                 .expect("invariant: one action for each live robot");
+            watch(episode, env, Some(&step));
             for r in &step.robots {
                 obs[r.robot] = r.step.obs;
                 robot_collisions[r.robot] = r.episode_robot_collisions;

@@ -8,6 +8,7 @@
 //!   goal                      the robot's goal (static)
 //!   robot/{body, trail/{00..}, velocity, action_force, orca_velocity, heading}
 //!   robot/zones               d_I, d_P and r_s: three circles around the robot
+//!   robots/{k}/{body, goal, zones, trail}   several robots (docs/multi-robot.md), one colour each
 //!   pedestrians/{bodies, trails/{00..}, velocity, sfm_force, goals}   one instance per pedestrian
 //! obs/slots                   robot → the K-cap encoded neighbours, labelled k0…k15
 //! reward/env                  r_env and its terms   (one series each: see REWARD_ENV_SERIES)
@@ -23,6 +24,15 @@
 //! Trails are growing line strips cut into blocks of 50 steps (`trail/00`, `trail/01`, …);
 //! hiding `trail` hides them all. Two timelines: `step` (sequence; 0 is the state after reset) and `sim_time` (duration,
 //! `step · dt`).
+
+/// Parent of every robot of a several-robot recording (docs/multi-robot.md): robot k's subtree
+/// is [`team_robot`]`(k, leaf)` with leaves `body`, `goal`, `zones` and `trail`.
+pub const TEAM_ROBOTS: &str = "world/robots";
+
+/// Robot `k`'s entity `leaf` in a several-robot recording: `world/robots/{k}/{leaf}`.
+pub fn team_robot(k: usize, leaf: &str) -> String {
+    format!("{TEAM_ROBOTS}/{k}/{leaf}")
+}
 
 /// Application id of every throng recording.
 pub const APP_ID: &str = "throng";

@@ -15,6 +15,7 @@ pub mod error;
 pub mod log_episode;
 pub mod record_episode;
 pub mod social_field;
+pub mod team_recording;
 
 pub use error::RecordingError;
 pub use record_episode::{
