@@ -123,3 +123,67 @@ fn record_robots_rejects_bad_input_in_one_line() {
         assert!(!file.exists());
     }
 }
+
+#[test]
+fn the_failure_index_names_the_robot_that_failed() {
+    let dir = fresh_dir("multi-rec", "triage");
+    let out = dir.join("eval");
+    let recs = dir.join("recs");
+    let run = throng(&[
+        "eval",
+        "--robots",
+        "3",
+        "--policy",
+        "sfm",
+        "--densities",
+        "11",
+        "--seeds",
+        "42",
+        "--episodes",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+        "--record-failures",
+        "--recordings",
+        recs.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    // the sweep's rows: per episode, the first robot (by index) not safe at its goal
+    let episodes = std::fs::read_to_string(out.join("multi_robot_episodes.csv")).unwrap();
+    let mut first_failed: std::collections::BTreeMap<String, (String, String)> = Default::default();
+    for line in episodes.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f[6] != "safe_success" && !first_failed.contains_key(f[4]) {
+            first_failed.insert(
+                f[4].to_string(),
+                (format!("robot_{}", f[5]), f[6].to_string()),
+            );
+        }
+    }
+    assert!(
+        !first_failed.is_empty(),
+        "SFM robots all succeeded: pick another cell"
+    );
+    let index = std::fs::read_to_string(recs.join("sfm_robots3").join("index.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = index
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), first_failed.len());
+    for r in rows {
+        let (robot, outcome) = &first_failed[r[3]];
+        assert_eq!(
+            (r[4], r[5]),
+            (robot.as_str(), outcome.as_str()),
+            "episode {}",
+            r[3]
+        );
+        assert!(recs.join("sfm_robots3").join(r[7]).exists());
+        assert!(r[8].starts_with("throng record --robots 3 --policy sfm --density 11 --seed 42"));
+    }
+}

@@ -68,7 +68,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             .out
             .clone()
             .unwrap_or_else(|| default_out(&policies, &specs, &cfg));
-        return super::eval_robots::run(&args, out, &specs, &cfg);
+        return super::eval_robots::run(&args, &policies, out, &specs, &cfg);
     }
     // before --out exists: a policy that cannot run here leaves nothing behind
     for spec in &specs {

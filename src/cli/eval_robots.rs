@@ -3,12 +3,14 @@
 
 use super::args::EvalArgs;
 use super::output_dir::prepare_output;
+use super::policy_args::policy_key;
 use crate::eval::SweepConfig;
-use crate::eval::multi_robot::{run_team_sweep, write_team_tables};
+use crate::eval::multi_robot::{TeamCell, run_team_sweep, write_team_tables};
 use crate::eval::output_files::{FolderClaim, folder_claim, mark_folder};
 use crate::eval::policy::PolicySpec;
 use crate::eval::sweep_outputs::protocol_line;
 use crate::sim::fleet::MAX_ROBOTS;
+use crate::viz::team_triage::record_team_failures;
 use anyhow::{Context, bail};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -18,10 +20,10 @@ use std::time::Instant;
 ///
 /// # Errors
 /// Bad arguments (one line, before any work: the robot count, a policy or env several robots
-/// do not support, `--record-failures` or `--counterfactual`), or an output that cannot be
-/// written.
+/// do not support, `--counterfactual`), or an output that cannot be written.
 pub fn run(
     args: &EvalArgs,
+    policies: &[String],
     out: PathBuf,
     specs: &[Box<dyn PolicySpec>],
     cfg: &SweepConfig,
@@ -31,9 +33,7 @@ pub fn run(
         bail!("--robots {k} is out of range; use 1 ≤ --robots ≤ {MAX_ROBOTS}");
     }
     if args.record_failures {
-        bail!(
-            "--record-failures records single-robot episodes; drop it with --robots {k}, or record one episode with `throng record --robots {k}`"
-        );
+        super::failure_triage::triage_config(&args.triage)?;
     }
     if args.counterfactual {
         bail!(
@@ -79,6 +79,9 @@ pub fn run(
     );
     let md = write_team_tables(&out, &cells, &header)
         .with_context(|| format!("writing the tables into {}", out.display()))?;
+    if args.record_failures {
+        record_failures(args, policies, specs, cfg, &cells)?;
+    }
     let table = md.split("\n## ").nth(1).unwrap_or_default();
     println!("## {}", table.trim_end());
     let episodes: usize = cells.iter().map(|c| c.episodes.len()).sum();
@@ -86,5 +89,43 @@ pub fn run(
         "\n{episodes} episodes of {k} robots in {secs:.1} s; results in {}",
         out.display()
     );
+    Ok(())
+}
+
+/// `--record-failures`: every policy's failed team episodes (at most `--max-failures` per
+/// density) recorded by replay into `--recordings/<agent>/`, with an index naming the robot
+/// that failed first.
+fn record_failures(
+    args: &EvalArgs,
+    policies: &[String],
+    specs: &[Box<dyn PolicySpec>],
+    cfg: &SweepConfig,
+    cells: &[TeamCell],
+) -> anyhow::Result<()> {
+    for (p, spec) in policies.iter().zip(specs) {
+        let key = policy_key(p)?;
+        let dir = args.triage.recordings.join(format!(
+            "{}_robots{}",
+            spec.name().to_ascii_lowercase(),
+            args.robots
+        ));
+        prepare_output(&dir)?;
+        let mine: Vec<&TeamCell> = cells.iter().filter(|c| c.agent == spec.name()).collect();
+        let recorded = record_team_failures(
+            spec.as_ref(),
+            &key,
+            cfg,
+            &mine,
+            args.triage.max_failures,
+            &dir,
+        )
+        .with_context(|| format!("recording the failures of {}", spec.name()))?;
+        println!(
+            "{}: {} failed team episodes recorded; index: {}",
+            spec.name(),
+            recorded.len(),
+            dir.join("index.md").display()
+        );
+    }
     Ok(())
 }

@@ -5,14 +5,12 @@
 
 use super::args::RecordArgs;
 use super::output_dir::prepare_output;
-use crate::env::MultiCrowdEnv;
 use crate::eval::SweepConfig;
-use crate::eval::multi_robot::run_team_episodes_watched;
 use crate::eval::policy::PolicySpec;
 use crate::sim::fleet::MAX_ROBOTS;
-use crate::viz::rerun_recording::team_recording::TeamRecording;
+use crate::viz::team_triage::{TeamCellKey, record_team_cell};
 use crate::viz::write_rrd;
-use anyhow::{Context, bail};
+use anyhow::bail;
 use std::path::PathBuf;
 
 /// Which episodes of which cell to record.
@@ -47,8 +45,9 @@ pub fn run(
             spec.name()
         );
     }
-    let mut env = MultiCrowdEnv::new(cfg.env_config(wanted.density), k, args.seed)
-        .with_context(|| format!("density {}", wanted.density))?;
+    // the env is checked before any folder is made
+    crate::env::MultiCrowdEnv::new(cfg.env_config(wanted.density), k, args.seed)
+        .map_err(|e| anyhow::anyhow!("density {}: {e}", wanted.density))?;
     let name = |e: usize| {
         format!(
             "{}_k{k}_n{}_s{}_e{e}.rrd",
@@ -83,8 +82,6 @@ pub fn run(
             .map_or_else(|| PathBuf::from("."), PathBuf::from);
         prepare_output(&folder).map_err(|e| anyhow::anyhow!("{e}"))?;
     }
-    let last = wanted.episodes.iter().copied().max().unwrap_or(0);
-    let mut recordings: Vec<Option<TeamRecording>> = vec![None; last + 1];
     let title = |e: usize| {
         format!(
             "# {} robots, {}, N = {}, seed {}, episode {e}\n\nReplay: `throng record --robots {k} --policy {} --density {} --seed {} --episode {e}`",
@@ -97,34 +94,14 @@ pub fn run(
             args.seed
         )
     };
-    let ended = run_team_episodes_watched(
-        spec,
-        &mut env,
-        args.seed,
-        last + 1,
-        &|| {},
-        &mut |e, env, step| {
-            if !wanted.episodes.contains(&e) {
-                return;
-            }
-            match step {
-                None => {
-                    let stem = name(e).trim_end_matches(".rrd").to_string();
-                    recordings[e] = Some(TeamRecording::start(stem, title(e), env));
-                }
-                Some(step) => {
-                    if let Some(rec) = recordings[e].as_mut() {
-                        rec.push(env, step);
-                    }
-                }
-            }
-        },
-    );
-    for (&e, path) in wanted.episodes.iter().zip(&paths) {
-        let rec = recordings[e]
-            .as_ref()
-            .context("invariant: every wanted episode was recorded")?;
-        let team = &ended[e];
+    let stem = |e: usize| name(e).trim_end_matches(".rrd").to_string();
+    let cell = TeamCellKey {
+        robots: k,
+        density: wanted.density,
+        seed: args.seed,
+    };
+    let recorded = record_team_cell(spec, cfg, cell, wanted.episodes, &stem, &title)?;
+    for ((_, rec, team), path) in recorded.iter().zip(&paths) {
         let bytes = rec.encode(team)?;
         write_rrd(path, &bytes)?;
         let outcomes: Vec<String> = team

@@ -7,6 +7,7 @@
 //! - [`triage`] picks the failure episodes of a sweep, records them and indexes them.
 
 pub mod rerun_recording;
+pub mod team_triage;
 pub mod triage;
 
 pub use rerun_recording::{
