@@ -288,3 +288,150 @@ fn bad_robot_counts_and_configurations_are_one_line_errors() {
         "{err}"
     );
 }
+
+/// doorway.toml's arena and walls, robot 0 west → east, robots 1 and 2 by their own rules.
+fn fleet_file(robots_tables: &str) -> String {
+    format!(
+        r#"schema = "throng.scenario/1"
+name = "doorway_fleet"
+max_steps = 150
+
+[arena]
+min = [-2.0, -2.0]
+max = [2.0, 2.0]
+walls = true
+
+[[obstacle]]
+kind = "box"
+center = [0.0, 1.2]
+half_extents = [0.25, 0.8]
+
+[[obstacle]]
+kind = "box"
+center = [0.0, -1.2]
+half_extents = [0.25, 0.8]
+
+[region.west]
+kind = "box"
+min = [-1.8, -1.5]
+max = [-0.6, 1.5]
+
+[region.east]
+kind = "box"
+min = [0.6, -1.5]
+max = [1.8, 1.5]
+
+[region.east_top]
+kind = "box"
+min = [0.6, 0.6]
+max = [1.8, 1.5]
+
+[robot]
+start = {{ region = "west" }}
+goal = {{ region = "east" }}
+min_start_goal_distance = 1.5
+
+{robots_tables}
+
+[[ped_group]]
+name = "westbound"
+count = 4
+spawn = {{ region = "east" }}
+goal = {{ region = "west" }}
+speed = 0.5
+"#
+    )
+}
+
+fn fleet_env(robots_tables: &str, k: usize) -> Result<MultiCrowdEnv, String> {
+    let text = fleet_file(robots_tables);
+    let file =
+        throng::sim::scenario_files::parse_scenario(&text, std::path::Path::new("fleet.toml"))
+            .map_err(|e| e.to_string())?;
+    MultiCrowdEnv::new(EnvConfig::from_file(std::sync::Arc::new(file)), k, 3)
+        .map_err(|e| e.to_string())
+}
+
+#[test]
+fn scenario_file_robots_follow_their_own_rules() {
+    let tables = r#"
+[[robots]]
+start = { region = "east_top" }
+goal = { region = "west" }
+
+[[robots]]
+radius = 0.2
+start = { region = "east" }
+goal = [-1.2, -1.0]
+"#;
+    let mut env = fleet_env(tables, 4).unwrap();
+    let inside = |p: Vec2, lo: [f32; 2], hi: [f32; 2]| {
+        p.x >= lo[0] && p.x <= hi[0] && p.y >= lo[1] && p.y <= hi[1]
+    };
+    for episode in 0..5 {
+        env.reset((episode == 0).then_some(8));
+        let b: Vec<RobotBody> = (0..4).map(|k| env.body(k)).collect();
+        assert!(inside(b[0].pos, [-1.8, -1.5], [-0.6, 1.5]), "{b:?}");
+        assert!(inside(b[0].goal, [0.6, -1.5], [1.8, 1.5]));
+        assert!(
+            inside(b[1].pos, [0.6, 0.6], [1.8, 1.5]),
+            "robot 1 at {}",
+            b[1].pos
+        );
+        assert!(inside(b[1].goal, [-1.8, -1.5], [-0.6, 1.5]));
+        // robots 2 and 3 use the last rule: its radius and its fixed goal
+        for r in &b[2..] {
+            assert!(inside(r.pos, [0.6, -1.5], [1.8, 1.5]));
+            assert_eq!(r.goal, Vec2::new(-1.2, -1.0));
+            assert_eq!(r.radius, 0.2);
+        }
+        assert_eq!(b[0].radius, 0.15);
+        // every start clear of the others (spawn clearance 0)
+        for i in 0..4 {
+            for j in 0..i {
+                assert!(
+                    b[i].pos.distance(b[j].pos) >= b[i].radius + b[j].radius,
+                    "{i} {j}"
+                );
+            }
+            let crowd = env.single().snapshot();
+            for (q, a) in crowd.ped_pos.iter().zip(&crowd.ped_active) {
+                assert!(!a || b[i].pos.distance(*q) >= b[i].radius + 0.15);
+            }
+        }
+        // the episode runs, with obstacle contacts reported per robot
+        let mut steps = 0;
+        loop {
+            let step = env.step(&live_actions(&env, toward_goal)).unwrap();
+            steps += 1;
+            for r in &step.robots {
+                assert!(r.step.info.min_obstacle_clearance.is_finite());
+            }
+            if step.all_done {
+                break;
+            }
+        }
+        assert!(steps <= 150);
+    }
+}
+
+#[test]
+fn scenario_file_robots_that_cannot_fit_are_one_line_errors() {
+    // two robots on one fixed start
+    let tables = "[[robots]]\nstart = [1.0, 1.0]\ngoal = [-1.0, 1.0]\n";
+    assert!(fleet_env(tables, 2).is_ok());
+    let err = fleet_env(tables, 3).err().unwrap();
+    assert!(
+        err.starts_with("doorway_fleet: the start of robot 2 finds no free place for 3 robots"),
+        "{err}"
+    );
+    assert!(!err.contains('\n'));
+    // a base of its own
+    let tables = "[[robots]]\nstart = [1.0, 1.0]\ngoal = [-1.0, 1.0]\nkinematics = { model = \"unicycle\" }\n";
+    let err = fleet_env(tables, 2).err().unwrap();
+    assert!(err.contains("robots[0].kinematics"), "{err}");
+    assert!(
+        err.contains("several robots move as the holonomic robot"),
+        "{err}"
+    );
+}

@@ -113,9 +113,9 @@ fn eval_robots_rejects_bad_input_in_one_line_before_any_file() {
                 "--policy",
                 "orca",
                 "--scenario",
-                "assets/scenarios/doorway.toml",
+                "assets/scenarios/real_crowds/zara01.toml",
             ],
-            "2 robots need a built-in scenario",
+            "not a recorded crowd's replay",
         ),
     ] {
         let mut full = vec!["eval", "--out", out, "--episodes", "1", "--seeds", "1"];

@@ -79,8 +79,8 @@ def test_bad_robot_counts_are_value_errors():
     for k in (0, 9):
         with pytest.raises(ValueError, match=rf"^{k} robots requested; use 1 ≤ --robots ≤ 8$"):
             throng.ParallelEnv(robots=k)
-    with pytest.raises(ValueError, match="need a built-in scenario"):
-        throng.ParallelEnv(robots=2, scenario="assets/scenarios/doorway.toml")
+    with pytest.raises(ValueError, match="not a recorded crowd's replay"):
+        throng.ParallelEnv(robots=2, scenario="assets/scenarios/real_crowds/zara01.toml")
 
 
 def test_bad_action_dicts_name_the_agent():

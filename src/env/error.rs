@@ -131,6 +131,20 @@ pub enum EnvError {
         /// The last robot index.
         last: usize,
     },
+    /// A scenario file's `[[robots]]` rules that cannot place K robots.
+    #[error(
+        "{file}: the {what} of robot {robot} finds no free place for {robots} robots (the file's robot, its pedestrians and the other robots placed first); give robot {robot} a larger region in [[robots]], or use fewer robots"
+    )]
+    RobotsDoNotFit {
+        /// The file's name.
+        file: String,
+        /// Requested robots.
+        robots: usize,
+        /// The robot that found no place.
+        robot: usize,
+        /// `start` or `goal`.
+        what: &'static str,
+    },
     /// A step after every robot has finished.
     #[error("every robot has finished this episode; call reset before stepping again")]
     EpisodeOver,

@@ -25,8 +25,8 @@ use crate::reward::{PssState, RewardConfig};
 use crate::sim::builtin_scenarios::parking_spot;
 use crate::sim::components::{Active, Goal, NativeAction, Position, Radius, Velocity};
 use crate::sim::fleet::{
-    self, FleetBody, MAX_ROBOTS, contacts_of_robot, park_body, parked_robot_spot, place_body,
-    split_robot_tasks,
+    self, FleetBody, FleetSamplingFailure, MAX_ROBOTS, RobotTask, contacts_of_robot, park_body,
+    parked_robot_spot, place_body, sample_file_fleet, split_robot_tasks,
 };
 use crate::sim::math::norm_f32;
 use crate::sim::physics::action_force;
@@ -51,6 +51,8 @@ pub struct MultiCrowdEnv {
     episode_collisions: Vec<usize>,
     /// Σ robot contacts per robot this episode.
     episode_robot_collisions: Vec<usize>,
+    /// Σ obstacle contacts per robot this episode (scenario files).
+    episode_obstacle_collisions: Vec<usize>,
 }
 
 impl MultiCrowdEnv {
@@ -69,10 +71,13 @@ impl MultiCrowdEnv {
         }
         if robots > 1 {
             let unsupported = |what| EnvError::RobotsUnsupported { robots, what };
-            if config.file.is_some() {
-                return Err(unsupported(
-                    "a built-in scenario (random, circle, corridor, intersection), not a scenario file",
-                ));
+            if let Some(file) = &config.file {
+                if file.replay.is_some() {
+                    return Err(unsupported(
+                        "a built-in scenario or a scenario file with pedestrian groups, not a recorded crowd's replay",
+                    ));
+                }
+                check_fleet_fits(file, robots)?;
             }
             if !config.kinematics.is_holonomic() {
                 return Err(unsupported("the holonomic robot base"));
@@ -93,6 +98,7 @@ impl MultiCrowdEnv {
             pss: vec![PssState::default(); robots],
             episode_collisions: vec![0; robots],
             episode_robot_collisions: vec![0; robots],
+            episode_obstacle_collisions: vec![0; robots],
         })
     }
 
@@ -133,6 +139,7 @@ impl MultiCrowdEnv {
         self.pss = vec![PssState::default(); self.robots];
         self.episode_collisions = vec![0; self.robots];
         self.episode_robot_collisions = vec![0; self.robots];
+        self.episode_obstacle_collisions = vec![0; self.robots];
         if !self.fleet_path {
             return vec![self.env.reset(seed)];
         }
@@ -146,6 +153,50 @@ impl MultiCrowdEnv {
             .collect()
     }
 
+    /// A scenario file's layout of K ≥ 2 robots: the file's own layout (robot 0 and the
+    /// pedestrians, drawn as for one robot), then robots 1..K by their `[[robots]]` rules
+    /// ([`sample_file_fleet`]), the whole drawn again when a robot finds no place (the
+    /// load-time trial's layout after `max_sampling_tries` misses), the parking spots, the
+    /// pedestrians' routes.
+    fn reset_file_fleet(&mut self, file: &crate::sim::scenario_files::ScenarioFile) {
+        let env = &mut self.env;
+        let n_slots = env.config.n_slots;
+        let mut drawn = None;
+        for _ in 0..file.max_sampling_tries {
+            let fl = crate::sim::sample_file_placement(file, &mut env.rng);
+            if let Ok(tasks) = sample_file_fleet(file, &fl, self.robots, &mut env.rng) {
+                drawn = Some((fl, tasks));
+                break;
+            }
+        }
+        let (fl, tasks) = drawn.unwrap_or_else(|| {
+            eprintln!(
+                "warning: {}: no layout placed every robot in {} draws; using the load-time trial layout",
+                file.path.display(),
+                file.max_sampling_tries
+            );
+            trial_fleet(file, self.robots)
+                .expect("invariant: MultiCrowdEnv::new found a trial layout for every robot")
+        });
+        let active = fl.layout.ped_pos.len();
+        let parked: Vec<_> = (active..n_slots)
+            .map(|slot| parking_spot(slot, &mut env.rng))
+            .collect();
+        env.world.entity_mut(env.entities.robot).insert(Active);
+        crate::sim::apply_placement(&mut env.world, &env.entities, &fl.layout, &parked);
+        env.apply_time_limit(
+            env.config.max_steps,
+            fl.layout.robot_pos,
+            fl.layout.robot_goal,
+        );
+        let radius = env.world.resource::<WorldParams>().agent_radius;
+        crate::sim::routes::apply_routes(&mut env.world, &env.entities, &fl, radius);
+        for (f, (task, r)) in self.fleet.iter().zip(&tasks) {
+            place_body(&mut env.world, f.body, f.goal, (task.start, task.goal), *r);
+        }
+        env.start_episode(active);
+    }
+
     /// The layout of K ≥ 2 robots, as [`CrowdEnv::reset`] draws one robot's: the active count,
     /// the scenario drawn for the pedestrians and K − 1 more agents (the last of them robots
     /// 1..K: [`split_robot_tasks`]), the parking spots.
@@ -156,6 +207,11 @@ impl MultiCrowdEnv {
             env.rng_seed = seed;
             env.task_index = 0;
         }
+        if let Some(file) = env.config.file.clone() {
+            self.reset_file_fleet(&file);
+            return;
+        }
+        let env = &mut self.env;
         let n_slots = env.config.n_slots;
         let active = env.draw_active_count();
         let drawn = env
@@ -169,8 +225,15 @@ impl MultiCrowdEnv {
         env.world.entity_mut(env.entities.robot).insert(Active);
         crate::sim::apply_placement(&mut env.world, &env.entities, &layout, &parked);
         env.apply_time_limit(env.config.max_steps, tasks[0].start, tasks[0].goal);
+        let radius = env.world.resource::<WorldParams>().agent_radius;
         for (f, task) in self.fleet.iter().zip(&tasks[1..]) {
-            place_body(&mut env.world, f.body, f.goal, task.start, task.goal);
+            place_body(
+                &mut env.world,
+                f.body,
+                f.goal,
+                (task.start, task.goal),
+                radius,
+            );
         }
         env.start_episode(active);
     }
@@ -267,6 +330,15 @@ impl MultiCrowdEnv {
         for me in &bodies {
             let k = me.index;
             let contacts = contacts_of_robot(k, me.pos, me.radius, &peds, &robots, within);
+            let (obstacle_collisions, min_obstacle_clearance) =
+                self.env
+                    .obstacles()
+                    .iter()
+                    .fold((0, f32::INFINITY), |(n, m), o| {
+                        let c = o.clearance(me.pos, me.radius);
+                        (n + usize::from(c < 0.0), m.min(c))
+                    });
+            self.episode_obstacle_collisions[k] += obstacle_collisions;
             let dist = norm_f32(me.goal - me.pos);
             let terminated = dist < params.goal_tolerance;
             let collided =
@@ -300,9 +372,9 @@ impl MultiCrowdEnv {
                 active_count: self.env.active,
                 episode_collisions: self.episode_collisions[k],
                 episode_steps: step_no,
-                obstacle_collisions: 0,
-                min_obstacle_clearance: f32::INFINITY,
-                episode_obstacle_collisions: 0,
+                obstacle_collisions,
+                min_obstacle_clearance,
+                episode_obstacle_collisions: self.episode_obstacle_collisions[k],
                 collision_ended: collided,
             };
             out.push(RobotStep {
@@ -375,6 +447,50 @@ impl MultiCrowdEnv {
             self.env.world.insert_resource(RobotCommand::default());
         }
     }
+}
+
+/// A layout of the file's robot, pedestrians and robots 1..K from the load-time trial stream
+/// (`FastRng(t)`, t < max_sampling_tries), or the robot that never found a place.
+fn trial_fleet(
+    file: &crate::sim::scenario_files::ScenarioFile,
+    robots: usize,
+) -> Result<
+    (
+        crate::sim::scenario_files::FilePlacement,
+        Vec<(RobotTask, f32)>,
+    ),
+    FleetSamplingFailure,
+> {
+    let mut last = FleetSamplingFailure {
+        robot: 1,
+        what: "start",
+    };
+    for t in 0..file.max_sampling_tries.max(1) {
+        let mut rng = crate::sim::rng::FastRng::new(t as u64);
+        let Ok(fl) = crate::sim::scenario_files::sample_placement(file, &mut rng) else {
+            continue;
+        };
+        match sample_file_fleet(file, &fl, robots, &mut rng) {
+            Ok(tasks) => return Ok((fl, tasks)),
+            Err(e) => last = e,
+        }
+    }
+    Err(last)
+}
+
+/// Whether a scenario file's `[[robots]]` rules place `robots` robots in some trial layout.
+fn check_fleet_fits(
+    file: &crate::sim::scenario_files::ScenarioFile,
+    robots: usize,
+) -> Result<(), EnvError> {
+    trial_fleet(file, robots)
+        .map(|_| ())
+        .map_err(|e| EnvError::RobotsDoNotFit {
+            file: file.name.clone(),
+            robots,
+            robot: e.robot,
+            what: e.what,
+        })
 }
 
 #[cfg(test)]

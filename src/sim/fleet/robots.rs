@@ -65,9 +65,17 @@ pub fn parked_robot_spot(index: usize) -> Vec2 {
     Vec2::new(d, d)
 }
 
-/// Puts a robot body at rest on `start` with its goal at `goal` and makes it active.
-pub fn place_body(world: &mut World, body: Entity, goal_point: Entity, start: Vec2, goal: Vec2) {
+/// Puts a robot body of `radius` at rest on `start` with its goal at `goal` and makes it
+/// active.
+pub fn place_body(
+    world: &mut World,
+    body: Entity,
+    goal_point: Entity,
+    (start, goal): (Vec2, Vec2),
+    radius: f32,
+) {
     world.entity_mut(body).insert((
+        Radius(radius),
         Position(start),
         Velocity(Vec2::ZERO),
         NativeAction::default(),

@@ -223,6 +223,8 @@ pub struct ScenarioFile {
     pub obstacles: Vec<ObstacleShape>,
     /// The robot.
     pub robot: RobotSpec,
+    /// `[[robots]]`: the rules of robots 1, 2, … of a several-robot env ([`ScenarioFile::robot_rule`]).
+    pub fleet: Vec<RobotSpec>,
     /// Pedestrian groups.
     pub groups: Vec<PedGroup>,
     /// Extra free space around spawned bodies, m.
@@ -250,6 +252,7 @@ impl PartialEq for ScenarioFile {
             && self.arena == other.arena
             && self.obstacles == other.obstacles
             && self.robot == other.robot
+            && self.fleet == other.fleet
             && self.groups == other.groups
             && self.spawn_clearance == other.spawn_clearance
             && self.max_sampling_tries == other.max_sampling_tries
@@ -260,6 +263,20 @@ impl PartialEq for ScenarioFile {
 }
 
 impl ScenarioFile {
+    /// The start and goal rule of robot `k` of several: `[robot]` for robot 0, then
+    /// `[[robots]]` entry k − 1 (the last entry for robots beyond the list; `[robot]` without
+    /// a list).
+    pub fn robot_rule(&self, k: usize) -> &RobotSpec {
+        match k {
+            0 => &self.robot,
+            _ => self
+                .fleet
+                .get(k - 1)
+                .or(self.fleet.last())
+                .unwrap_or(&self.robot),
+        }
+    }
+
     /// Pedestrian slots of its world: the largest possible crowd.
     pub fn max_pedestrians(&self) -> usize {
         self.groups.iter().map(|g| g.count.1).sum::<usize>()

@@ -28,6 +28,11 @@ pub struct RawScenario {
     pub regions: BTreeMap<String, RawRegion>,
     /// The robot.
     pub robot: RawRobot,
+    /// `[[robots]]`: the start and goal rules of robots 1, 2, … when several robots share the
+    /// crowd (docs/multi-robot.md); robot k uses entry k − 1, or the last one when there are
+    /// fewer, or `[robot]`'s without any.
+    #[serde(default)]
+    pub robots: Vec<RawRobot>,
     /// `[[ped_group]]` tables.
     #[serde(default, rename = "ped_group")]
     pub ped_groups: Vec<RawPedGroup>,

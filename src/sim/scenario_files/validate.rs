@@ -151,6 +151,7 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
             min_start_goal_distance: 0.0,
             kinematics: Default::default(),
         },
+        fleet: Vec::new(),
         groups: Vec::new(),
         spawn_clearance: v.spawn_clearance,
         max_sampling_tries: v.max_sampling_tries,
@@ -164,7 +165,25 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
         listed,
     };
     let replaying = raw.crowd.replay.is_some();
-    let robot = robot(&cx, &raw.robot, &regions, &free, replaying)?;
+    let robot = robot_spec(&cx, "robot", &raw.robot, &regions, &free, replaying)?;
+    let mut fleet = Vec::new();
+    for (i, r) in raw.robots.iter().enumerate() {
+        let key = format!("robots[{i}]");
+        if replaying {
+            return cx.err(
+                key,
+                "a replay scenario has one robot, whose task rule draws its start and goal; remove [[robots]]",
+            );
+        }
+        let spec = robot_spec(&cx, &key, r, &regions, &free, false)?;
+        if !spec.kinematics.is_holonomic() {
+            return cx.err(
+                format!("{key}.kinematics"),
+                "several robots move as the holonomic robot; remove kinematics (docs/multi-robot.md)",
+            );
+        }
+        fleet.push(spec);
+    }
     let mut groups = Vec::new();
     for (i, g) in raw.ped_groups.iter().enumerate() {
         groups.push(group(&cx, &format!("ped_group[{i}]"), g, &regions, &free)?);
@@ -177,6 +196,7 @@ pub fn parse_scenario(text: &str, path: &Path) -> Res<ScenarioFile> {
         );
     }
     file.robot = robot;
+    file.fleet = fleet;
     file.groups = groups;
     if let Some(p) = &raw.crowd.params {
         crowd_params(&cx, p, &mut file)?;
@@ -409,26 +429,27 @@ fn place(
     }
 }
 
-fn robot(
+fn robot_spec(
     cx: &Ctx,
+    prefix: &str,
     r: &RawRobot,
     regions: &BTreeMap<String, Region>,
     free: &FreeCheck,
     replaying: bool,
 ) -> Res<RobotSpec> {
-    let radius = cx.positive("robot.radius", r.radius)?;
+    let radius = cx.positive(&format!("{prefix}.radius"), r.radius)?;
     if let Err(problem) = r.kinematics.check() {
-        return cx.err("robot.kinematics", problem);
+        return cx.err(format!("{prefix}.kinematics"), problem);
     }
     if !(r.min_start_goal_distance.is_finite() && r.min_start_goal_distance >= 0.0) {
         return cx.err(
-            "robot.min_start_goal_distance",
+            format!("{prefix}.min_start_goal_distance"),
             "must be 0 or a positive number of metres",
         );
     }
     let mut places = [Place::Point(Vec2::ZERO), Place::Point(Vec2::ZERO)];
     for (what, given, out) in [("start", &r.start, 0), ("goal", &r.goal, 1)] {
-        let key = format!("robot.{what}");
+        let key = format!("{prefix}.{what}");
         places[out] = match (given, replaying) {
             (Some(p), false) => place(cx, &key, p, regions, free, radius)?,
             (None, false) => {
@@ -449,7 +470,7 @@ fn robot(
         && s.distance(*g) <= r.min_start_goal_distance
     {
         return cx.err(
-            "robot.min_start_goal_distance",
+            format!("{prefix}.min_start_goal_distance"),
             format!(
                 "the fixed start and goal are {} m apart, not more than {}",
                 s.distance(*g),
