@@ -187,3 +187,50 @@ fn the_failure_index_names_the_robot_that_failed() {
         assert!(r[8].starts_with("throng record --robots 3 --policy sfm --density 11 --seed 42"));
     }
 }
+
+#[test]
+fn inspect_robots_records_the_failed_team_episodes() {
+    let dir = fresh_dir("multi-rec", "inspect");
+    let recs = dir.join("recs");
+    let run = throng(&[
+        "inspect",
+        "--robots",
+        "3",
+        "--policy",
+        "sfm",
+        "--densities",
+        "11",
+        "--seeds",
+        "42",
+        "--episodes",
+        "4",
+        "--recordings",
+        recs.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let index = std::fs::read_to_string(recs.join("sfm_robots3").join("index.csv")).unwrap();
+    let rows: Vec<&str> = index.lines().skip(1).collect();
+    assert!(!rows.is_empty());
+    for row in rows {
+        let f: Vec<&str> = row.split(',').collect();
+        assert!(f[4].starts_with("robot_"), "{row}");
+        assert!(recs.join("sfm_robots3").join(f[7]).exists(), "{row}");
+    }
+    let bad = throng(&[
+        "inspect",
+        "--robots",
+        "0",
+        "--policy",
+        "orca",
+        "--recordings",
+        recs.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success());
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("--robots 0 is out of range"), "{err}");
+}

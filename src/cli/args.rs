@@ -419,6 +419,10 @@ pub struct InspectArgs {
     /// Failure selection and output.
     #[command(flatten)]
     pub triage: TriageArgs,
+    /// Robots in each crowd, 1..=8 (docs/multi-robot.md): with K ≥ 2 the failed team episodes
+    /// are recorded, each index row naming the robot that failed first.
+    #[arg(long, default_value_t = 1)]
+    pub robots: usize,
 }
 
 /// `throng bench`.

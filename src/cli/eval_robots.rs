@@ -3,14 +3,12 @@
 
 use super::args::EvalArgs;
 use super::output_dir::prepare_output;
-use super::policy_args::policy_key;
 use crate::eval::SweepConfig;
-use crate::eval::multi_robot::{TeamCell, run_team_sweep, write_team_tables};
+use crate::eval::multi_robot::{run_team_sweep, write_team_tables};
 use crate::eval::output_files::{FolderClaim, folder_claim, mark_folder};
 use crate::eval::policy::PolicySpec;
 use crate::eval::sweep_outputs::protocol_line;
 use crate::sim::fleet::MAX_ROBOTS;
-use crate::viz::team_triage::record_team_failures;
 use anyhow::{Context, bail};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -80,7 +78,14 @@ pub fn run(
     let md = write_team_tables(&out, &cells, &header)
         .with_context(|| format!("writing the tables into {}", out.display()))?;
     if args.record_failures {
-        record_failures(args, policies, specs, cfg, &cells)?;
+        super::team_failures::record_failures(
+            policies,
+            specs,
+            cfg,
+            &cells,
+            &args.triage,
+            args.robots,
+        )?;
     }
     let table = md.split("\n## ").nth(1).unwrap_or_default();
     println!("## {}", table.trim_end());
@@ -89,43 +94,5 @@ pub fn run(
         "\n{episodes} episodes of {k} robots in {secs:.1} s; results in {}",
         out.display()
     );
-    Ok(())
-}
-
-/// `--record-failures`: every policy's failed team episodes (at most `--max-failures` per
-/// density) recorded by replay into `--recordings/<agent>/`, with an index naming the robot
-/// that failed first.
-fn record_failures(
-    args: &EvalArgs,
-    policies: &[String],
-    specs: &[Box<dyn PolicySpec>],
-    cfg: &SweepConfig,
-    cells: &[TeamCell],
-) -> anyhow::Result<()> {
-    for (p, spec) in policies.iter().zip(specs) {
-        let key = policy_key(p)?;
-        let dir = args.triage.recordings.join(format!(
-            "{}_robots{}",
-            spec.name().to_ascii_lowercase(),
-            args.robots
-        ));
-        prepare_output(&dir)?;
-        let mine: Vec<&TeamCell> = cells.iter().filter(|c| c.agent == spec.name()).collect();
-        let recorded = record_team_failures(
-            spec.as_ref(),
-            &key,
-            cfg,
-            &mine,
-            args.triage.max_failures,
-            &dir,
-        )
-        .with_context(|| format!("recording the failures of {}", spec.name()))?;
-        println!(
-            "{}: {} failed team episodes recorded; index: {}",
-            spec.name(),
-            recorded.len(),
-            dir.join("index.md").display()
-        );
-    }
     Ok(())
 }

@@ -31,6 +31,9 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
         cfg.check_policy(spec.as_ref())
             .map_err(|e| anyhow::anyhow!("{e}"))?;
     }
+    if args.robots != 1 {
+        return inspect_robots(&args, &specs, &cfg);
+    }
     prepare_output(&args.triage.recordings).map_err(|e| anyhow::anyhow!("{e}"))?;
     let start = Instant::now();
     let cells = run_sweep(&specs, &cfg, &|| {})?;
@@ -41,4 +44,29 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
     );
     record_failures(&args.policies, &specs, &cfg, &cells, &args.triage)?;
     Ok(())
+}
+
+/// `inspect --robots K` (K ≥ 2): the team sweep, then its failed team episodes recorded.
+fn inspect_robots(
+    args: &InspectArgs,
+    specs: &[Box<dyn crate::eval::PolicySpec>],
+    cfg: &crate::eval::SweepConfig,
+) -> anyhow::Result<()> {
+    let k = args.robots;
+    if k == 0 || k > crate::sim::fleet::MAX_ROBOTS {
+        anyhow::bail!(
+            "--robots {k} is out of range; use 1 ≤ --robots ≤ {}",
+            crate::sim::fleet::MAX_ROBOTS
+        );
+    }
+    let start = Instant::now();
+    // every policy and env is checked before the recordings folder is made
+    let cells = crate::eval::multi_robot::run_team_sweep(specs, cfg, k, &|| {})?;
+    println!(
+        "sweep: {} cells of {k} robots in {:.2} s",
+        cells.len(),
+        start.elapsed().as_secs_f64()
+    );
+    prepare_output(&args.triage.recordings).map_err(|e| anyhow::anyhow!("{e}"))?;
+    super::team_failures::record_failures(&args.policies, specs, cfg, &cells, &args.triage, k)
 }

@@ -21,6 +21,7 @@ pub mod reproduce;
 pub mod scenario_arg;
 pub mod slurm_plan;
 pub mod sweep_args;
+pub mod team_failures;
 pub mod train;
 
 pub use dispatch::{one_line, run};
