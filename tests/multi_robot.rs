@@ -233,16 +233,20 @@ fn same_seed_same_episodes_with_eight_robots_in_twenty_one_pedestrians() {
 }
 
 #[test]
-fn eight_robots_start_apart() {
-    for scenario in [Scenario::Random, Scenario::Corridor, Scenario::Intersection] {
-        let mut env = MultiCrowdEnv::new(EnvConfig::evaluation(scenario, 5), 4, 0).unwrap();
+fn eight_robots_start_apart_in_every_builtin_scenario() {
+    for scenario in Scenario::ALL {
+        let mut env = MultiCrowdEnv::new(EnvConfig::evaluation(scenario, 5), 8, 0).unwrap();
         env.reset(Some(1));
-        let starts: Vec<Vec2> = (0..4).map(|k| env.body(k).pos).collect();
-        for a in 0..4 {
+        let starts: Vec<Vec2> = (0..8).map(|k| env.body(k).pos).collect();
+        for a in 0..8 {
+            assert!(
+                env.body(a).pos.abs().max_element() <= 2.0,
+                "{scenario}: robot {a}"
+            );
             for b in 0..a {
                 assert!(
-                    starts[a] != starts[b],
-                    "{scenario}: robots {a} and {b} share a start"
+                    starts[a].distance(starts[b]) > 0.05,
+                    "{scenario}: robots {a} and {b} start on top of each other"
                 );
             }
         }
