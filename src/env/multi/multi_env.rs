@@ -23,7 +23,7 @@ use crate::env::single::{CrowdEnv, native_action};
 use crate::obs::{ObsConfig, Observation};
 use crate::reward::{PssState, RewardConfig};
 use crate::sim::builtin_scenarios::parking_spot;
-use crate::sim::components::{Active, Goal, NativeAction, Position, Radius, Velocity};
+use crate::sim::components::{Active, NativeAction, Position, Radius, Velocity};
 use crate::sim::fleet::{
     self, FleetBody, FleetSamplingFailure, MAX_ROBOTS, RobotTask, contacts_of_robot, park_body,
     parked_robot_spot, place_body, sample_file_fleet, split_robot_tasks,
@@ -411,16 +411,12 @@ impl MultiCrowdEnv {
             .collect()
     }
 
-    /// Robot `k`'s body as it is now.
+    /// Robot `k`'s body as it is now (a finished robot's at its parking spot).
     pub fn body(&self, k: usize) -> RobotBody {
         let world = &self.env.world;
         let (e, g) = self.entities_of(k);
         let pos = world.get::<Position>(e).map_or(glam::Vec2::NAN, |p| p.0);
-        let goal = world
-            .get::<Goal>(e)
-            .and_then(|goal| world.get::<Position>(goal.0))
-            .map_or(pos, |p| p.0);
-        debug_assert_eq!(world.get::<Goal>(e).map(|goal| goal.0), Some(g));
+        let goal = world.get::<Position>(g).map_or(pos, |p| p.0);
         RobotBody {
             index: k,
             pos,
