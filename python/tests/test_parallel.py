@@ -12,12 +12,22 @@ import throng
 
 pettingzoo_test = pytest.importorskip("pettingzoo.test")
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "parallel_sb3.py"
+REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.parametrize("robots", [1, 2, 4])
 def test_pettingzoo_parallel_api_test_passes(robots):
     env = throng.ParallelEnv(robots=robots, num_npcs=5, seed=1)
     pettingzoo_test.parallel_api_test(env, num_cycles=300)
+
+
+def test_pettingzoo_parallel_api_test_passes_on_a_scenario_file():
+    # doorway.toml has no [[robots]]: every robot takes [robot]'s rules (west to east)
+    env = throng.ParallelEnv(robots=3, scenario=str(REPO / "assets/scenarios/doorway.toml"), seed=2)
+    pettingzoo_test.parallel_api_test(env, num_cycles=200)
+    obs, infos = env.reset(seed=3)
+    for a, (x, y, gx, gy) in env.bodies().items():
+        assert -1.8 <= x <= -0.6 and 0.6 <= gx <= 1.8, (a, x, gx)
 
 
 def test_pettingzoo_parallel_seed_test_passes():
