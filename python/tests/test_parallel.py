@@ -115,6 +115,23 @@ def test_bad_action_dicts_name_the_agent():
 
 
 @pytest.mark.skipif(
+    importlib.util.find_spec("supersuit") is None,
+    reason="supersuit is not installed (pip install supersuit)",
+)
+def test_supersuit_vector_env_runs_team_episodes():
+    vec_env = runpy.run_path(str(EXAMPLE))["vec_env"]
+    venv = vec_env(robots=3, seed=0)
+    obs, _ = venv.reset(seed=0)
+    team_ends = 0
+    for _ in range(400):
+        obs, rewards, terminated, truncated, _ = venv.step(np.zeros((3, 5), np.float32))
+        assert obs.shape == (3, 115) and rewards.shape == (3,)
+        team_ends += int((terminated | truncated).all())
+    # at most 100 steps an episode: at least 4 team episodes ended and were reset
+    assert team_ends >= 4
+
+
+@pytest.mark.skipif(
     importlib.util.find_spec("stable_baselines3") is None
     or importlib.util.find_spec("supersuit") is None,
     reason="stable-baselines3 and supersuit are not installed (pip install throng[sb3] supersuit)",
