@@ -331,6 +331,11 @@ pub struct EvalArgs {
     /// (pedestrians' extra path and delay, social work; about doubles the sweep's time).
     #[arg(long)]
     pub counterfactual: bool,
+    /// Robots in each crowd, 1..=8 (docs/multi-robot.md): every robot driven by its own
+    /// instance of the policy; K ≥ 2 writes per-robot and team metrics
+    /// (multi_robot_summary.md) instead of the paper's tables.
+    #[arg(long, default_value_t = 1)]
+    pub robots: usize,
     /// Failure selection and output (with --record-failures).
     #[command(flatten)]
     pub triage: TriageArgs,
@@ -378,6 +383,10 @@ pub struct RecordArgs {
     /// named {policy}_n{N}_s{seed}_e{ep}.rrd.
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
+    /// Robots in the crowd, 1..=8 (docs/multi-robot.md): each driven by its own instance of
+    /// the policy, each drawn with its own colour, goal, trail and zones.
+    #[arg(long, default_value_t = 1)]
+    pub robots: usize,
 }
 
 fn parse_density(s: &str) -> Result<usize, String> {
@@ -419,6 +428,10 @@ pub struct InspectArgs {
     /// Failure selection and output.
     #[command(flatten)]
     pub triage: TriageArgs,
+    /// Robots in each crowd, 1..=8 (docs/multi-robot.md): with K ≥ 2 the failed team episodes
+    /// are recorded, each index row naming the robot that failed first.
+    #[arg(long, default_value_t = 1)]
+    pub robots: usize,
 }
 
 /// `throng bench`.
@@ -454,6 +467,9 @@ pub struct BenchArgs {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Robot counts for `bench robots`, each 1..=8.
+    #[arg(long, value_delimiter = ',', default_values_t = [1usize, 2, 4, 8])]
+    pub robots: Vec<usize>,
     /// `bench env`: a scenario file whose crowd is resized to each of `--densities` (default:
     /// the paper's random scenario).
     #[arg(long)]
@@ -550,4 +566,8 @@ pub enum BenchTarget {
     /// `throng realism` per model (cv, the paper's SFM and ORCA) on the test sets at hand: every
     /// prediction window and the whole-crowd distributions.
     Realism,
+    /// Several robots in one crowd (docs/multi-robot.md): env-steps/s and robot-steps/s at each
+    /// `--robots` K (default 1, 2, 4, 8) and `--densities` N, one thread, beside the
+    /// single-robot env in the same run.
+    Robots,
 }
