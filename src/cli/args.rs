@@ -44,7 +44,7 @@ pub struct RealismArgs {
     /// A crowd parameter file (`throng.crowd/1`, e.g. assets/crowds/ucy_sfm.toml) in place of the paper's settings.
     #[arg(long)]
     pub params: Option<std::path::PathBuf>,
-    /// Test sets: eth, hotel, univ, zara1, zara2 or all.
+    /// Scenes: eth, hotel, univ, zara1, zara2, all (those five), test (their five test recordings), train (students001, crowds_zara03, uni_examples) or a file stem.
     #[arg(long, value_delimiter = ',', default_values_t = ["all".to_string()])]
     pub scenes: Vec<String>,
     /// Data and units shared with `calibrate`.
@@ -59,6 +59,9 @@ pub struct RealismArgs {
     /// Skip the whole-crowd distributions (prediction and collisions only).
     #[arg(long)]
     pub no_distributions: bool,
+    /// Also score --params with each fitted parameter back to its default in turn (ablation.csv, ablation.md).
+    #[arg(long)]
+    pub ablate: bool,
 }
 
 /// The recorded data and units of `realism` and `calibrate`.
@@ -81,12 +84,18 @@ pub struct CalibrateArgs {
     /// The model to fit: sfm, orca or ttc.
     #[arg(long)]
     pub model: String,
-    /// Scenes taking part: each is held out once and fitted on the others (eth, hotel, univ, zara1, zara2 or all).
-    #[arg(long, value_delimiter = ',', default_values_t = ["all".to_string()])]
+    /// Scenes taking part: each is held out once and fitted on the others (train = students001, crowds_zara03, uni_examples; or file stems).
+    #[arg(long, value_delimiter = ',', default_values_t = ["train".to_string()])]
     pub scenes: Vec<String>,
-    /// Also fit once on these scenes together and write the set as <out>/<name>.toml (e.g. univ,zara1,zara2).
+    /// Also fit once on these scenes together and write the set as <out>/<name>.toml (e.g. train).
     #[arg(long, value_delimiter = ',')]
     pub ship_on: Vec<String>,
+    /// What the fit minimises: interaction (ADE + nearest-neighbour W1 + energy KS + collision gaps at 0.2/0.45/0.6 m) or ade_collision (ADE + the gap at --collision-distance).
+    #[arg(long, default_value = "interaction")]
+    pub objective: String,
+    /// Allow fitting on the five test scenes (eth, hotel, univ, zara1, zara2 and their files): only to regenerate the first pass's in-sample sets.
+    #[arg(long)]
+    pub fit_on_test_scenes: bool,
     /// File stem of the shipped set (default: ucy_<model>).
     #[arg(long)]
     pub ship_name: Option<String>,
@@ -322,6 +331,11 @@ pub struct EvalArgs {
     /// (pedestrians' extra path and delay, social work; about doubles the sweep's time).
     #[arg(long)]
     pub counterfactual: bool,
+    /// Robots in each crowd, 1..=8 (docs/multi-robot.md): every robot driven by its own
+    /// instance of the policy; K ≥ 2 writes per-robot and team metrics
+    /// (multi_robot_summary.md) instead of the paper's tables.
+    #[arg(long, default_value_t = 1)]
+    pub robots: usize,
     /// Failure selection and output (with --record-failures).
     #[command(flatten)]
     pub triage: TriageArgs,
@@ -369,6 +383,10 @@ pub struct RecordArgs {
     /// named {policy}_n{N}_s{seed}_e{ep}.rrd.
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
+    /// Robots in the crowd, 1..=8 (docs/multi-robot.md): each driven by its own instance of
+    /// the policy, each drawn with its own colour, goal, trail and zones.
+    #[arg(long, default_value_t = 1)]
+    pub robots: usize,
 }
 
 fn parse_density(s: &str) -> Result<usize, String> {
@@ -410,6 +428,10 @@ pub struct InspectArgs {
     /// Failure selection and output.
     #[command(flatten)]
     pub triage: TriageArgs,
+    /// Robots in each crowd, 1..=8 (docs/multi-robot.md): with K ≥ 2 the failed team episodes
+    /// are recorded, each index row naming the robot that failed first.
+    #[arg(long, default_value_t = 1)]
+    pub robots: usize,
 }
 
 /// `throng bench`.
@@ -445,6 +467,9 @@ pub struct BenchArgs {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Robot counts for `bench robots`, each 1..=8.
+    #[arg(long, value_delimiter = ',', default_values_t = [1usize, 2, 4, 8])]
+    pub robots: Vec<usize>,
     /// `bench env`: a scenario file whose crowd is resized to each of `--densities` (default:
     /// the paper's random scenario).
     #[arg(long)]
@@ -541,4 +566,8 @@ pub enum BenchTarget {
     /// `throng realism` per model (cv, the paper's SFM and ORCA) on the test sets at hand: every
     /// prediction window and the whole-crowd distributions.
     Realism,
+    /// Several robots in one crowd (docs/multi-robot.md): env-steps/s and robot-steps/s at each
+    /// `--robots` K (default 1, 2, 4, 8) and `--densities` N, one thread, beside the
+    /// single-robot env in the same run.
+    Robots,
 }
