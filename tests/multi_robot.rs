@@ -279,6 +279,22 @@ fn bad_robot_counts_and_configurations_are_one_line_errors() {
         "{err}"
     );
     assert!(!err.contains('\n'));
+    let ego = EnvConfig {
+        obs: ObsConfig {
+            frame: throng::obs::ObsFrame::Ego,
+            ..ObsConfig::default()
+        },
+        ..config.clone()
+    };
+    let err = MultiCrowdEnv::new(ego.clone(), 2, 0)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.starts_with("2 robots need the paper's observation frame"),
+        "{err}"
+    );
+    assert!(MultiCrowdEnv::new(ego, 1, 0).is_ok());
     let mut env = MultiCrowdEnv::new(config, 2, 0).unwrap();
     env.reset(Some(0));
     let err = env.step(&[(0, STAND)]).unwrap_err().to_string();

@@ -61,7 +61,7 @@ impl MultiCrowdEnv {
     /// # Errors
     /// `robots` outside 1..=8 ([`EnvError::RobotCount`]); for K ≥ 2 a configuration several
     /// robots do not support yet ([`EnvError::RobotsUnsupported`]: a scenario file, a robot
-    /// base other than the holonomic one, a lidar); the configuration is invalid.
+    /// base other than the holonomic one, a lidar, the ego frame); the configuration is invalid.
     pub fn new(config: EnvConfig, robots: usize, seed: u64) -> Result<Self, EnvError> {
         if robots == 0 || robots > MAX_ROBOTS {
             return Err(EnvError::RobotCount {
@@ -84,6 +84,13 @@ impl MultiCrowdEnv {
             }
             if config.obs.lidar.is_some() {
                 return Err(unsupported("an observation without a lidar"));
+            }
+            // NOTE: an ego-frame robot acts in its own goal frame (CrowdEnv::step); the fleet's
+            // step applies world-frame forces.
+            if config.obs.frame != crate::obs::ObsFrame::Paper {
+                return Err(unsupported(
+                    "the paper's observation frame (not the ego frame)",
+                ));
             }
         }
         let mut env = CrowdEnv::new(config, seed)?;
