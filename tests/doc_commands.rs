@@ -177,15 +177,16 @@ fn small(args: &[String]) -> Vec<String> {
             add(&mut a, "--seeds", "42");
             add(&mut a, "--densities", "11");
         }
-        // two updates of four envs (one more on --resume; four: a mix of four files needs them)
+        // two updates of eight envs (one more on --resume; eight: the navigator's mix of eight
+        // entries needs them)
         "train" => {
             let t = if has(&a, "--resume") {
-                "24576"
+                "49152"
             } else {
-                "16384"
+                "32768"
             };
             add(&mut a, "--timesteps", t);
-            add(&mut a, "--n-envs", "4");
+            add(&mut a, "--n-envs", "8");
         }
         "calibrate" => {
             add(&mut a, "--generations", "1");

@@ -27,8 +27,14 @@ trap 'rm -rf "$tmp"' EXIT
 # the learned agents of each frame: shipped folders of five seeds
 set_ego() {
   set --
-  for a in pss_nav:PSS_Nav pss_nav_ego:PSS_Nav_ego pss_nav_range:PSS_Nav_range pss_nav_crowds:PSS_Nav_crowds; do
-    if [ -d "assets/policies/${a%%:*}" ]; then set -- "$@" --policy "assets/policies/${a%%:*}" --name "${a#*:}"; fi
+  # a folder of five seeds runs each model on its own layout seed; a row with fewer seeds so far
+  # runs its one model (its first seed) on all five layout seeds
+  for a in pss_nav:PSS_Nav pss_nav_crowds:PSS_Nav_crowds pss_nav_range:PSS_Nav_range pss_nav_ego:PSS_Nav_ego pss_social_ego:PSS_Social_ego; do
+    d=assets/policies/${a%%:*}
+    [ -d "$d" ] || continue
+    n=$(ls -d "$d"/seed_* 2>/dev/null | wc -l)
+    if [ "$n" -ge 5 ]; then set -- "$@" --policy "$d" --name "${a#*:}"
+    elif [ "$n" -ge 1 ]; then set -- "$@" --policy "$(ls -d "$d"/seed_* | head -1)" --name "${a#*:}"; fi
   done
   EGO="$*"
 }

@@ -20,7 +20,7 @@ import numpy as np
 out = sys.argv[1]
 scenes = sys.argv[2:]
 NAV = "PSS_Nav"
-ORDER = ["PSS_Nav", "PSS_Nav_crowds", "PSS_Nav_range", "PSS_Nav_ego", "PSS_Social", "ORCA", "MPC"]
+ORDER = ["PSS_Nav", "PSS_Nav_crowds", "PSS_Nav_range", "PSS_Nav_ego", "PSS_Social_ego", "PSS_Social", "ORCA", "MPC"]
 
 
 def read(folder):
