@@ -177,16 +177,16 @@ fn small(args: &[String]) -> Vec<String> {
             add(&mut a, "--seeds", "42");
             add(&mut a, "--densities", "11");
         }
-        // two updates of eight envs (one more on --resume; eight: the navigator's mix of eight
-        // entries needs them)
+        // two updates of sixteen envs (one more on --resume; sixteen: the navigator's mix of
+        // eight entries, each at least one env, needs them)
         "train" => {
             let t = if has(&a, "--resume") {
-                "49152"
+                "98304"
             } else {
-                "32768"
+                "65536"
             };
             add(&mut a, "--timesteps", t);
-            add(&mut a, "--n-envs", "8");
+            add(&mut a, "--n-envs", "16");
         }
         "calibrate" => {
             add(&mut a, "--generations", "1");

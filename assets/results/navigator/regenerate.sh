@@ -11,9 +11,10 @@
 #    copy in THRONG_BIWI_DIR, skipped with a message without it), layout seeds as above x
 #    EPISODES (default 20), the same protocol.
 # 3. summarise.py: results.csv, summary.md (safe success per agent and scene, P(navigator > ORCA)
-#    with a 95 % bootstrap interval) and operating_range.png.
+#    with a 95 % bootstrap interval) and operating_range_curve.csv, drawn as operating_range.{png,svg}
+#    (examples/operating_range_figure.rs).
 #   THRONG_BIWI_DIR=DIR sh assets/results/navigator/regenerate.sh     (from the repository root)
-# THRONG selects the binary (default: cargo run --release).
+# FRAMES=paper (or ego) runs one frame's agents only. THRONG selects the binary (default: cargo run --release).
 set -eu
 cd "$(dirname "$0")/../../.."
 THRONG=${THRONG:-"cargo run --release --quiet --"}
@@ -47,7 +48,7 @@ run() { # frame out args...
   $THRONG eval --force $agents --protocol "$P" --seeds "$SEEDS" --out "$out" "$@" >/dev/null
   rm -f "$out"/episodes.csv "$out"/*.svg
 }
-for frame in ego paper; do
+for frame in ${FRAMES:-ego paper}; do
   run $frame "$OUT/operating_range_$frame/random" --densities 0,1,2,3,4,6,8,11,13,15,17,19,21,23 --episodes "$EPISODES_RANGE"
   for n in 23 27 30; do
     run $frame "$OUT/operating_range_$frame/file_$n" --scenario "assets/scenarios/operating_range/paper_arena_$n.toml" --episodes "$EPISODES_RANGE"
@@ -88,10 +89,11 @@ for s in $SCENES; do
       eth|hotel) f=$tmp/$v/$s.toml ;;
       *) if [ $v = plain ]; then f=assets/scenarios/real_crowds/$s.toml; else f=assets/scenarios/real_crowds/reactive/$s.toml; fi ;;
     esac
-    for frame in ego paper; do
+    for frame in ${FRAMES:-ego paper}; do
       run $frame "$OUT/heldout_$frame/$v/$s" --scenario "$f" --episodes "$EPISODES"
       rm -f "$OUT/heldout_$frame/$v/$s"/*.png
     done
   done
 done
 python3 "$OUT/summarise.py" "$OUT" $SCENES
+${FIGURE:-cargo run --release --quiet --example operating_range_figure --} "$OUT"

@@ -1,5 +1,5 @@
 """Summarises assets/results/navigator/ (regenerate.sh): results.csv, summary.md and
-operating_range.png from the eval folders' per_seed.csv.
+operating_range_curve.csv (the figure's points) from the eval folders' per_seed.csv.
 
 A run is one model seed of a learned agent (on its own layout seed) or one layout seed of an
 oracle; its score on a scene is its safe success rate over the seed's episodes. P(X > Y) on one
@@ -122,26 +122,17 @@ if rng_tab:
                 rows.append(["operating_range", c, a, len(rng_tab[a][c]), np.mean(rng_tab[a][c]),
                              np.std(rng_tab[a][c], ddof=1) if len(rng_tab[a][c]) > 1 else 0.0])
     lines.append("")
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(figsize=(7, 4))
+    # the figure's points; examples/operating_range_figure.rs draws operating_range.{png,svg}
+    with open(os.path.join(out, "operating_range_curve.csv.tmp"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["agent", "n", "safe_success_mean", "safe_success_std"])
         for a in ordered(rng_tab):
-            ns = [c for c in cols if isinstance(c, int) and c in rng_tab[a]]
-            m = np.array([100 * np.mean(rng_tab[a][n]) for n in ns])
-            s = np.array([100 * np.std(rng_tab[a][n], ddof=1) if len(rng_tab[a][n]) > 1 else 0 for n in ns])
-            ax.plot(ns, m, marker="o", ms=3, label=a)
-            ax.fill_between(ns, m - s, m + s, alpha=0.15)
-        ax.set_xlabel("pedestrians N (the paper's random scenario)")
-        ax.set_ylabel("safe success % (mean ± std over runs)")
-        ax.set_ylim(0, 102)
-        ax.set_title("Operating range under holonomic_1p75")
-        ax.legend(fontsize=7, ncol=2)
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "operating_range.png"), dpi=120)
-    except ImportError:
-        print("matplotlib missing: operating_range.png not drawn", file=sys.stderr)
+            for c in cols:
+                if isinstance(c, int) and c in rng_tab[a]:
+                    v = rng_tab[a][c]
+                    sd = 100 * np.std(v, ddof=1) if len(v) > 1 else 0.0
+                    w.writerow([a, c, f"{100 * np.mean(v):.2f}", f"{sd:.2f}"])
+    os.replace(os.path.join(out, "operating_range_curve.csv.tmp"), os.path.join(out, "operating_range_curve.csv"))
 with open(os.path.join(out, "results.csv.tmp"), "w", newline="") as f:
     w = csv.writer(f)
     w.writerow(["table", "scene_or_n", "agent", "runs", "safe_success_mean", "safe_success_std"])
