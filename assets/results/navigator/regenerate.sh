@@ -95,5 +95,33 @@ for s in $SCENES; do
     done
   done
 done
+# the unicycle navigator on its base, beside ORCA on the same base, under platform_rules (the
+# holonomic cap does not apply to a base that bounds its own speed)
+U=assets/policies/pss_nav_unicycle
+if [ -d "$U" ] && [ "${FRAMES:-ego paper}" != paper ]; then
+  n=$(ls -d "$U"/seed_* | wc -l)
+  if [ "$n" -ge 5 ]; then up=$U; else up=$(ls -d "$U"/seed_* | head -1); fi
+  uni() { # out args...
+    out=$1; shift
+    $THRONG eval --force --policy "$up" --name PSS_Nav_unicycle --policy orca --name ORCA_unicycle \
+      --kinematics unicycle --protocol assets/protocols/platform_rules.toml --seeds "$SEEDS" --out "$out" "$@" >/dev/null
+    rm -f "$out"/episodes.csv "$out"/*.svg
+  }
+  uni "$OUT/operating_range_unicycle/random" --densities 0,1,2,3,4,6,8,11,13,15,17,19,21,23 --episodes "$EPISODES_RANGE"
+  for s in $SCENES; do
+    for v in plain reactive; do
+      case $s in
+        eth|hotel) f=$tmp/$v/$s.toml ;;
+        *) if [ $v = plain ]; then f=assets/scenarios/real_crowds/$s.toml; else f=assets/scenarios/real_crowds/reactive/$s.toml; fi ;;
+      esac
+      uni "$OUT/heldout_unicycle/$v/$s" --scenario "$f" --episodes "$EPISODES"
+      rm -f "$OUT/heldout_unicycle/$v/$s"/*.png
+    done
+  done
+fi
+# how many model seeds each learned agent has (a row with fewer than five ran its one model)
+for d in assets/policies/pss_nav assets/policies/pss_nav_* assets/policies/pss_social_ego; do
+  [ -d "$d" ] && echo "$(basename "$d"),$(ls -d "$d"/seed_* 2>/dev/null | wc -l)"
+done > "$OUT/model_seeds.csv"
 python3 "$OUT/summarise.py" "$OUT" $SCENES
 ${FIGURE:-cargo run --release --quiet --example operating_range_figure --} "$OUT"

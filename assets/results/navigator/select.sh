@@ -10,6 +10,8 @@
 # No test scene and no test seed is read. Writes $OUT/selection_<agent>.csv and copies the
 # chosen checkpoint to assets/policies/<dir>/seed_<s>/.
 #   RUNS=runs CONFIG=navigator DIR=pss_nav sh assets/results/navigator/select.sh 42 9 10 123 456
+#   RUNS=runs CONFIG=navigator_unicycle DIR=pss_nav_unicycle PROTOCOL=assets/protocols/platform_rules.toml \
+#     KINEMATICS=unicycle sh assets/results/navigator/select.sh 42
 # THRONG selects the binary (default: cargo run --release).
 set -eu
 cd "$(dirname "$0")/../../.."
@@ -19,6 +21,8 @@ RUNS=${RUNS:-runs}
 CONFIG=${CONFIG:-navigator}
 DIR=${DIR:-pss_nav}
 PROTOCOL=${PROTOCOL:-assets/protocols/holonomic_1p75.toml}
+# KINEMATICS=unicycle for the unicycle navigator (its validation on the same cells, on its base)
+BASE=${KINEMATICS:+--kinematics $KINEMATICS}
 OUT=assets/results/navigator
 V=assets/scenarios/navigator
 tmp=$(mktemp -d)
@@ -30,10 +34,10 @@ for s in "$@"; do
   for c in best final; do
     [ -f "$run/$c/checkpoint.toml" ] || { echo "error: $run/$c/checkpoint.toml is missing; train the run first" >&2; exit 1; }
     $THRONG eval --force --policy "$run/$c" --name cand --densities 0,1,3,6,11,16,21 \
-      --seeds 1,2,3,4,5 --episodes "$EPISODES" --protocol "$PROTOCOL" --out "$tmp/$c/synthetic" >/dev/null
+      --seeds 1,2,3,4,5 --episodes "$EPISODES" --protocol "$PROTOCOL" $BASE --out "$tmp/$c/synthetic" >/dev/null
     for v in students001 zara03 uni_examples; do
       $THRONG eval --force --policy "$run/$c" --name cand --scenario "$V/${v}_val.toml" \
-        --seeds 1,2,3,4,5 --episodes "$EPISODES" --protocol "$PROTOCOL" --out "$tmp/$c/$v" >/dev/null
+        --seeds 1,2,3,4,5 --episodes "$EPISODES" --protocol "$PROTOCOL" $BASE --out "$tmp/$c/$v" >/dev/null
     done
   done
   python3 - "$tmp" "$s" "$csv" <<'PY'

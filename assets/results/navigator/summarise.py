@@ -20,7 +20,7 @@ import numpy as np
 out = sys.argv[1]
 scenes = sys.argv[2:]
 NAV = "PSS_Nav"
-ORDER = ["PSS_Nav", "PSS_Nav_crowds", "PSS_Nav_range", "PSS_Nav_ego", "PSS_Social_ego", "PSS_Social", "ORCA", "MPC"]
+ORDER = ["PSS_Nav", "PSS_Nav_crowds", "PSS_Nav_range", "PSS_Nav_ego", "PSS_Social_ego", "PSS_Social", "ORCA", "MPC", "PSS_Nav_unicycle", "ORCA_unicycle"]
 
 
 def read(folder):
@@ -39,9 +39,8 @@ def read(folder):
 def merged(kind):
     """The ego and paper runs of one evaluation folder, merged by agent."""
     d = {}
-    for frame in ("ego", "paper"):
-        d.update(read(os.path.join(out, f"heldout_{frame}", *kind)) if isinstance(kind, tuple)
-                 else read(os.path.join(out, f"{kind.format(frame=frame)}")))
+    for frame in ("ego", "paper", "unicycle"):
+        d.update(read(os.path.join(out, f"heldout_{frame}", *kind)))
     return d
 
 
@@ -74,7 +73,16 @@ lines = ["# The navigator: test results", "",
          "every agent under `assets/protocols/holonomic_1p75.toml` (1.75 m/s cap, a collision ends "
          "the episode). Safe success % (mean ± sample std over runs: a learned agent's five model "
          "seeds, an oracle's five layout seeds). Checkpoints were chosen on validation data only "
-         "(select.sh, selection_*.csv).", ""]
+         "(select.sh, selection_*.csv). The unicycle rows run on that base under "
+         "`platform_rules.toml` (the same rules without the cap).", ""]
+seeds_file = os.path.join(out, "model_seeds.csv")
+if os.path.exists(seeds_file):
+    few = [l.strip().split(",") for l in open(seeds_file) if l.strip()]
+    few = [(d, int(n)) for d, n in few if int(n) < 5]
+    if few:
+        lines += ["Rows with fewer than five model seeds so far run their one model on the five layout "
+                  "seeds (their ± is layout spread, not seed spread): "
+                  + ", ".join(f"`{d}` ({n})" for d, n in few) + ".", ""]
 # held-out scenes
 for v in ("plain", "reactive"):
     tab = {s: merged((v, s)) for s in scenes}
@@ -105,7 +113,7 @@ for v in ("plain", "reactive"):
     lines.append("")
 # operating range
 rng_tab = {}
-for frame in ("ego", "paper"):
+for frame in ("ego", "paper", "unicycle"):
     for a, by in read(os.path.join(out, f"operating_range_{frame}", "random")).items():
         rng_tab.setdefault(a, {}).update(by)
     for n in (23, 27, 30):
