@@ -355,15 +355,21 @@ pub fn run_sweep(
     for spec in specs {
         cfg.check_policy(spec.as_ref())?;
     }
-    let cells: Vec<(usize, usize, u64)> = (0..specs.len())
+    let cells = sweep_cells(cfg, specs.len());
+    cells
+        .par_iter()
+        .map(|&(p, n, s)| run_cell(specs[p].as_ref(), cfg, n, s, progress))
+        .collect()
+}
+
+/// Every (policy index, density, layout seed) cell of a sweep of `n_policies` policies, in the
+/// order the CSVs list them: policy, then density, then seed.
+pub(crate) fn sweep_cells(cfg: &SweepConfig, n_policies: usize) -> Vec<(usize, usize, u64)> {
+    (0..n_policies)
         .flat_map(|p| {
             cfg.densities
                 .iter()
                 .flat_map(move |&n| cfg.seeds.iter().map(move |&s| (p, n, s)))
         })
-        .collect();
-    cells
-        .par_iter()
-        .map(|&(p, n, s)| run_cell(specs[p].as_ref(), cfg, n, s, progress))
         .collect()
 }

@@ -51,13 +51,7 @@ pub fn run_team_sweep(
         MultiCrowdEnv::new(cfg.env_config(density), robots, 0)
             .map_err(|cause| EvalError::Env { density, cause })?;
     }
-    let cells: Vec<(usize, usize, u64)> = (0..specs.len())
-        .flat_map(|p| {
-            cfg.densities
-                .iter()
-                .flat_map(move |&n| cfg.seeds.iter().map(move |&s| (p, n, s)))
-        })
-        .collect();
+    let cells = crate::eval::sweep::sweep_cells(cfg, specs.len());
     cells
         .par_iter()
         .map(|&(p, density, seed)| {
