@@ -83,6 +83,21 @@ if os.path.exists(seeds_file):
         lines += ["Rows with fewer than five model seeds so far run their one model on the five layout "
                   "seeds (their ± is layout spread, not seed spread): "
                   + ", ".join(f"`{d}` ({n})" for d, n in few) + ".", ""]
+# validation: the chosen checkpoint of every run (select.sh), read before any test score
+sel = sorted(glob.glob(os.path.join(out, "selection_*.csv")))
+if sel:
+    lines += ["## Validation of the chosen checkpoints (select.sh)", "",
+              "| folder | seeds | synthetic (7 N) | recorded (3 windows) | score |", "|---|---|---|---|---|"]
+    for f in sel:
+        chosen = [r for r in csv.DictReader(open(f)) if r["chosen"] == "1"]
+        if not chosen:
+            continue
+        col = lambda k: [float(r[k]) for r in chosen]
+        span = lambda v: f"{min(v):.3f}" if len(v) == 1 else f"{np.mean(v):.3f} ({min(v):.3f}–{max(v):.3f})"
+        name = os.path.basename(f)[len("selection_"):-len(".csv")]
+        lines.append(f"| {name} | {', '.join(r['seed'] for r in chosen)} | {span(col('synthetic_safe_success'))} | "
+                     f"{span(col('recorded_safe_success'))} | {span(col('validation_score'))} |")
+    lines.append("")
 # held-out scenes
 for v in ("plain", "reactive"):
     tab = {s: merged((v, s)) for s in scenes}
@@ -97,10 +112,16 @@ for v in ("plain", "reactive"):
             if runs:
                 rows.append([f"heldout_{v}", s, a, len(runs), np.mean(runs), np.std(runs, ddof=1) if len(runs) > 1 else 0.0])
         lines.append(f"| {a} | " + " | ".join(cells) + " |")
-    for other in ("ORCA", "PSS_Social"):
+    pairs = [(NAV, "PSS_Social")] + [(a, "ORCA") for a in agents if a not in ("ORCA", "MPC", "ORCA_unicycle", "PSS_Nav_unicycle")]
+    if "PSS_Nav_unicycle" in agents:
+        pairs.append(("PSS_Nav_unicycle", "ORCA_unicycle"))
+    lines += ["", f"P(X > Y) on safe success per scene, {v} replays, with its 95 % bootstrap interval "
+              "(above / below: the interval excludes 0.5):", "", "| X > Y | " + " | ".join(scenes) + " |",
+              "|---|" + "---|" * len(scenes)]
+    for mine, other in pairs:
         cells = []
         for s in scenes:
-            x = [r for xs in tab[s].get(NAV, {}).values() for r in xs]
+            x = [r for xs in tab[s].get(mine, {}).values() for r in xs]
             y = [r for xs in tab[s].get(other, {}).values() for r in xs]
             if x and y:
                 lo, hi = interval(x, y)
@@ -109,7 +130,7 @@ for v in ("plain", "reactive"):
                 cells.append(f"{p:.2f} [{lo:.2f}, {hi:.2f}] {verdict}")
             else:
                 cells.append("–")
-        lines.append(f"| P({NAV} > {other}) | " + " | ".join(cells) + " |")
+        lines.append(f"| {mine} > {other} | " + " | ".join(cells) + " |")
     lines.append("")
 # operating range
 rng_tab = {}
