@@ -385,21 +385,27 @@ impl CrowdEnv {
     /// (v, ω) command is its own frame's already. Oracles, which plan in the world, use
     /// [`CrowdEnv::step_world`]. Does not auto-reset.
     pub fn step(&mut self, action: &[f32; 5]) -> Step {
-        let native = native_action(action);
-        let sensitivity = self.world.resource::<WorldParams>().sensitivity;
-        let force = self.action_to_world(action_force(&native, sensitivity));
-        self.step_command(RobotCommand { native, force })
+        let mut command = self.world_command(action);
+        command.force = self.action_to_world(command.force);
+        self.step_command(command)
     }
 
     /// [`CrowdEnv::step`] with the action in the world frame whatever the observation's frame
     /// (the ORCA, SFM and MPC oracles' actions); the same as `step` in the paper's frame.
     pub fn step_world(&mut self, action: &[f32; 5]) -> Step {
+        let command = self.world_command(action);
+        self.step_command(command)
+    }
+
+    /// The robot's command for `action` read in the world frame: its native action and the
+    /// force it makes at this world's sensitivity.
+    pub(crate) fn world_command(&self, action: &[f32; 5]) -> RobotCommand {
         let native = native_action(action);
         let sensitivity = self.world.resource::<WorldParams>().sensitivity;
-        self.step_command(RobotCommand {
+        RobotCommand {
             native,
             force: action_force(&native, sensitivity),
-        })
+        }
     }
 
     /// A holonomic robot's action force given in the observation's frame, in the world (the

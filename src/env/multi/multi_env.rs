@@ -29,7 +29,6 @@ use crate::sim::fleet::{
     parked_robot_spot, place_body, sample_file_fleet, split_robot_tasks,
 };
 use crate::sim::math::norm_f32;
-use crate::sim::physics::action_force;
 use crate::sim::protocol::ProtocolRules;
 use crate::sim::resources::{
     CrowdSnapshot, EpisodeParams, EpisodeStatus, RobotCommand, SimClock, WorldParams,
@@ -263,15 +262,8 @@ impl MultiCrowdEnv {
                 .step(&actions[0].expect("invariant: robot 0 is live"));
             return Ok(self.single_robot_step(step));
         }
-        let sensitivity = self.env.world.resource::<WorldParams>().sensitivity;
         let command = match actions[0] {
-            Some(a) => {
-                let native = native_action(&a);
-                RobotCommand {
-                    native,
-                    force: action_force(&native, sensitivity),
-                }
-            }
+            Some(a) => self.env.world_command(&a),
             None => RobotCommand::default(),
         };
         self.env.world.insert_resource(command);
